@@ -1,0 +1,25 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>roboat_bringup</name>
+  <version>0.1.0</version>
+  <description>Orchestrator (the replacement for ros2 launch), MCAP recorder, scenarios, run report and benchmarks.</description>
+  <maintainer email="roboat-dev@example.org">Roboat maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>roboat_model</exec_depend>
+  <exec_depend>roboat_sim</exec_depend>
+  <exec_depend>roboat_estimation</exec_depend>
+  <exec_depend>roboat_leader</exec_depend>
+  <exec_depend>roboat_follower</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-psutil</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

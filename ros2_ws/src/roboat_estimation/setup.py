@@ -1,0 +1,27 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "roboat_estimation"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Roboat maintainers",
+    maintainer_email="roboat-dev@example.org",
+    description="One EKF node per robot fusing its own IMU and LiDAR odometry into pose, body velocity and body acceleration.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "ekf_node = roboat_estimation.ekf_node:main",
+        ],
+    },
+)

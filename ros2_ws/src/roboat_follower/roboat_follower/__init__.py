@@ -1,0 +1,1 @@
+"""Follower node: the paper's communication-free consensus law on the robot's own estimate."""

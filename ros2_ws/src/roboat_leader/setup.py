@@ -1,0 +1,27 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "roboat_leader"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Roboat maintainers",
+    maintainer_email="roboat-dev@example.org",
+    description="The leader's NMPC (CasADi) node: tracks the reference with the structure model and commands R1's thrusters.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "leader_node = roboat_leader.leader_node:main",
+        ],
+    },
+)

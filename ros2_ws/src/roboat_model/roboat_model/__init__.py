@@ -1,0 +1,1 @@
+"""Shared core of the Roboat team (pure Python: no rclpy outside ``roboat_model.ros``)."""

@@ -1,0 +1,241 @@
+"""The topic contract, written once as data: names, types, QoS, frames, units, rates.
+
+Nodes, the orchestrator, the recorder, ``docs/interfaces.md`` and the tests all read this module.
+A real boat's driver replaces the simulator by serving the ``hardware`` topics of its robot's
+namespace exactly as listed here.
+
+Scopes:
+  hardware  per robot ``/r<k>/...``: what the boat's driver serves and consumes
+  robot     per robot: the robot's own estimator and controller outputs
+  leader    only R1 (``/r1/...``)
+  global    shared infrastructure (``/clock``, ``/diagnostics``)
+  sim       simulation only: ground truth for recording and evaluation; no robot subscribes
+  baseline  experiment baselines outside the communication-free system (off by default)
+
+Frames (REP-103/REP-105): ``map`` is the world frame (ENU, z up; the LiDAR-NDT map), each
+module's body frame is ``r<k>/base_link`` (x forward, y left, z up), the structure's centre of
+mass is ``structure``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from roboat_model.layout import robot_namespace
+
+WORLD_FRAME = "map"
+STRUCTURE_FRAME = "structure"
+THRUSTER_NAMES = ("left", "right", "anterior", "rear")  # f1..f4 of eq. AppliedForceMaxtrix
+
+
+def base_frame(robot_index: int) -> str:
+    return f"{robot_namespace(robot_index)}/base_link"
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    reliability: str  # "reliable" | "best_effort"
+    durability: str  # "volatile" | "transient_local"
+    depth: int  # keep_last depth
+
+
+QOS = {
+    # Sensor streams are reliable, not best-effort: a lockstep run is reproducible only if no sample
+    # is lost. A driver that publishes best-effort is matched by the EKF's sensor_qos parameter.
+    "sensor": QosSpec("reliable", "volatile", 20),
+    "command": QosSpec("reliable", "volatile", 10),
+    "state": QosSpec("reliable", "volatile", 20),
+    "latched": QosSpec("reliable", "transient_local", 1),
+    "clock": QosSpec("reliable", "volatile", 10),
+    "diagnostics": QosSpec("reliable", "volatile", 100),
+}
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    key: str
+    name: str  # relative to the robot's namespace for per-robot scopes, absolute otherwise
+    msg_type: str  # "pkg/msg/Type"
+    scope: str
+    qos: str  # key of QOS
+    frame: str  # header.frame_id (``{ns}`` = the robot's namespace)
+    rate: str
+    units: str
+    publisher: str
+    subscribers: tuple[str, ...]
+    description: str
+
+    @property
+    def per_robot(self) -> bool:
+        return self.scope in ("hardware", "robot", "leader")
+
+    def resolve(self, robot_index: int | None = None) -> str:
+        """The absolute topic name (``robot_index`` needed for per-robot topics)."""
+        if not self.per_robot:
+            return self.name
+        if robot_index is None:
+            raise ValueError(f"topic {self.key!r} is per robot: give robot_index")
+        return f"/{robot_namespace(robot_index)}/{self.name}"
+
+
+TOPICS: tuple[TopicSpec, ...] = (
+    TopicSpec(
+        "imu", "imu", "sensor_msgs/msg/Imu", "hardware", "sensor", "{ns}/base_link",
+        "imu_rate_hz (plant, default 50 Hz)",
+        "angular_velocity.z [rad/s] yaw rate; linear_acceleration.x/y [m/s^2] specific force in the "
+        "body frame (z carries +g); covariances filled; orientation_covariance[0] = -1 (no orientation)",
+        "plant / driver", ("ekf",),
+        "The module's IMU, measured at the module's own position (omega x r and centripetal terms "
+        "included), with noise.",
+    ),
+    TopicSpec(
+        "lidar_odom", "lidar/odom", "nav_msgs/msg/Odometry", "hardware", "sensor", "map",
+        "odom_rate_hz (plant, default 10 Hz)",
+        "pose [m, quaternion] of the module in map; twist [m/s, rad/s] in child_frame_id "
+        "{ns}/base_link; 6x6 covariances (x y z roll pitch yaw)",
+        "plant / driver", ("ekf",),
+        "LiDAR-NDT odometry of the module: its pose in the world frame and its body twist, with noise.",
+    ),
+    TopicSpec(
+        "thrust_command", "thrusters/command", "sensor_msgs/msg/JointState", "hardware", "command",
+        "{ns}/base_link", "control_rate_hz (default 10 Hz)",
+        "name = [left, right, anterior, rear]; effort [N] (left/right push +x, anterior/rear push +y); "
+        "position and velocity empty",
+        "leader / follower", ("plant / driver",),
+        "The module's four thruster forces for the period starting at header.stamp.",
+    ),
+    TopicSpec(
+        "ekf_odom", "ekf/odom", "nav_msgs/msg/Odometry", "robot", "state", "map",
+        "control_rate_hz", "pose in map, twist in child_frame_id {ns}/base_link, covariances",
+        "ekf", ("leader / follower",),
+        "The robot's own fused estimate, stamped with the time of the measurements it includes.",
+    ),
+    TopicSpec(
+        "ekf_accel", "ekf/accel", "geometry_msgs/msg/AccelWithCovarianceStamped", "robot", "state",
+        "{ns}/base_link", "control_rate_hz",
+        "linear.x/y [m/s^2] = u_dot, v_dot and angular.z [rad/s^2] = r_dot: rates of the body-frame "
+        "velocity components (the follower law's nu_dot_i; the specific force adds omega x nu)",
+        "ekf", ("follower",),
+        "The robot's estimated body acceleration, same stamp as ekf/odom.",
+    ),
+    TopicSpec(
+        "wrench", "wrench", "geometry_msgs/msg/WrenchStamped", "robot", "state", "{ns}/base_link",
+        "control_rate_hz", "force.x/y [N], torque.z [N m] in the body frame",
+        "leader / follower", ("recorder",),
+        "The wrench d_i the robot's thrusters produce (B f after allocation and limits).",
+    ),
+    TopicSpec(
+        "reference", "reference", "trajectory_msgs/msg/MultiDOFJointTrajectory", "leader", "latched",
+        "map", "once (latched), or on change",
+        "points: transforms = pose of the structure's centre of mass in map [m, quaternion]; "
+        "velocities = body twist [m/s, rad/s]; time_from_start from header.stamp",
+        "leader (from its file) or any planner", ("leader",),
+        "The desired trajectory; only the leader receives it.",
+    ),
+    TopicSpec(
+        "nmpc_path", "nmpc/path", "nav_msgs/msg/Path", "leader", "state", "map", "control_rate_hz",
+        "poses [m, quaternion] of the predicted centre-of-mass path over the horizon",
+        "leader", ("recorder",),
+        "The NMPC's predicted path.",
+    ),
+    TopicSpec(
+        "clock", "/clock", "rosgraph_msgs/msg/Clock", "global", "clock", "",
+        "once per control period (lockstep mode)", "simulated time [s]",
+        "plant", ("every node with use_sim_time",),
+        "Simulated time; in lockstep mode it advances only when every robot has commanded the period.",
+    ),
+    TopicSpec(
+        "diagnostics", "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "global", "diagnostics", "",
+        "1 Hz per node", "key/value strings (units in the keys)",
+        "every node", ("recorder", "orchestrator"),
+        "Health, rates, rejected-message counts, solve times.",
+    ),
+    TopicSpec(
+        "truth_structure", "/sim/structure/odom", "nav_msgs/msg/Odometry", "sim", "state", "map",
+        "control_rate_hz", "pose of the centre of mass in map; twist in child_frame_id structure",
+        "plant", ("recorder", "orchestrator"),
+        "Ground truth of the structure (simulation only; no robot subscribes).",
+    ),
+    TopicSpec(
+        "truth_structure_accel", "/sim/structure/accel", "geometry_msgs/msg/AccelStamped", "sim", "state",
+        "structure", "control_rate_hz", "u_dot, v_dot [m/s^2], r_dot [rad/s^2] at the centre of mass",
+        "plant", ("recorder",),
+        "Ground-truth body acceleration of the structure (simulation only).",
+    ),
+    TopicSpec(
+        "truth_modules", "/sim/modules/poses", "geometry_msgs/msg/PoseArray", "sim", "state", "map",
+        "control_rate_hz", "poses[k-1] = true pose of robot r<k> in map",
+        "plant", ("recorder",),
+        "Ground truth of every module (simulation only).",
+    ),
+    TopicSpec(
+        "truth_thrust", "/sim/thrusters/applied", "sensor_msgs/msg/JointState", "sim", "state", "",
+        "control_rate_hz", "name = r<k>/<thruster>; effort [N] actually applied (limits, lag, noise)",
+        "plant", ("recorder",),
+        "What every thruster really produced (simulation only).",
+    ),
+    TopicSpec(
+        "oracle_wrench", "/baseline/leader_wrench", "geometry_msgs/msg/WrenchStamped", "baseline", "state",
+        "r1/base_link", "control_rate_hz", "force.x/y [N], torque.z [N m]",
+        "leader (baseline 'oracle' only)", ("follower (baseline 'oracle' only)",),
+        "The leader's wrench broadcast to every follower: a communicating team's baseline, outside "
+        "the communication-free system and off by default.",
+    ),
+)
+
+SERVICES = (
+    # (name, type, server, description)
+    ("/sim/start", "std_srvs/srv/Trigger", "plant",
+     "Start integrating (the orchestrator calls it once the graph is ready; plant autostart=false)."),
+)
+
+_BY_KEY = {t.key: t for t in TOPICS}
+
+
+def topic(key: str) -> TopicSpec:
+    return _BY_KEY[key]
+
+
+def topic_name(key: str, robot_index: int | None = None) -> str:
+    return _BY_KEY[key].resolve(robot_index)
+
+
+def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False) -> dict[str, str]:
+    """Every topic of a team of ``robots``: absolute name -> type."""
+    names: dict[str, str] = {}
+    for spec in TOPICS:
+        if spec.scope == "sim" and not with_sim:
+            continue
+        if spec.scope == "baseline" and not baselines:
+            continue
+        if spec.scope in ("hardware", "robot"):
+            for k in range(1, robots + 1):
+                names[spec.resolve(k)] = spec.msg_type
+        elif spec.scope == "leader":
+            names[spec.resolve(1)] = spec.msg_type
+        else:
+            names[spec.name] = spec.msg_type
+    return names
+
+
+def markdown_table() -> str:
+    """The topic table of docs/interfaces.md (a test keeps the doc equal to this)."""
+    rows = ["| topic | type | scope | QoS | frame | rate | publisher → subscribers |", "|---|---|---|---|---|---|---|"]
+    for t in TOPICS:
+        name = t.name if not t.per_robot else ("/r1/" if t.scope == "leader" else "/r<k>/") + t.name
+        q = QOS[t.qos]
+        qos = f"{t.qos}: {q.reliability}, {q.durability}, depth {q.depth}"
+        frame = t.frame.replace("{ns}", "r<k>") or "—"
+        rows.append(
+            f"| `{name}` | `{t.msg_type}` | {t.scope} | {qos} | `{frame}` | {t.rate} | "
+            f"{t.publisher} → {', '.join(t.subscribers)} |"
+        )
+    return "\n".join(rows)
+
+
+def markdown_units() -> str:
+    lines = []
+    for t in TOPICS:
+        name = t.name if not t.per_robot else ("/r1/" if t.scope == "leader" else "/r<k>/") + t.name
+        lines.append(f"- `{name}` — {t.description} Fields: {t.units}.")
+    return "\n".join(lines)

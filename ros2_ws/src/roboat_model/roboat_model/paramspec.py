@@ -1,0 +1,121 @@
+"""Declarative node parameters (Nav2's parameter-handler idea, as data).
+
+Each node type lists its parameters once as :class:`ParamSpec` (name, default, unit, range,
+description). ``roboat_model.ros.params`` declares them on a node with descriptors; the same
+specs validate values, check each node type's YAML (every key must be declared), and document.
+Kept free of rclpy so tests and tools read the specs without ROS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import yaml
+
+from roboat_model.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    default: Any  # bool | int | float | str | list[float] | list[str] | list[int]
+    description: str
+    unit: str = ""
+    min: float | None = None
+    max: float | None = None
+    choices: tuple[str, ...] | None = None
+    item: type | None = None  # element type of a list parameter (needed when the default is empty)
+
+    @property
+    def kind(self) -> type:
+        if isinstance(self.default, (list, tuple)):
+            return list
+        return type(self.default)
+
+    def describe(self) -> str:
+        unit = f" [{self.unit}]" if self.unit else ""
+        rng = ""
+        if self.min is not None or self.max is not None:
+            rng = f" range [{'-inf' if self.min is None else self.min}, {'inf' if self.max is None else self.max}]"
+        if self.choices:
+            rng = f" one of {', '.join(self.choices)}"
+        return f"{self.description}{unit}{rng}"
+
+
+def coerce(spec: ParamSpec, value: Any, owner: str) -> Any:
+    """Check one value against its spec; ints are accepted for floats. Raises ConfigError."""
+    field = f"{owner}.{spec.name}"
+    kind = spec.kind
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(field, f"expected true or false, got {value!r}")
+        return value
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(field, f"expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(field, f"must be finite, got {value}")
+    elif kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(field, f"expected an integer, got {value!r}")
+    elif kind is str:
+        if not isinstance(value, str):
+            raise ConfigError(field, f"expected a string, got {value!r}")
+        if spec.choices and value not in spec.choices:
+            raise ConfigError(field, f"must be one of {', '.join(spec.choices)}, got {value!r}")
+        return value
+    elif kind is list:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(field, f"expected a list, got {value!r}")
+        value = list(value)
+        for item in value:
+            if isinstance(item, float) and not math.isfinite(item):
+                raise ConfigError(field, f"must hold finite numbers, got {item}")
+        return value
+    if spec.min is not None and value < spec.min:
+        raise ConfigError(field, f"must be >= {spec.min:g}{' ' + spec.unit if spec.unit else ''}, got {value:g}")
+    if spec.max is not None and value > spec.max:
+        raise ConfigError(field, f"must be <= {spec.max:g}{' ' + spec.unit if spec.unit else ''}, got {value:g}")
+    return value
+
+
+def resolve(specs: Sequence[ParamSpec], values: Mapping[str, Any], owner: str) -> dict[str, Any]:
+    """Defaults overlaid with ``values``, each checked. Unknown keys are an error."""
+    known = {s.name for s in specs}
+    for key in values:
+        if key not in known and key != "use_sim_time":
+            raise ConfigError(f"{owner}.{key}", "unknown parameter")
+    return {s.name: coerce(s, values.get(s.name, s.default), owner) for s in specs}
+
+
+def ros_parameters(path: str | Path) -> dict[str, dict[str, Any]]:
+    """``node pattern -> {key: value}`` of a ROS 2 parameter YAML file."""
+    data = yaml.safe_load(Path(path).read_text()) or {}
+    out: dict[str, dict[str, Any]] = {}
+    for pattern, body in data.items():
+        if not isinstance(body, Mapping) or "ros__parameters" not in body:
+            raise ConfigError(str(path), f"{pattern!r} has no ros__parameters")
+        out[str(pattern)] = _flatten(body["ros__parameters"])
+    return out
+
+
+def _flatten(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in mapping.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(_flatten(value, name + "."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def spec_table(specs: Iterable[ParamSpec]) -> str:
+    rows = ["| parameter | default | unit | description |", "|---|---|---|---|"]
+    for s in specs:
+        rows.append(f"| `{s.name}` | `{s.default!r}` | {s.unit or '—'} | {s.describe()} |")
+    return "\n".join(rows)

@@ -1,0 +1,78 @@
+"""Message <-> array conversions shared by the nodes (planar: x, y, yaw; SI units)."""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Pose, Quaternion, Twist
+
+# Indices of x, y, yaw in a ROS 6x6 (x y z roll pitch yaw) covariance.
+PLANAR_IDX = (0, 1, 5)
+
+
+def to_sec(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def to_stamp(t_sec: float) -> Time:
+    ns = int(round(t_sec * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def yaw_to_quaternion(psi: float) -> Quaternion:
+    return Quaternion(x=0.0, y=0.0, z=math.sin(psi / 2.0), w=math.cos(psi / 2.0))
+
+
+def quaternion_to_yaw(q: Quaternion) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def pose_to_eta(pose: Pose) -> np.ndarray:
+    return np.array([pose.position.x, pose.position.y, quaternion_to_yaw(pose.orientation)])
+
+
+def set_pose(pose: Pose, eta: Iterable[float]) -> Pose:
+    x, y, psi = (float(v) for v in eta)
+    pose.position.x, pose.position.y, pose.position.z = x, y, 0.0
+    pose.orientation = yaw_to_quaternion(psi)
+    return pose
+
+
+def twist_to_nu(twist: Twist) -> np.ndarray:
+    return np.array([twist.linear.x, twist.linear.y, twist.angular.z])
+
+
+def set_twist(twist: Twist, nu: Iterable[float]) -> Twist:
+    u, v, r = (float(x) for x in nu)
+    twist.linear.x, twist.linear.y, twist.linear.z = u, v, 0.0
+    twist.angular.x, twist.angular.y, twist.angular.z = 0.0, 0.0, r
+    return twist
+
+
+def planar_cov(cov6: Iterable[float]) -> np.ndarray:
+    """3x3 (x, y, yaw) block of a ROS 6x6 row-major covariance."""
+    full = np.asarray(cov6, dtype=float).reshape(6, 6)
+    return full[np.ix_(PLANAR_IDX, PLANAR_IDX)]
+
+
+def full_cov(cov3: np.ndarray, unobserved_var: float = 1e6) -> list[float]:
+    """A ROS 6x6 covariance with the planar block ``cov3`` and z/roll/pitch unobserved."""
+    full = np.diag([unobserved_var] * 6)
+    full[np.ix_(PLANAR_IDX, PLANAR_IDX)] = cov3
+    return full.reshape(-1).tolist()
+
+
+def quaternion_is_planar_unit(q: Quaternion, tol: float = 1e-3) -> bool:
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    return abs(norm - 1.0) < tol
+
+
+def all_finite(*values: float | Iterable[float]) -> bool:
+    for value in values:
+        arr = np.asarray(value, dtype=float)
+        if not np.all(np.isfinite(arr)):
+            return False
+    return True

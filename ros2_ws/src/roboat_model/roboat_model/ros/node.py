@@ -1,0 +1,78 @@
+"""Base class of every Roboat node: contract-aware publishers and subscriptions, counted."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any, Callable, Sequence
+
+from rclpy.node import Node
+
+from roboat_model.contract import topic
+from roboat_model.paramspec import ParamSpec
+from roboat_model.ros.params import declare_parameters
+from roboat_model.ros.qos import message_class, qos_profile
+
+
+class CountedPublisher:
+    """A publisher that counts what it sent (the recorder compares these counts with what it got)."""
+
+    def __init__(self, publisher: Any, counts: Counter[str]) -> None:
+        self._pub = publisher
+        self._counts = counts
+        self.topic_name: str = publisher.topic_name
+
+    def publish(self, msg: Any) -> None:
+        self._pub.publish(msg)
+        self._counts[self.topic_name] += 1
+
+    def get_subscription_count(self) -> int:
+        return self._pub.get_subscription_count()
+
+
+class ContractNode(Node):
+    """A node whose topics come from ``roboat_model.contract`` by key."""
+
+    def __init__(self, node_name: str, namespace: str | None = None, **kwargs: Any) -> None:
+        super().__init__(node_name, namespace=namespace or "", **kwargs)
+        self.published: Counter[str] = Counter()
+
+    def declare_specs(self, specs: Sequence[ParamSpec]) -> dict[str, Any]:
+        return declare_parameters(self, specs, owner=self.get_name())
+
+    @property
+    def robot_frame(self) -> str:
+        """``r<k>/base_link`` for a node in robot namespace ``/r<k>``."""
+        return f"{self.get_namespace().strip('/')}/base_link"
+
+    def _topic_name(self, key: str, robot_index: int | None) -> str:
+        spec = topic(key)
+        if spec.per_robot and robot_index is None:
+            if self.get_namespace() in ("", "/"):
+                raise ValueError(f"{key!r} is a per-robot topic: run the node in a robot namespace or give robot_index")
+            return spec.name  # relative: resolves in this node's namespace
+        return spec.resolve(robot_index)
+
+    def contract_publisher(self, key: str, robot_index: int | None = None) -> CountedPublisher:
+        """Publisher for contract topic ``key``; per-robot topics resolve in the node's own
+        namespace unless ``robot_index`` names another robot (the plant serves every robot)."""
+        spec = topic(key)
+        pub = self.create_publisher(
+            message_class(spec.msg_type), self._topic_name(key, robot_index), qos_profile(spec.qos)
+        )
+        return CountedPublisher(pub, self.published)
+
+    def contract_subscription(
+        self,
+        key: str,
+        callback: Callable[[Any], None],
+        robot_index: int | None = None,
+        reliability: str | None = None,
+    ) -> Any:
+        spec = topic(key)
+        return self.create_subscription(
+            message_class(spec.msg_type), self._topic_name(key, robot_index), callback,
+            qos_profile(spec.qos, reliability),
+        )
+
+    def on_shutdown(self) -> None:
+        """Called once by the runner before the node is destroyed (flush files, final stats)."""

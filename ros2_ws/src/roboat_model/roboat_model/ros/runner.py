@@ -1,0 +1,88 @@
+"""Process entry point for one or several nodes: init, build, spin, stop cleanly.
+
+* A bad configuration (ConfigError while building) prints one line and exits 2, before any node
+  spins.
+* SIGINT and SIGTERM stop the spin loop; every node's ``on_shutdown`` runs, nodes are destroyed,
+  the context shuts down, exit 0. A second signal during shutdown is ignored (safe twice).
+* An exception in a callback ends the process with exit 1 after the same clean-up.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+import traceback
+from typing import Callable, Sequence
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from roboat_model.errors import ConfigError
+
+EXECUTORS = ("single", "events")
+
+NodeBuilder = Callable[[], Node]
+
+
+def make_executor(kind: str):
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return SingleThreadedExecutor()
+
+
+def run_nodes(
+    builders: Sequence[NodeBuilder],
+    process_name: str,
+    args: Sequence[str] | None = None,
+    executor: str = "single",
+) -> int:
+    rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+
+    def on_signal(signum: int, _frame: object) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    nodes: list[Node] = []
+    code = 0
+    try:
+        for build in builders:
+            nodes.append(build())
+    except ConfigError as err:
+        print(f"{process_name}: configuration error: {err}", file=sys.stderr, flush=True)
+        code = 2
+    except Exception:  # noqa: BLE001 - any failure to build is fatal, reported once
+        traceback.print_exc()
+        code = 1
+    if code == 0:
+        ex = make_executor(executor)
+        for node in nodes:
+            ex.add_node(node)
+        try:
+            while not stop.is_set() and rclpy.ok():
+                ex.spin_once(timeout_sec=0.1)
+        except Exception:  # noqa: BLE001 - a callback crashed: report, clean up, exit 1
+            traceback.print_exc()
+            code = 1
+        finally:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for node in nodes:
+        try:
+            getattr(node, "on_shutdown", lambda: None)()
+        except Exception:  # noqa: BLE001
+            traceback.print_exc()
+            code = code or 1
+        node.destroy_node()
+    rclpy.try_shutdown()
+    return code
+
+
+def main_single(builder: NodeBuilder, process_name: str, executor: str = "single") -> None:
+    sys.exit(run_nodes([builder], process_name, executor=executor))

@@ -1,0 +1,96 @@
+"""Models of the floating structure of N rigidly connected modules (paper section
+"Modeling of Floating Modular Structure").
+
+  M_g nu_dot + C_g(nu) nu + D_g nu = tau_g                           eq. NRobotDynamics
+  tau_g = sum_i tau_i + [0, 0, sum_i r_i x F_i]                      eq. NForce
+
+Two models of the same form (:class:`~roboat_model.vessel.Dof3Model`):
+
+* :func:`paper_structure_model` - the paper's scaling laws, built only from what every robot
+  knows (Assumption 1: N, l*a, w*b). It is the model of the controllers, and the plant's default.
+* :func:`composite_structure_model` - the rigid-body sum of the modules at their offsets (mass,
+  parallel-axis inertia, each module's drag at its own velocity). It needs the layout, so only the
+  plant can build it; it is the alternative "truth" that shows what the paper's model leaves out.
+
+Both reduce exactly to the module model for N = 1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from roboat_model.layout import Layout, StructureDims
+from roboat_model.params import ModuleParams
+from roboat_model.vessel import Dof3Model, module_model
+
+
+def paper_structure_model(module: ModuleParams, dims: StructureDims) -> Dof3Model:
+    """M_g, C_g, D_g of eqs. Nmassmatrix, NCoriolis, Ndrag, with two documented deviations.
+
+    * eq. Nmassmatrix: M_g33 = m33 (l^2 a^2 + w^2 b^2) / 12 multiplies an inertia (kg m^2) by a
+      squared length, and is not m33 for l = w = 1. It is the solid-cuboid law I = m (L^2 + W^2)/12
+      with m33 standing where a mass belongs. We keep the cuboid law and its scaling with the
+      structure's size, with the structure's mass N m in place of m and calibrated on the module:
+          M_g33 = N m33 (l^2 a^2 + w^2 b^2) / (a^2 + b^2),
+      which is m33 for N = l = w = 1 and, when m33 is the rigid box inertia m (a^2 + b^2)/12,
+      exactly the cuboid inertia N m (l^2 a^2 + w^2 b^2)/12 of the whole structure.
+    * eq. Ndrag: D_g33 = l^3 N_omega / 4 is N_omega / 4 for l = 1. We keep the l^3 law and drop
+      the 1/4, so D_g33 = l^3 N_omega. D_g11 = l X_u and D_g22 = w Y_v are the paper's.
+    * eq. NCoriolis: C_g = N C(nu), i.e. C built from N m11 and N m22 - the paper's, and the
+      form C(nu) takes for the diagonal M_g (M_g11 = N m11, M_g22 = N m22).
+
+    l = length_m / a and w = width_m / b (Assumption 1 gives the lengths).
+    """
+    a, b = module.length_a_m, module.width_b_m
+    n = float(dims.robots)
+    l = dims.length_m / a  # noqa: E741 - the paper's symbol
+    w = dims.width_m / b
+    return Dof3Model(
+        m11=n * module.m11_kg,
+        m22=n * module.m22_kg,
+        m33=n * module.m33_kgm2 * (dims.length_m**2 + dims.width_m**2) / (a**2 + b**2),
+        d11=l * module.x_u_ns_per_m,
+        d22=w * module.y_v_ns_per_m,
+        d33=l**3 * module.n_r_nms_per_rad,
+    )
+
+
+def composite_structure_model(module: ModuleParams, layout: Layout) -> Dof3Model:
+    """Rigid-body sum of the modules about the structure's centre of mass.
+
+    A module at offset r = (rx, ry) moves with nu_i = H(r) nu, H = [[1, 0, -ry], [0, 1, rx], [0, 0, 1]];
+    kinetic energy and drag power add up to M = sum H^T M_1 H and D = sum H^T D_1 H. The off-diagonal
+    terms are proportional to sum r_i = 0 and vanish, leaving the parallel-axis terms:
+        M33 = N m33 + m11 sum ry^2 + m22 sum rx^2,   D33 = N N_omega + X_u sum ry^2 + Y_v sum rx^2.
+    """
+    one = module_model(module)
+    r = layout.offsets(module)
+    n = float(layout.robots)
+    sx2 = float(np.sum(r[:, 0] ** 2))
+    sy2 = float(np.sum(r[:, 1] ** 2))
+    return Dof3Model(
+        m11=n * one.m11,
+        m22=n * one.m22,
+        m33=n * one.m33 + one.m11 * sy2 + one.m22 * sx2,
+        d11=n * one.d11,
+        d22=n * one.d22,
+        d33=n * one.d33 + one.d11 * sy2 + one.d22 * sx2,
+    )
+
+
+STRUCTURE_MODELS = ("paper", "composite")
+
+
+def structure_wrench(offsets: np.ndarray, module_wrenches: np.ndarray) -> np.ndarray:
+    """eq. NForce: tau_g = sum tau_i + [0, 0, sum r_i x F_i].
+
+    ``offsets`` is N x 2 (body axes), ``module_wrenches`` N x 3 ([X, Y, N] of each module in the
+    shared body axes - headings are aligned). The paper writes ||sum r_i x F_i||; in the plane the
+    cross product is the signed scalar rx Fy - ry Fx, and taking its norm would drop the sign, so
+    we keep the signed value.
+    """
+    offsets = np.asarray(offsets, dtype=float)
+    w = np.asarray(module_wrenches, dtype=float)
+    total = w.sum(axis=0)
+    total[2] += float(np.sum(offsets[:, 0] * w[:, 1] - offsets[:, 1] * w[:, 0]))
+    return total

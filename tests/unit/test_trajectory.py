@@ -1,0 +1,54 @@
+import math
+
+import numpy as np
+import pytest
+
+from roboat_model.errors import ConfigError
+from roboat_model.trajectory import Trajectory, TrajectoryBuilder
+from roboat_model.vessel import rotation
+
+
+def _body_velocity_by_differences(traj: Trajectory) -> np.ndarray:
+    d_eta = np.gradient(traj.eta, traj.t, axis=0)
+    return np.array([rotation(p).T @ d for p, d in zip(traj.eta[:, 2], d_eta)])
+
+
+def test_move_velocities_are_the_derivatives_of_the_poses():
+    traj = TrajectoryBuilder((1.0, 2.0, 0.3)).move(4.0, -1.0, math.pi / 2, 20.0).hold(2.0).build()
+    np.testing.assert_allclose(traj.eta[-1], [5.0, 1.0, 0.3 + math.pi / 2], atol=1e-12)
+    np.testing.assert_allclose(_body_velocity_by_differences(traj)[5:-5], traj.nu[5:-5], atol=2e-4)
+    assert np.all(np.abs(traj.nu[[0, -1]]) < 1e-12)  # rest to rest
+
+
+def test_path_follows_lines_and_arcs_with_tangent_heading():
+    traj = TrajectoryBuilder((0.0, 0.0, 0.0)).path(
+        [("line", 10.0, 0.0), ("arc", 5.0, math.pi / 2), ("line", 6.0, 0.0)], speed=0.5, ramp_s=4.0
+    ).build()
+    np.testing.assert_allclose(traj.eta[-1], [15.0, 11.0, math.pi / 2], atol=1e-6)
+    # the yaw rate steps where a line meets an arc (curvature is piecewise constant): compare
+    # away from those two junctions
+    smooth = np.abs(np.gradient(traj.nu[:, 2], traj.t)) < 1.0
+    smooth &= np.convolve(smooth, np.ones(5), "same") == 5
+    assert np.count_nonzero(~smooth) < 20
+    np.testing.assert_allclose(_body_velocity_by_differences(traj)[smooth], traj.nu[smooth], atol=2e-4)
+    cruise = traj.nu[np.argmin(np.abs(traj.t - traj.duration_s / 2))]
+    assert cruise[0] == pytest.approx(0.5) and abs(cruise[1]) < 1e-9
+
+
+def test_sampling_interpolates_and_holds_at_the_end():
+    traj = TrajectoryBuilder().move(2.0, 0.0, 0.0, 10.0).build()
+    mid = traj.sample(5.0)
+    assert mid.eta[0] == pytest.approx(1.0) and mid.nu[0] == pytest.approx(1.875 * 2.0 / 10.0)
+    end = traj.sample(50.0)
+    np.testing.assert_allclose(end.eta, [2.0, 0.0, 0.0]) and np.testing.assert_allclose(end.nu, 0.0)
+    eta, nu, _ = traj.sample_many(np.array([5.0, 50.0]))
+    np.testing.assert_allclose(eta[0], mid.eta) and np.testing.assert_allclose(nu[1], 0.0)
+
+
+def test_invalid_trajectories_are_rejected():
+    with pytest.raises(ConfigError, match="trajectory.t"):
+        Trajectory(np.array([0.0, 0.0]), np.zeros((2, 3)), np.zeros((2, 3)))
+    with pytest.raises(ConfigError, match="shorter than its two ramps"):
+        TrajectoryBuilder().path([("line", 1.0, 0.0)], speed=1.0, ramp_s=4.0)
+    with pytest.raises(ConfigError, match="non-finite"):
+        Trajectory(np.array([0.0, 1.0]), np.array([[0, 0, 0], [np.nan, 0, 0]]), np.zeros((2, 3)))
