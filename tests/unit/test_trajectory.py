@@ -52,3 +52,16 @@ def test_invalid_trajectories_are_rejected():
         TrajectoryBuilder().path([("line", 1.0, 0.0)], speed=1.0, ramp_s=4.0)
     with pytest.raises(ConfigError, match="non-finite"):
         Trajectory(np.array([0.0, 1.0]), np.array([[0, 0, 0], [np.nan, 0, 0]]), np.zeros((2, 3)))
+
+
+def test_csv_round_trip(tmp_path):
+    from roboat_model.trajectory_io import load_csv, save_csv
+
+    traj = TrajectoryBuilder((1.0, -2.0, 0.5)).move(3.0, 1.0, -1.0, 8.0).build().resampled(0.1)
+    save_csv(traj, tmp_path / "ref.csv")
+    back = load_csv(tmp_path / "ref.csv")
+    np.testing.assert_allclose(back.eta, traj.eta, atol=1e-8)
+    np.testing.assert_allclose(back.nu, traj.nu, atol=1e-8)
+    (tmp_path / "bad.csv").write_text("time,x\n0,1\n")
+    with pytest.raises(ConfigError, match="^reference_file: .*header must be"):
+        load_csv(tmp_path / "bad.csv")
