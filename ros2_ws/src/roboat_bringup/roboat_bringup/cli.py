@@ -1,35 +1,77 @@
-"""``./scripts/roboat``: run | scenarios | report DIR | bench (the replacement for ros2 launch)."""
+"""roboat: run | scenarios | report DIR | bench  (the replacement for ``ros2 launch``)."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
+
+from roboat_bringup.run_config import MODES, PLANTS, RunOptions
+from roboat_bringup.scenarios import DEFAULT_SCENARIO, SCENARIOS
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="roboat", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("run", help="run a scenario with the whole team, record it, report")
+
+    run = sub.add_parser("run", help="run a scenario with the whole team, record it to MCAP, report")
+    run.add_argument("--scenario", default=DEFAULT_SCENARIO, help=f"one of: {', '.join(SCENARIOS)} (default {DEFAULT_SCENARIO})")
+    run.add_argument("--robots", type=int, help="team size N (with --layout, must match it)")
+    run.add_argument("--layout", help="preset (series3, parallel3, canal65, single) or LxW, e.g. 4x2")
+    run.add_argument("--duration", type=float, dest="duration_s", help="simulated seconds (default: the scenario's)")
+    run.add_argument("--seed", type=int, default=1, help="seed of every random generator (default 1)")
+    run.add_argument("--mode", choices=MODES, default="lockstep", help="lockstep (reproducible) or realtime")
+    run.add_argument("--noise", default="paper", help="plant noise preset: paper, none, custom (default paper)")
+    run.add_argument("--out", type=Path, help="run directory (default runs/<time>-<scenario>-s<seed>)")
+    run.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one)")
+    run.add_argument("--plant", choices=PLANTS, default="sim", help="'none': real drivers (or any plant) serve the contract")
+    run.add_argument("--no-record", dest="record", action="store_false", help="no bag (and no report)")
+    run.add_argument("--set", dest="sets", action="append", default=[], metavar="TYPE.KEY=VALUE",
+                     help="override a node parameter, e.g. --set follower.law=discrete (repeatable)")
+    run.add_argument("--robots-per-process", type=int, help="robots hosted per process (default: 1 up to 12 robots)")
+    run.add_argument("--module-params", dest="module_params_file", default="", help="module parameter YAML")
+    run.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
+
     sub.add_parser("scenarios", help="list the scenarios")
-    rep = sub.add_parser("report", help="regenerate a recorded run's report")
+    rep = sub.add_parser("report", help="regenerate a recorded run's metrics.json and figures")
     rep.add_argument("dir", type=Path)
     bench = sub.add_parser("bench", help="run the benchmarks and write JSON")
     bench.add_argument("--only", action="append", help="one part (repeatable): nmpc, ekf, follower, plant")
     bench.add_argument("--out", type=Path, help="write the JSON here (default: stdout)")
-    bench.add_argument("--quick", action="store_true", help="fewer samples (smoke run)")
+    bench.add_argument("--quick", action="store_true", help="fewer samples (a smoke run)")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    if args.command == "run":
+        from roboat_bringup.orchestrator import run
+
+        fields = {k: getattr(args, k) for k in (
+            "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "out", "domain_id", "plant",
+            "record", "robots_per_process", "module_params_file")}
+        options = RunOptions(**fields, sets=tuple(args.sets))
+        return run(options, argv=["roboat", *argv], echo=sys.stdout, quiet=args.quiet)
+    if args.command == "scenarios":
+        for s in SCENARIOS.values():
+            print(f"{s.name:10s} {s.layout:9s} {s.duration_s:6.1f} s  {s.description}")
+        return 0
+    if args.command == "report":
+        from roboat_bringup.report import make_report
+
+        if not (args.dir / "manifest.json").exists():
+            print(f"roboat report: {args.dir} is not a run directory (no manifest.json)", file=sys.stderr)
+            return 2
+        print(json.dumps(make_report(args.dir), indent=2))
+        return 0
     if args.command == "bench":
         from roboat_bringup.bench import run_benchmarks
 
         run_benchmarks(args.only, args.out, quick=args.quick)
         return 0
-    print(f"roboat {args.command}: not implemented yet (the orchestrator issue)", file=sys.stderr)
-    return 1
+    return 2
 
 
 if __name__ == "__main__":

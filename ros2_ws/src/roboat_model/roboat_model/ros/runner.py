@@ -9,10 +9,13 @@
 
 from __future__ import annotations
 
+import json
+import os
 import signal
 import sys
 import threading
 import traceback
+from pathlib import Path
 from typing import Callable, Sequence
 
 import rclpy
@@ -23,6 +26,8 @@ from rclpy.signals import SignalHandlerOptions
 from roboat_model.errors import ConfigError
 
 EXECUTORS = ("single", "events")
+# Where a process writes what its nodes published (the orchestrator compares with the recorder).
+STATS_DIR_ENV = "ROBOAT_STATS_DIR"
 
 NodeBuilder = Callable[[], Node]
 
@@ -79,9 +84,28 @@ def run_nodes(
         except Exception:  # noqa: BLE001
             traceback.print_exc()
             code = code or 1
+    write_publish_counts(nodes, process_name)
+    for node in nodes:
         node.destroy_node()
     rclpy.try_shutdown()
     return code
+
+
+def write_publish_counts(nodes: Sequence[Node], process_name: str) -> None:
+    """``$ROBOAT_STATS_DIR/<process>.published.json``: {topic: messages published} over the
+    process's nodes (ContractNode counts every contract publisher)."""
+    directory = os.environ.get(STATS_DIR_ENV)
+    if not directory:
+        return
+    totals: dict[str, int] = {}
+    for node in nodes:
+        for topic_name, count in getattr(node, "published", {}).items():
+            totals[topic_name] = totals.get(topic_name, 0) + int(count)
+    path = Path(directory) / f"{process_name}.published.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(totals, indent=1, sort_keys=True))
+    tmp.replace(path)
 
 
 def main_single(builder: NodeBuilder, process_name: str, executor: str = "single") -> None:

@@ -1,0 +1,54 @@
+"""One process hosting several nodes on one executor (one DDS participant).
+
+    python -m roboat_bringup.host --name robots-2 --executor events \\
+        --node ekf@r2=run/params/ekf.yaml --node follower@r2=run/params/follower.yaml ...
+
+Why: Fast DDS in LOCALHOST mode discovers only ~32 participants, so a 65-robot team cannot be 130
+processes; the orchestrator packs several robots' nodes per process for large teams. Each node gets
+its own parameter files (``Node(cli_args=[--ros-args --params-file ...])``), so node types never
+see each other's keys.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable
+
+from roboat_bringup.node_types import NODE_TYPES
+from roboat_model.ros.runner import EXECUTORS, run_nodes
+
+
+def parse_node(spec: str) -> tuple[str, str, list[str]]:
+    """``type@namespace=file1,file2`` -> (type, namespace, files)."""
+    head, _, files = spec.partition("=")
+    kind, _, namespace = head.partition("@")
+    if kind not in NODE_TYPES:
+        raise SystemExit(f"host: unknown node type {kind!r} in {spec!r} (types: {', '.join(NODE_TYPES)})")
+    return kind, namespace, [f for f in files.split(",") if f]
+
+
+def builder(kind: str, namespace: str, files: list[str]) -> Callable[[], object]:
+    def build() -> object:
+        cls = NODE_TYPES[kind].load_class()
+        cli = ["--ros-args"]
+        for f in files:
+            cli += ["--params-file", f]
+        return cls(namespace=namespace, cli_args=cli)
+
+    return build
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="roboat_host")
+    parser.add_argument("--name", required=True, help="process name (logs, stats)")
+    parser.add_argument("--executor", choices=EXECUTORS, default="single")
+    parser.add_argument("--node", action="append", required=True, help="type@namespace=params.yaml[,more.yaml]")
+    args, ros_args = parser.parse_known_args(argv)
+    nodes = [parse_node(s) for s in args.node]
+    builders = [builder(kind, ns, files) for kind, ns, files in nodes]
+    sys.exit(run_nodes(builders, args.name, args=["host", *ros_args], executor=args.executor))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+"""The run manifest beside the bag: what ran, from which code, with which parameters and seed."""
+
+from __future__ import annotations
+
+import json
+import platform
+import subprocess
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from roboat_bringup.run_config import RunPlan
+
+KEY_PACKAGES = ("ros-jazzy-rclpy", "ros-jazzy-common-interfaces", "casadi", "numpy", "scipy", "filterpy", "mcap")
+
+
+def git_state(root: Path) -> dict[str, Any]:
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10).stdout.strip()
+        except (OSError, subprocess.TimeoutExpired):
+            return ""
+
+    return {"sha": git("rev-parse", "HEAD") or None, "dirty": bool(git("status", "--porcelain", "--untracked-files=no"))}
+
+
+def package_versions() -> dict[str, str]:
+    versions = {}
+    for name in KEY_PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "missing"
+    return versions
+
+
+def write_manifest(path: Path, plan: RunPlan, argv: list[str], domain_id: int, processes: list[dict[str, Any]]) -> dict[str, Any]:
+    o = plan.options
+    data = {
+        "created_unix_s": time.time(),
+        "command": argv,
+        "git": git_state(Path(__file__).resolve().parents[4]),
+        "scenario": plan.scenario.name,
+        "layout": {"name": plan.layout.name, "rows": plan.layout.to_text(), "robots": plan.layout.robots},
+        "seed": o.seed,
+        "mode": o.mode,
+        "noise": o.noise,
+        "plant": o.plant,
+        "duration_s": plan.duration_s,
+        "ros_domain_id": domain_id,
+        "module_params": plan.module.as_dict(),
+        "parameters": plan.params,
+        "processes": processes,
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "packages": package_versions(),
+    }
+    path.write_text(json.dumps(data, indent=2, sort_keys=False, default=str))
+    return data

@@ -1,0 +1,329 @@
+"""The orchestrator (the replacement for ``ros2 launch``): plan a run, spawn the team, wait for
+the graph, start the plant, follow the run, stop everyone, finalise the bag, report.
+
+    team = Team(RunOptions(scenario="parallel3", seed=1))
+    team.start(); team.wait_ready(); team.start_plant(); team.wait_done()
+    summary = team.finish()          # stops the team (safe twice), drop check, report
+
+``run(options)`` is what ``./scripts/roboat run`` calls: the same, with signals handled (Ctrl-C or
+SIGTERM stop the team cleanly and still finalise the bag) and an exit code.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import signal
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import IO, Any
+
+import yaml
+
+from roboat_bringup.bag.repair import is_complete, repair_bag
+from roboat_bringup.manifest import write_manifest
+from roboat_bringup.process import ManagedProcess, describe_exit, python_argv, stop_all
+from roboat_bringup.progress import Progress
+from roboat_bringup.resources import RssSampler
+from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
+from roboat_bringup.team import graph_expectations, process_specs
+from roboat_model.domain import DomainLease, lease_domain
+from roboat_model.errors import ConfigError
+from roboat_model.ros.runner import STATS_DIR_ENV
+from roboat_model.trajectory_io import save_csv
+
+REPO_ROOT = Path(__file__).resolve().parents[4]
+# the order in which a team stops: producers first, the recorder last so it keeps everything
+STOP_ORDER = ("plant", "robots", "recorder")
+
+
+class TeamError(RuntimeError):
+    """The team could not start or a process failed; ``str()`` says which and why."""
+
+
+@dataclass
+class Summary:
+    run_dir: Path
+    exit_codes: dict[str, int]
+    failures: list[str]
+    interrupted: bool
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: get SIGTERM if the orchestrator dies (even by SIGKILL), so a
+    crash never leaves orphans."""
+    libc = ctypes.CDLL("libc.so.6", use_errno=True)
+    libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
+def default_run_dir(options: RunOptions) -> Path:
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    return REPO_ROOT / "runs" / f"{stamp}-{options.scenario}-s{options.seed}"
+
+
+class Team:
+    def __init__(self, options: RunOptions, run_dir: Path | None = None, echo: IO[str] | None = sys.stdout,
+                 argv: list[str] | None = None) -> None:
+        self.options = options
+        self.run_dir = Path(run_dir or options.out or default_run_dir(options)).resolve()
+        self.echo = echo
+        self.argv = argv or []
+        self.plan: RunPlan = build_plan(options, self.run_dir)  # ConfigError before anything starts
+        self.processes: list[ManagedProcess] = []
+        self.lease: DomainLease | None = None
+        self.monitor: Any = None
+        self.rss = RssSampler(lambda: [p.pid for p in self.processes if p.running])
+        self.started_wall: float | None = None
+        self.plant_started_wall: float | None = None
+        self.ended_wall: float | None = None
+        self.failures: list[str] = []
+        self.interrupted = False
+        self._stop = threading.Event()
+        self._finished: Summary | None = None
+
+    # -- start ------------------------------------------------------------------------------
+    @property
+    def domain_id(self) -> int:
+        assert self.lease is not None
+        return self.lease.domain_id
+
+    def _write_files(self) -> list[dict[str, Any]]:
+        for sub in ("params", "logs", "stats"):
+            (self.run_dir / sub).mkdir(parents=True, exist_ok=True)
+        save_csv(self.plan.scenario.trajectory(), self.run_dir / "reference.csv")
+        for kind, values in self.plan.params.items():
+            (self.run_dir / "params" / f"{kind}.yaml").write_text(
+                yaml.safe_dump({"/**": {"ros__parameters": values}}, sort_keys=False)
+            )
+        return [{"name": s.name, "nodes": list(s.nodes), "executor": s.executor}
+                for s in process_specs(self.plan, self.run_dir / "params")]
+
+    def _child_env(self) -> dict[str, str]:
+        env = dict(os.environ)
+        env.update({
+            "ROS_DOMAIN_ID": str(self.domain_id),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+            "ROS_STATIC_PEERS": "",
+            "RMW_IMPLEMENTATION": env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
+            STATS_DIR_ENV: str(self.run_dir / "stats"),
+            "ROS_LOG_DIR": str(self.run_dir / "logs" / "ros"),
+            "PYTHONUNBUFFERED": "1",
+            "RCUTILS_COLORIZED_OUTPUT": "0",
+        })
+        return env
+
+    def start(self) -> None:
+        if self.run_dir.exists() and any(self.run_dir.iterdir()):
+            raise ConfigError("out", f"{self.run_dir} exists and is not empty")
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.lease = lease_domain(self.options.domain_id)
+        specs = process_specs(self.plan, self.run_dir / "params")
+        write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
+        from roboat_bringup.ros.monitor import RunMonitor  # rclpy only from here on
+
+        self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant,
+                                  follow_clock=self.plan.lockstep)
+        env = self._child_env()
+        self.started_wall = time.monotonic()
+        for spec in specs:
+            args = ["--name", spec.name, "--executor", spec.executor]
+            for n in spec.nodes:
+                args += ["--node", n]
+            self.processes.append(ManagedProcess(
+                spec.name, python_argv("roboat_bringup.host", *args), env,
+                self.run_dir / "logs" / f"{spec.name}.log", echo=self.echo, preexec=_die_with_parent,
+            ))
+        self.rss.start()
+
+    def _check_children(self) -> None:
+        for p in self.processes:
+            code = p.poll()
+            if code is not None and not p.stopped_by_us:
+                raise TeamError(f"[{p.name}] ended unexpectedly ({describe_exit(code)}); see {p.log_path}")
+
+    def wait_ready(self, timeout_s: float = 90.0) -> None:
+        """Until every expected publisher and subscriber shows in the graph."""
+        expectations = graph_expectations(self.plan)
+        end = time.monotonic() + timeout_s
+        missing: list[str] = []
+        while time.monotonic() < end:
+            self._check_children()
+            missing = self.monitor.missing(expectations)
+            if not missing:
+                time.sleep(0.5)  # let the last participants' own discovery settle
+                return
+            if self._stop.is_set():
+                raise TeamError("stopped while waiting for the graph")
+            time.sleep(0.2)
+        raise TeamError(f"graph not ready after {timeout_s:.0f} s: {len(missing)} missing, e.g. {missing[:3]}")
+
+    def start_plant(self, timeout_s: float = 30.0) -> None:
+        if not self.plan.with_plant:
+            self.plant_started_wall = time.monotonic()
+            return
+        ok, message = self.monitor.start_plant(timeout_s)
+        if not ok:
+            raise TeamError(f"the plant did not start: {message}")
+        self.plant_started_wall = time.monotonic()
+
+    # -- follow -------------------------------------------------------------------------------
+    def request_stop(self) -> None:
+        self.interrupted = True
+        self._stop.set()
+
+    def wait_done(self, timeout_s: float | None = None, stall_s: float = 60.0, progress: Progress | None = None) -> bool:
+        """Until sim time reaches the duration (True), a stop request or the timeout (False).
+        Raises TeamError if a process fails or sim time stalls for ``stall_s``."""
+        trajectory = self.plan.scenario.trajectory()
+        end = None if timeout_s is None else time.monotonic() + timeout_s
+        last_t, last_change = None, time.monotonic()
+        while True:
+            self._check_children()
+            sim_t, truth = self.monitor.latest()
+            if sim_t != last_t:
+                last_t, last_change = sim_t, time.monotonic()
+            if progress is not None:
+                err = None
+                if truth is not None:
+                    ref = trajectory.sample(truth[0]).eta
+                    err = float(((truth[1][0] - ref[0]) ** 2 + (truth[1][1] - ref[1]) ** 2) ** 0.5)
+                progress.update(sim_t, err)
+            if sim_t is not None and sim_t >= self.plan.duration_s - 1e-6:
+                self.ended_wall = time.monotonic()
+                return True
+            if self._stop.is_set() or (end is not None and time.monotonic() > end):
+                self.ended_wall = time.monotonic()
+                return False
+            if time.monotonic() - last_change > stall_s:
+                raise TeamError(f"simulated time stalled at {sim_t} s for {stall_s:.0f} s")
+            time.sleep(0.05)
+
+    # -- stop ---------------------------------------------------------------------------------
+    def _group(self, name: str) -> str:
+        return name if name in ("plant", "recorder") else "robots"
+
+    def stop(self) -> dict[str, int]:
+        """Stop every process: plant, robots, recorder (SIGINT -> SIGTERM -> SIGKILL). Safe twice."""
+        codes: dict[str, int] = {}
+        for group in STOP_ORDER:
+            codes.update(stop_all([p for p in self.processes if self._group(p.name) == group]))
+        self.rss.stop()
+        if self.monitor is not None:
+            self.monitor.close()
+            self.monitor = None
+        if self.lease is not None:
+            self.lease.release()
+        return codes
+
+    def finish(self) -> Summary:
+        """Stop the team, check exit codes, make the bag whole, count drops, write the report."""
+        if self._finished is not None:
+            return self._finished
+        if self.ended_wall is None:
+            self.ended_wall = time.monotonic()
+        codes = self.stop()
+        for name, code in codes.items():
+            if code != 0:
+                self.failures.append(f"[{name}] {describe_exit(code)}")
+        stats = self._run_stats(codes)
+        (self.run_dir / "run_stats.json").write_text(json.dumps(stats, indent=2))
+        metrics: dict[str, Any] = {}
+        if self.options.record and (self.run_dir / "bag").exists():
+            bag_dir = self.run_dir / "bag"
+            mcaps = list(bag_dir.glob("*.mcap"))
+            if mcaps and not is_complete(mcaps[0]):
+                repair_bag(bag_dir)
+                self.failures.append("[recorder] bag was incomplete and has been repaired")
+            from roboat_bringup.report import make_report
+
+            try:
+                metrics = make_report(self.run_dir)
+            except Exception as err:  # noqa: BLE001 - a report failure must not hide the run
+                self.failures.append(f"[report] {type(err).__name__}: {err}")
+        self._finished = Summary(self.run_dir, codes, list(self.failures), self.interrupted, metrics)
+        return self._finished
+
+    def _run_stats(self, codes: dict[str, int]) -> dict[str, Any]:
+        from roboat_bringup.drops import count_drops
+
+        start = self.plant_started_wall or self.started_wall or time.monotonic()
+        wall = max(1e-9, (self.ended_wall or time.monotonic()) - start)
+        sim_t = None
+        if self.monitor is not None:
+            sim_t = self.monitor.latest()[0]
+        dropped, detail = count_drops(self.run_dir / "stats") if self.options.record else (None, {})
+        return {
+            "wall_s": wall,
+            "sim_s_seen": sim_t,
+            "peak_rss_mb": round(self.rss.peak_total_mb, 1),
+            "exit_codes": codes,
+            "messages_dropped": dropped,
+            "drops_by_topic": detail,
+            "interrupted": self.interrupted,
+        }
+
+
+def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.stdout, quiet: bool = False) -> int:
+    """``./scripts/roboat run``: 0 on success, 1 on a failed run, 2 on a bad configuration,
+    130 when interrupted (the bag and report are still finalised)."""
+    try:
+        team = Team(options, echo=None if quiet else echo, argv=argv)
+    except ConfigError as err:
+        print(f"roboat run: configuration error: {err}", file=sys.stderr)
+        return 2
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def on_signal(signum: int, _frame: object) -> None:
+        if not team.interrupted:
+            print(f"\nroboat run: {signal.Signals(signum).name}: stopping the team ...", file=sys.stderr, flush=True)
+        team.request_stop()
+
+    for sig in previous:
+        signal.signal(sig, on_signal)
+    progress = Progress(team.plan.duration_s, stream=echo)
+    try:
+        print(f"roboat run: {team.plan.scenario.name}, {team.plan.layout.robots} robots "
+              f"({'x'.join(map(str, (team.plan.layout.l, team.plan.layout.w)))}), seed {options.seed}, "
+              f"{options.mode}, noise {options.noise} -> {team.run_dir}", file=echo, flush=True)
+        team.start()
+        print(f"roboat run: ROS_DOMAIN_ID={team.domain_id}, {len(team.processes)} processes; waiting for the graph",
+              file=echo, flush=True)
+        team.wait_ready()
+        team.start_plant()
+        team.wait_done(progress=progress)
+    except TeamError as err:
+        team.failures.append(str(err))
+    except ConfigError as err:
+        print(f"roboat run: configuration error: {err}", file=sys.stderr)
+        team.stop()
+        return 2
+    finally:
+        progress.finish()
+        summary = team.finish()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    print_summary(summary, echo)
+    if summary.interrupted:
+        return 130
+    return 0 if summary.ok else 1
+
+
+def print_summary(summary: Summary, echo: IO[str]) -> None:
+    for failure in summary.failures:
+        print(f"roboat run: FAILED {failure}", file=sys.stderr)
+    m = summary.metrics
+    if m:
+        keys = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "consensus_force_rel_error",
+                "consensus_torque_rel_error", "min_wall_clearance_m", "rtf", "messages_recorded", "messages_dropped")
+        print("roboat run: " + ", ".join(f"{k} {m.get(k)}" for k in keys), file=echo)
+    print(f"roboat run: results in {summary.run_dir}", file=echo)

@@ -1,0 +1,151 @@
+"""Child processes the way ros2/launch's ExecuteLocal runs them.
+
+* Each child runs in its own session (its own process group), so a signal to the orchestrator's
+  terminal does not reach it directly and its whole group can be stopped.
+* Output: every line is prefixed ``[name]`` on the terminal (optional) and kept verbatim in
+  ``logs/<name>.log``.
+* :meth:`ManagedProcess.stop`: SIGINT, wait; SIGTERM, wait; SIGKILL - to the whole process group;
+  safe to call twice and from several threads.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import IO, Callable, Sequence
+
+STOP_TIMEOUTS_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
+
+
+class ManagedProcess:
+    def __init__(
+        self,
+        name: str,
+        argv: Sequence[str],
+        env: dict[str, str],
+        log_path: Path,
+        echo: IO[str] | None = None,
+        cwd: Path | None = None,
+        preexec: Callable[[], None] | None = None,
+    ) -> None:
+        self.name = name
+        self.argv = list(argv)
+        self.log_path = Path(log_path)
+        self._echo = echo
+        self._lock = threading.Lock()
+        self.stopped_by_us = False
+        self.log_path.parent.mkdir(parents=True, exist_ok=True)
+        self._log = open(self.log_path, "w", buffering=1)
+        self.proc = subprocess.Popen(
+            self.argv,
+            env=env,
+            cwd=cwd,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            preexec_fn=preexec,
+            text=True,
+            bufsize=1,
+        )
+        self.pid = self.proc.pid
+        self._reader = threading.Thread(target=self._pump, name=f"out-{name}", daemon=True)
+        self._reader.start()
+
+    def _pump(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self._log.write(line)
+            if self._echo is not None:
+                try:
+                    self._echo.write(f"[{self.name}] {line}")
+                    self._echo.flush()
+                except (OSError, ValueError):
+                    pass
+        self._log.flush()
+
+    def poll(self) -> int | None:
+        return self.proc.poll()
+
+    @property
+    def running(self) -> bool:
+        return self.proc.poll() is None
+
+    def _signal(self, sig: int) -> None:
+        try:
+            os.killpg(self.pid, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+    def stop(self, timeouts: tuple[float, float] = STOP_TIMEOUTS_S) -> int:
+        """Stop the process group: SIGINT -> SIGTERM -> SIGKILL. Returns the exit code."""
+        with self._lock:
+            if self.proc.poll() is None:
+                self.stopped_by_us = True
+                for sig, timeout in ((signal.SIGINT, timeouts[0]), (signal.SIGTERM, timeouts[1])):
+                    self._signal(sig)
+                    try:
+                        self.proc.wait(timeout=timeout)
+                        break
+                    except subprocess.TimeoutExpired:
+                        continue
+                if self.proc.poll() is None:
+                    self._signal(signal.SIGKILL)
+                    self.proc.wait()
+            # the group may hold grandchildren even after the leader exited
+            self._signal(signal.SIGKILL)
+            self._reader.join(timeout=2.0)
+            if not self._log.closed:
+                self._log.close()
+            return self.proc.returncode
+
+    def wait(self, timeout: float | None = None) -> int | None:
+        try:
+            return self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+
+def stop_all(processes: Sequence[ManagedProcess], timeouts: tuple[float, float] = STOP_TIMEOUTS_S) -> dict[str, int]:
+    """Stop several processes concurrently (a whole team stops in one timeout, not N)."""
+    codes: dict[str, int] = {}
+    threads = []
+    for p in processes:
+        t = threading.Thread(target=lambda p=p: codes.__setitem__(p.name, p.stop(timeouts)), daemon=True)
+        t.start()
+        threads.append(t)
+    for t in threads:
+        t.join()
+    return codes
+
+
+def python_argv(module: str, *args: str) -> list[str]:
+    return [sys.executable, "-m", module, *args]
+
+
+def describe_exit(code: int | None) -> str:
+    if code is None:
+        return "running"
+    if code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+def wait_any(processes: Sequence[ManagedProcess], timeout: float) -> ManagedProcess | None:
+    """The first process that ended unexpectedly within ``timeout`` seconds, or None."""
+    end = time.monotonic() + timeout
+    while True:
+        for p in processes:
+            if p.poll() is not None and not p.stopped_by_us:
+                return p
+        if time.monotonic() >= end:
+            return None
+        time.sleep(0.05)

@@ -1,0 +1,131 @@
+"""The recorder: every topic of the run, as raw CDR, into a rosbag2-compatible MCAP bag.
+
+Subscriptions take the serialized bytes (``raw=True``): nothing is deserialised or re-serialised.
+Expected topics are subscribed up front with the contract's QoS (so nothing published after the
+start is missed); others are discovered on a steady-clock timer and subscribed with a QoS that
+matches their publishers' offered QoS, as rosbag2 does. Log times are the node clock (simulated
+time in lockstep runs). At shutdown the bag is closed and what was received per topic is written to
+``$ROBOAT_STATS_DIR/recorder.received.json`` for the orchestrator's drop check.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Infinite
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from roboat_bringup.bag import qos_yaml
+from roboat_bringup.bag.writer import BagWriter
+from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
+from roboat_model import contract
+from roboat_model.ros.node import ContractNode
+from roboat_model.ros.qos import message_class
+from roboat_model.ros.runner import STATS_DIR_ENV, main_single
+
+class RecorderNode(ContractNode):
+    def __init__(self, namespace: str = "", **kwargs: Any) -> None:
+        super().__init__("recorder", namespace=namespace, **kwargs)
+        self.config = recorder_config(self.declare_specs(PARAM_SPECS))
+        self.bag = BagWriter(Path(self.config.output_dir), flush_period_s=self.config.flush_period_s)
+        self.received: dict[str, int] = {}
+        self._subs: dict[str, Any] = {}
+        for name, msg_type in self.config.topics:
+            self._subscribe(name, msg_type, self._contract_qos(name))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.config.discovery_period_s, self._discover, clock=steady)
+
+    # -- subscriptions ----------------------------------------------------------------------
+    def _contract_qos(self, name: str) -> QoSProfile:
+        key = next((t.qos for t in contract.TOPICS if _matches(t, name)), "state")
+        spec = contract.QOS[key]
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=self.config.queue_depth,
+            reliability=ReliabilityPolicy.RELIABLE if spec.reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
+            durability=(
+                DurabilityPolicy.TRANSIENT_LOCAL if spec.durability == "transient_local" else DurabilityPolicy.VOLATILE
+            ),
+        )
+
+    def _subscribe(self, name: str, msg_type: str, qos: QoSProfile) -> None:
+        if name in self._subs or self.config.excluded(name):
+            return
+        self.received.setdefault(name, 0)
+        self._subs[name] = self.create_subscription(
+            message_class(msg_type), name, lambda data, n=name, t=msg_type: self._on_message(n, t, data), qos,
+            raw=True,
+        )
+
+    def _discover(self) -> None:
+        if not self.config.record_all:
+            return
+        for name, types in self.get_topic_names_and_types():
+            if name in self._subs or self.config.excluded(name) or len(types) != 1:
+                continue
+            infos = self.get_publishers_info_by_topic(name)
+            if not infos:
+                continue
+            self._subscribe(name, types[0], _adapted_qos(infos, self.config.queue_depth))
+
+    # -- writing ------------------------------------------------------------------------------
+    def _on_message(self, name: str, msg_type: str, data: bytes) -> None:
+        if name not in self.bag.topics:
+            infos = self.get_publishers_info_by_topic(name)
+            offered = [_offered(i.qos_profile) for i in infos]
+            type_hash = str(infos[0].topic_type_hash) if infos else ""
+            self.bag.add_topic(name, msg_type, offered, type_hash)
+        now_ns = self.get_clock().now().nanoseconds
+        self.bag.write(name, data, now_ns)
+        self.received[name] += 1
+
+    def on_shutdown(self) -> None:
+        self.bag.close()
+        directory = os.environ.get(STATS_DIR_ENV)
+        if directory:
+            path = Path(directory) / "recorder.received.json"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(self.received, indent=1, sort_keys=True))
+
+
+def _matches(spec: contract.TopicSpec, name: str) -> bool:
+    if not spec.per_robot:
+        return spec.name == name
+    parts = name.strip("/").split("/", 1)
+    return len(parts) == 2 and parts[0].startswith("r") and parts[0][1:].isdigit() and parts[1] == spec.name
+
+
+def _offered(qos: QoSProfile) -> dict[str, Any]:
+    def dur(d: Any) -> dict[str, int]:
+        ns = d.nanoseconds
+        return qos_yaml.duration(ns // 1_000_000_000, ns % 1_000_000_000, d == Infinite)
+
+    return qos_yaml.qos_dict(
+        history=int(qos.history), depth=qos.depth, reliability=int(qos.reliability),
+        durability=int(qos.durability), liveliness=int(qos.liveliness),
+        deadline=dur(qos.deadline), lifespan=dur(qos.lifespan), lease=dur(qos.liveliness_lease_duration),
+    )
+
+
+def _adapted_qos(infos: list[Any], depth: int) -> QoSProfile:
+    """rosbag2's adaptation: reliable only if every publisher offers it, transient_local likewise."""
+    reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+    latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+def main() -> None:
+    main_single(RecorderNode, "recorder", executor="events")
+
+
+if __name__ == "__main__":
+    main()

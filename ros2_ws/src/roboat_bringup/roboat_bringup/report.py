@@ -1,0 +1,81 @@
+"""``DIR/metrics.json`` and ``DIR/report/*.png`` of a recorded run (``./scripts/roboat report DIR``).
+
+Everything comes from the bag, the manifest and ``run_stats.json`` (what the orchestrator measured
+while it ran), so a report can be regenerated at any time.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from roboat_bringup import figures
+from roboat_bringup.geometry import footprint_clearance
+from roboat_bringup.metrics import consensus_errors, follower_share, percentile, rounded, tracking_errors, velocity_errors
+from roboat_bringup.run_data import read_run
+from roboat_bringup.scenarios import get_scenario
+
+TIMING_FIELDS = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
+
+
+def _solve_times(run_dir: Path, diagnostics: list[tuple[float, str, dict[str, str]]]) -> list[float]:
+    path = run_dir / "stats" / "nmpc_solve_ms.json"
+    if path.exists():
+        return [float(v) for v in json.loads(path.read_text())]
+    values = []
+    for _t, name, kv in diagnostics:
+        if "leader" in name and "solve_ms" in kv:
+            try:
+                values.append(float(kv["solve_ms"]))
+            except ValueError:
+                pass
+    return values
+
+
+def make_report(run_dir: Path) -> dict[str, Any]:
+    run_dir = Path(run_dir)
+    manifest = json.loads((run_dir / "manifest.json").read_text())
+    stats = json.loads((run_dir / "run_stats.json").read_text()) if (run_dir / "run_stats.json").exists() else {}
+    data = read_run(run_dir)
+    module = manifest["module_params"]
+    size = (module["length_a_m"], module["width_b_m"])
+    scenario = get_scenario(manifest["scenario"])
+    walls = [np.asarray(w) for w in scenario.walls]
+    metrics: dict[str, Any] = {
+        "scenario": manifest["scenario"],
+        "robots": manifest["layout"]["robots"],
+        "layout": manifest["layout"]["name"],
+        "seed": manifest["seed"],
+        "mode": manifest["mode"],
+        "noise": manifest["noise"],
+        "tracking_point": "structure centre of mass (ground truth vs reference)",
+        "duration_s": float(data.truth_t[-1] - data.truth_t[0]) if len(data.truth_t) else None,
+    }
+    wall_s = stats.get("wall_s")
+    metrics["wall_s"] = wall_s
+    metrics["rtf"] = (metrics["duration_s"] / wall_s) if (wall_s and metrics["duration_s"]) else None
+    if data.reference is not None and len(data.truth_t):
+        metrics.update(tracking_errors(data.truth_t, data.truth_eta, data.reference))
+        metrics.update(velocity_errors(data.truth_t, data.truth_nu, data.reference))
+    metrics.update(consensus_errors(data.wrench))
+    metrics["follower_force_share"] = follower_share(data.wrench)
+    clearance = footprint_clearance(data.modules_eta[::5], *size, walls) if walls else None
+    metrics["min_wall_clearance_m"] = clearance
+    solves = _solve_times(run_dir, data.diagnostics)
+    metrics["nmpc_solve_ms_median"] = percentile(solves, 50)
+    metrics["nmpc_solve_ms_p99"] = percentile(solves, 99)
+    metrics["messages_recorded"] = data.message_count
+    metrics["messages_dropped"] = stats.get("messages_dropped")
+    metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
+    metrics = rounded(metrics)
+    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    out = run_dir / "report"
+    out.mkdir(exist_ok=True)
+    figures.trajectory(data, walls, size, out / "trajectory.png")
+    figures.orientation(data, out / "orientation.png")
+    figures.velocities(data, out / "velocities.png")
+    figures.forces(data, out / "forces.png")
+    return metrics

@@ -1,0 +1,99 @@
+"""The orchestrator's own node: watches the graph, starts the plant, follows sim time and the
+structure's ground truth for the progress line. It is not a robot: it may read /sim/... ."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import rclpy
+from nav_msgs.msg import Odometry
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+
+from roboat_model import contract
+from roboat_model.ros.convert import pose_to_eta, to_sec
+from roboat_model.ros.qos import qos_profile
+
+
+class RunMonitor:
+    def __init__(self, domain_id: int, follow_truth: bool, follow_clock: bool) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = Node("orchestrator", context=self.context)
+        self._lock = threading.Lock()
+        self.sim_time_s: float | None = None
+        self.truth: tuple[float, list[float]] | None = None  # (stamp, eta)
+        if follow_clock:
+            self.node.create_subscription(Clock, "/clock", self._on_clock, qos_profile("clock"))
+        if follow_truth:
+            self.node.create_subscription(
+                Odometry, contract.topic_name("truth_structure"), self._on_truth, qos_profile("state")
+            )
+        self._start = self.node.create_client(Trigger, "/sim/start")
+        self._executor = SingleThreadedExecutor(context=self.context)
+        self._executor.add_node(self.node)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, name="monitor", daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self._executor.spin_once(timeout_sec=0.05)
+            except Exception:  # noqa: BLE001 - the context was shut down under us
+                return
+
+    def _on_clock(self, msg: Clock) -> None:
+        with self._lock:
+            self.sim_time_s = to_sec(msg.clock)
+
+    def _on_truth(self, msg: Odometry) -> None:
+        with self._lock:
+            self.truth = (to_sec(msg.header.stamp), pose_to_eta(msg.pose.pose).tolist())
+            if self.sim_time_s is None or self.truth[0] > self.sim_time_s:
+                self.sim_time_s = self.truth[0]
+
+    def latest(self) -> tuple[float | None, tuple[float, list[float]] | None]:
+        with self._lock:
+            return self.sim_time_s, self.truth
+
+    # -- graph --------------------------------------------------------------------------------
+    def missing(self, expectations: dict[str, tuple[int, int]]) -> list[str]:
+        """What the graph does not show yet, as 'topic: 0/1 publishers' lines."""
+        gaps = []
+        for topic_name, (pubs, subs) in expectations.items():
+            have_pub = self.node.count_publishers(topic_name)
+            have_sub = self.node.count_subscribers(topic_name)
+            if have_pub < pubs:
+                gaps.append(f"{topic_name}: {have_pub}/{pubs} publishers")
+            elif have_sub < subs:
+                gaps.append(f"{topic_name}: {have_sub}/{subs} subscribers")
+        return gaps
+
+    def start_plant(self, timeout_s: float) -> tuple[bool, str]:
+        """Call /sim/start until it succeeds (the plant refuses while its publishers are unmatched)."""
+        end = time.monotonic() + timeout_s
+        message = "service /sim/start not available"
+        while time.monotonic() < end:
+            if not self._start.wait_for_service(timeout_sec=0.5):
+                continue
+            future = self._start.call_async(Trigger.Request())
+            while not future.done() and time.monotonic() < end:
+                time.sleep(0.02)
+            if future.done() and future.result() is not None:
+                if future.result().success:
+                    return True, future.result().message
+                message = future.result().message
+            time.sleep(0.2)
+        return False, message
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        self._executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)

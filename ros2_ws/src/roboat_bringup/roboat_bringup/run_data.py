@@ -1,0 +1,124 @@
+"""A recorded run as numpy arrays, read from its bag with the ``rosbags`` reader (pure Python:
+a run's report can be regenerated on a machine without ROS)."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+
+from roboat_model.trajectory import Trajectory
+from roboat_model.trajectory_io import load_csv
+
+_ROBOT = re.compile(r"^/r(\d+)/(.+)$")
+
+
+def _t(stamp) -> float:  # noqa: ANN001 - rosbags message
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _yaw(q) -> float:  # noqa: ANN001
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+@dataclass
+class Series:
+    t: list[float] = field(default_factory=list)
+    v: list[list[float]] = field(default_factory=list)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self.t:
+            return np.zeros(0), np.zeros((0, 3))
+        t, v = np.asarray(self.t), np.asarray(self.v, dtype=float)
+        order = np.argsort(t, kind="stable")
+        return t[order], v[order]
+
+
+@dataclass
+class RunData:
+    truth_t: np.ndarray
+    truth_eta: np.ndarray  # structure centre of mass, map
+    truth_nu: np.ndarray
+    modules_t: np.ndarray
+    modules_eta: np.ndarray  # T x N x 3
+    wrench: dict[int, tuple[np.ndarray, np.ndarray]]  # robot -> (t, [X, Y, N])
+    measured_nu: dict[int, tuple[np.ndarray, np.ndarray]]  # robot -> (t, [u, v, r]) from lidar/odom
+    reference: Trajectory | None
+    message_count: int
+    diagnostics: list[tuple[float, str, dict[str, str]]]
+
+
+WANTED = ("/sim/structure/odom", "/sim/modules/poses", "/r1/reference", "/diagnostics")
+
+
+def read_run(run_dir: Path) -> RunData:
+    bag = Path(run_dir) / "bag"
+    truth, meas, wrench = Series(), defaultdict(Series), defaultdict(Series)
+    mod_t: list[float] = []
+    mod_eta: list[list[list[float]]] = []
+    reference = None
+    diagnostics: list[tuple[float, str, dict[str, str]]] = []
+    with AnyReader([bag]) as reader:
+        total = reader.message_count
+        conns = []
+        for c in reader.connections:
+            m = _ROBOT.match(c.topic)
+            if c.topic in WANTED or (m and m.group(2) in ("wrench", "lidar/odom")):
+                conns.append(c)
+        for conn, _log_ns, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            topic = conn.topic
+            if topic == "/sim/structure/odom":
+                p, tw = msg.pose.pose, msg.twist.twist
+                truth.t.append(_t(msg.header.stamp))
+                truth.v.append([p.position.x, p.position.y, _yaw(p.orientation), tw.linear.x, tw.linear.y, tw.angular.z])
+            elif topic == "/sim/modules/poses":
+                mod_t.append(_t(msg.header.stamp))
+                mod_eta.append([[p.position.x, p.position.y, _yaw(p.orientation)] for p in msg.poses])
+            elif topic == "/r1/reference":
+                reference = _trajectory(msg)
+            elif topic == "/diagnostics":
+                for st in msg.status:
+                    diagnostics.append((_t(msg.header.stamp), st.name, {kv.key: kv.value for kv in st.values}))
+            else:
+                k, what = _ROBOT.match(topic).groups()
+                if what == "wrench":
+                    w = msg.wrench
+                    wrench[int(k)].t.append(_t(msg.header.stamp))
+                    wrench[int(k)].v.append([w.force.x, w.force.y, w.torque.z])
+                else:
+                    tw = msg.twist.twist
+                    meas[int(k)].t.append(_t(msg.header.stamp))
+                    meas[int(k)].v.append([tw.linear.x, tw.linear.y, tw.angular.z])
+    if reference is None and (Path(run_dir) / "reference.csv").exists():
+        reference = load_csv(Path(run_dir) / "reference.csv")
+    tt, tv = truth.arrays()
+    order = np.argsort(mod_t, kind="stable") if mod_t else []
+    return RunData(
+        truth_t=tt, truth_eta=tv[:, :3] if len(tv) else np.zeros((0, 3)), truth_nu=tv[:, 3:] if len(tv) else np.zeros((0, 3)),
+        modules_t=np.asarray(mod_t)[order] if mod_t else np.zeros(0),
+        modules_eta=np.asarray(mod_eta, dtype=float)[order] if mod_eta else np.zeros((0, 0, 3)),
+        wrench={k: s.arrays() for k, s in sorted(wrench.items())},
+        measured_nu={k: s.arrays() for k, s in sorted(meas.items())},
+        reference=reference, message_count=total, diagnostics=diagnostics,
+    )
+
+
+def _trajectory(msg) -> Trajectory | None:  # noqa: ANN001
+    rows = []
+    for p in msg.points:
+        if not p.transforms or not p.velocities:
+            return None
+        tf, tw = p.transforms[0], p.velocities[0]
+        rows.append([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9, tf.translation.x, tf.translation.y,
+                     _yaw(tf.rotation), tw.linear.x, tw.linear.y, tw.angular.z])
+    if len(rows) < 2:
+        return None
+    data = np.asarray(rows)
+    start = _t(msg.header.stamp)
+    return Trajectory(data[:, 0] + start, data[:, 1:4], data[:, 4:7])

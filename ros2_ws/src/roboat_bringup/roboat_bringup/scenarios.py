@@ -1,0 +1,123 @@
+"""The scenarios ``./scripts/roboat run --scenario NAME`` knows.
+
+* ``parallel3``, ``series3`` - the paper's experiments: three modules side by side / in tandem in a
+  12 x 6 m arena of a swimming pool; a trajectory with translations, a rotation in place and a
+  combined translation + rotation. The pool's walls are the arena's edges (origin at a corner).
+* ``canal65`` - the paper's simulation: 64 followers in an 8 x 8 array with the leader attached at
+  the front, through a narrow canal with a bend that forces the structure to rotate; position,
+  heading and velocity all tracked; the canal's walls are data (two polylines).
+
+Every reference describes the structure's centre of mass (the leader of the 3-module presets sits
+there; for canal65 the leader refers its estimate to the centre with its known offset).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, Callable
+
+import numpy as np
+
+from roboat_model.errors import ConfigError
+from roboat_model.trajectory import Trajectory, TrajectoryBuilder
+
+Polyline = tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    layout: str
+    duration_s: float
+    trajectory: Callable[[], Trajectory]
+    walls: tuple[Polyline, ...] = ()
+    # per node type parameter values the scenario needs (e.g. lower sensor rates for 65 robots)
+    params: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def start_pose(self) -> list[float]:
+        return [float(v) for v in self.trajectory().eta[0]]
+
+
+POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
+
+
+@lru_cache(maxsize=None)
+def pool_trajectory() -> Trajectory:
+    return (
+        TrajectoryBuilder((2.5, 1.8, 0.0))
+        .hold(3.0)
+        .move(6.0, 0.0, 0.0, 24.0)  # surge along the pool
+        .hold(2.0)
+        .move(0.0, 0.0, math.pi / 2, 18.0)  # rotation in place
+        .hold(2.0)
+        .move(0.0, 2.4, 0.0, 14.0)  # surge again, now along the pool's width
+        .hold(2.0)
+        .move(-6.0, 0.0, -math.pi / 2, 30.0)  # back along the pool while turning back
+        .hold(5.0)
+        .build()
+    )
+
+
+CANAL_HALF_WIDTH_M = 3.5
+CANAL_PIECES = (("line", 20.0, 0.0), ("arc", 12.0, math.pi / 2), ("line", 20.0, 0.0))
+
+
+@lru_cache(maxsize=None)
+def canal_trajectory() -> Trajectory:
+    return (
+        TrajectoryBuilder((6.0, 0.0, 0.0))
+        .hold(3.0)
+        .path(CANAL_PIECES, speed=0.4, ramp_s=10.0)
+        .hold(5.0)
+        .build()
+    )
+
+
+@lru_cache(maxsize=None)
+def canal_walls() -> tuple[Polyline, Polyline]:
+    """The canal's banks: the centreline (extended 8 m before and after) offset by +-half width."""
+    centre = TrajectoryBuilder((-2.0, 0.0, 0.0), dt=0.05).path(
+        (("line", 28.0, 0.0), ("arc", 12.0, math.pi / 2), ("line", 28.0, 0.0)), speed=1.0, ramp_s=1.0
+    ).build()
+    xy, psi = centre.eta[:, :2], centre.eta[:, 2]
+    normal = np.column_stack([-np.sin(psi), np.cos(psi)])
+    keep = slice(None, None, 10)
+    left = xy + CANAL_HALF_WIDTH_M * normal
+    right = xy - CANAL_HALF_WIDTH_M * normal
+    as_tuple = lambda pts: tuple((round(float(x), 4), round(float(y), 4)) for x, y in pts[keep])  # noqa: E731
+    return as_tuple(left), as_tuple(right)
+
+
+SCENARIOS: dict[str, Scenario] = {
+    s.name: s
+    for s in (
+        Scenario(
+            "parallel3",
+            "paper experiment: 3 modules in parallel (l=1, w=3) in the 12 x 6 m pool",
+            "parallel3", pool_trajectory().duration_s, pool_trajectory, (POOL,),
+        ),
+        Scenario(
+            "series3",
+            "paper experiment: 3 modules in series (l=3, w=1) in the 12 x 6 m pool",
+            "series3", pool_trajectory().duration_s, pool_trajectory, (POOL,),
+        ),
+        Scenario(
+            "canal65",
+            "paper simulation: 8 x 8 followers + the leader at the front through a canal with a 90 deg bend",
+            "canal65", canal_trajectory().duration_s, canal_trajectory, canal_walls(),
+            params={"plant": {"imu_rate_hz": 20.0}},
+        ),
+    )
+}
+
+DEFAULT_SCENARIO = "parallel3"
+
+
+def get_scenario(name: str) -> Scenario:
+    if name not in SCENARIOS:
+        raise ConfigError("scenario", f"unknown scenario {name!r} (known: {', '.join(SCENARIOS)})")
+    return SCENARIOS[name]

@@ -1,0 +1,61 @@
+"""Which processes a run starts, with which nodes, and what the ROS graph must show before the
+plant may start (pure)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from roboat_bringup.run_config import RunPlan
+from roboat_model import contract
+from roboat_model.layout import robot_namespace
+
+
+@dataclass(frozen=True)
+class ProcessSpec:
+    name: str
+    nodes: tuple[str, ...]  # "type@namespace=params.yaml"
+    executor: str
+
+
+def process_specs(plan: RunPlan, params_dir: Path) -> list[ProcessSpec]:
+    def node(kind: str, namespace: str) -> str:
+        return f"{kind}@{namespace}={params_dir / (kind + '.yaml')}"
+
+    specs = []
+    if plan.options.record:
+        specs.append(ProcessSpec("recorder", (node("recorder", ""),), "events"))
+    for group in plan.robot_groups:
+        nodes = []
+        for k in group:
+            ns = robot_namespace(k)
+            nodes += [node("ekf", ns), node("leader" if k == 1 else "follower", ns)]
+        name = robot_namespace(group[0]) if len(group) == 1 else f"robots-{group[0]}-{group[-1]}"
+        specs.append(ProcessSpec(name, tuple(nodes), "single" if len(group) == 1 else "events"))
+    if plan.with_plant:
+        specs.append(ProcessSpec("plant", (node("plant", "sim"),), "single"))
+    return specs
+
+
+def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
+    """topic -> (minimum publishers, minimum subscribers) once every process is up."""
+    rec = 1 if plan.options.record else 0
+    expect: dict[str, tuple[int, int]] = {}
+    for k in range(1, plan.layout.robots + 1):
+        follower = k > 1
+        expect[contract.topic_name("imu", k)] = (1, 1 + rec)
+        expect[contract.topic_name("lidar_odom", k)] = (1, 1 + rec)
+        expect[contract.topic_name("thrust_command", k)] = (1, 1 + rec)
+        expect[contract.topic_name("ekf_odom", k)] = (1, 1 + rec)
+        expect[contract.topic_name("ekf_accel", k)] = (1, (1 if follower else 0) + rec)
+        expect[contract.topic_name("wrench", k)] = (1, rec)
+    expect[contract.topic_name("reference", 1)] = (1, rec)
+    expect[contract.topic_name("nmpc_path", 1)] = (1, rec)
+    if plan.with_plant:
+        for key in ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust"):
+            expect[contract.topic_name(key)] = (1, rec)
+        if plan.lockstep:
+            expect[contract.topic_name("clock")] = (1, 1)
+    elif plan.lockstep:
+        expect[contract.topic_name("clock")] = (1, 0)  # the external plant must serve /clock
+    return expect

@@ -1,0 +1,147 @@
+"""A pure closed-loop simulation of a team: the structure, a prescribed leader wrench and N - 1
+follower controllers, each seeing only the velocity and its rate at its own offset.
+
+No ROS and no estimator: it isolates the law (tests, ``bench.py``). Per control period k:
+
+1. every follower measures nu_i = nu + omega x r_i and nu_dot_i at t_k (``roboat_model.kinematics``
+   with the layout's offsets), optionally with Gaussian noise (the paper's: std 0.316 on velocity,
+   0.173 on acceleration). nu_dot is the left limit at t_k, i.e. the rate the previous period's
+   wrenches produced - what the last IMU sample of that period measures;
+2. each :class:`~roboat_follower.controller.FollowerController` commands its wrench for [t_k, t_k+T);
+   the leader applies the prescribed wrench (through the same allocation);
+3. the structure (``plant_model``: the paper's model, or the composite rigid body) integrates
+   [t_k, t_k + T] with the total wrench of eq. NForce held, by the Gauss-Legendre method.
+
+The followers' model is the paper's structure model scaled by ``model_scale`` (alpha); the plant's
+is unscaled, so alpha is the followers' model error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from roboat_model.allocation import ThrustAllocator
+from roboat_model.integrators import gauss_legendre2_step
+from roboat_model.kinematics import local_velocity, local_velocity_rate
+from roboat_model.layout import Layout
+from roboat_model.params import ModuleParams
+from roboat_model.structure import composite_structure_model, paper_structure_model, structure_wrench
+from roboat_model.vessel import nu_dot, state_derivative
+
+from roboat_follower.controller import FollowerController
+from roboat_follower.follower_config import follower_config
+
+PAPER_VELOCITY_NOISE_STD = 0.316  # sqrt(0.1): the paper's N(0, 0.1 I3) on measured velocities
+PAPER_ACCEL_NOISE_STD = 0.173  # sqrt(0.03): N(0, 0.03 I3) on measured accelerations
+PAPER_ACTUATION_NOISE_STD = 0.316  # sqrt(0.1): N(0, 0.1 I3) on the applied force and torque
+
+Wrench = Callable[[float], np.ndarray]
+
+
+def constant(wrench: tuple[float, float, float]) -> Wrench:
+    value = np.asarray(wrench, dtype=float)
+    return lambda _t: value
+
+
+@dataclass(frozen=True)
+class Scenario:
+    layout: Layout
+    duration_s: float = 20.0
+    leader_wrench: Wrench = field(default_factory=lambda: constant((4.0, 1.5, 0.8)))  # [N, N, N m]
+    law: str = "paper"
+    convergence_gain: float = 1.0
+    model_scale: float = 1.0  # alpha: followers' model / plant's model
+    plant_model: str = "paper"  # "paper" | "composite"
+    control_rate_hz: float = 10.0
+    velocity_noise_std: float = 0.0  # on each component of nu_i [m/s, m/s, rad/s]
+    accel_noise_std: float = 0.0  # on each component of nu_dot_i
+    actuation_noise_std: float = 0.0  # on each follower's applied wrench [N, N, N m]
+    seed: int = 0
+    substeps: int = 1  # Gauss-Legendre steps per control period
+
+
+@dataclass(frozen=True)
+class ClosedLoopResult:
+    t_s: np.ndarray  # (K,) command times t_k
+    leader: np.ndarray  # (K, 3) the leader's applied wrench
+    followers: np.ndarray  # (K, N - 1, 3) the followers' commanded (achieved B f) wrenches
+    nu: np.ndarray  # (K, 3) the structure's velocity at t_k
+
+    def relative_errors(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per period, the worst follower's force error |F_i - F_L| / |F_L| and torque error
+        |N_i - N_L| / |N_L| (a zero leader force or torque is left out: NaN)."""
+        diff = self.followers - self.leader[:, None, :]
+        f_lead = np.linalg.norm(self.leader[:, :2], axis=1)
+        t_lead = np.abs(self.leader[:, 2])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            force = np.max(np.linalg.norm(diff[:, :, :2], axis=2), axis=1) / f_lead
+            torque = np.max(np.abs(diff[:, :, 2]), axis=1) / t_lead
+        force[f_lead == 0.0] = np.nan
+        torque[t_lead == 0.0] = np.nan
+        return force, torque
+
+    def convergence_time_s(self, tolerance: float = 0.05) -> float:
+        """First t_k from which every follower stays within ``tolerance`` (inf if never)."""
+        force, torque = self.relative_errors()
+        worst = np.fmax(force, torque)
+        outside = np.nonzero(~(worst <= tolerance))[0]
+        if outside.size == 0:
+            return float(self.t_s[0])
+        if outside[-1] == len(worst) - 1:
+            return float("inf")
+        return float(self.t_s[outside[-1] + 1])
+
+
+def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
+    layout = scenario.layout
+    dims = layout.dims(module)
+    if scenario.plant_model == "paper":
+        truth = paper_structure_model(module, dims)
+    elif scenario.plant_model == "composite":
+        truth = composite_structure_model(module, layout)
+    else:
+        raise ValueError(f"plant_model must be 'paper' or 'composite', got {scenario.plant_model!r}")
+    offsets = layout.offsets(module)
+    config = follower_config({
+        "robots": layout.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
+        "law": scenario.law, "convergence_gain": scenario.convergence_gain,
+        "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
+    })
+    followers = [FollowerController(config, module) for _ in range(layout.robots - 1)]
+    leader_alloc = ThrustAllocator(module)
+    rng = np.random.default_rng(scenario.seed)
+    period_s = config.period_s
+    period_ns = round(1e9 * period_s)
+    steps = int(round(scenario.duration_s / period_s))
+    h = period_s / scenario.substeps
+
+    q = np.zeros(6)
+    tau_prev = np.zeros(3)
+    out_t, out_lead, out_fol, out_nu = [], [], [], []
+    for k in range(steps):
+        t = k * period_s
+        nu = q[3:].copy()
+        rate = nu_dot(truth, nu, tau_prev)
+        noise = rng.normal(size=(len(followers), 3, 3))
+        lead = leader_alloc.allocate(scenario.leader_wrench(t)).wrench
+        wrenches = [lead]
+        for i, follower in enumerate(followers):
+            r = offsets[i + 1]
+            nu_i = local_velocity(nu, r) + scenario.velocity_noise_std * noise[i, 0]
+            nu_dot_i = local_velocity_rate(rate, r) + scenario.accel_noise_std * noise[i, 1]
+            wrenches.append(follower.command(k * period_ns, nu_i, nu_dot_i).wrench)
+        commanded = np.array(wrenches)
+        applied = commanded.copy()
+        applied[1:] += scenario.actuation_noise_std * noise[:, 2]
+        tau = structure_wrench(offsets, applied)
+        for j in range(scenario.substeps):
+            q = gauss_legendre2_step(lambda _t, y: state_derivative(truth, y, tau), t + j * h, q, h)
+        tau_prev = tau
+        out_t.append(t)
+        out_lead.append(lead)
+        out_fol.append(commanded[1:])
+        out_nu.append(nu)
+    return ClosedLoopResult(np.array(out_t), np.array(out_lead), np.array(out_fol), np.array(out_nu))

@@ -1,0 +1,157 @@
+"""The followers' consensus law (paper eq. DistributedControlLawWithLocalMeasurement) in discrete time,
+and its analysis.
+
+Notation (Fossen, as in ``roboat_model.vessel``), SI units, body axes of the robot (headings of all
+modules are aligned, so every robot's body axes are the structure's):
+
+  nu_i     = [u_i, v_i, r_i]   robot i's own local body velocity            [m/s, m/s, rad/s]
+  nu_dot_i                     the rates of those components                 [m/s^2, m/s^2, rad/s^2]
+  d_i      = [X_i, Y_i, N_i]   robot i's wrench (the paper's d_i = [F_i, tau_i])  [N, N, N m]
+  M_g, C_g, D_g                the structure model of eqs. Nmassmatrix, NCoriolis, Ndrag, built from
+                               what Assumption 1 gives (N, l*a, w*b): paper_structure_model
+  S_i = M_g nu_dot_i + C_g(nu_i) nu_i + D_g nu_i
+                               robot i's measurement of the structure's total wrench sum_j d_j
+                               (eq. NRobotDynamics; the term sum_j r_j x F_j of eq. NForce is left
+                               out, as in the paper: it vanishes at consensus since sum_j r_j = 0)
+
+Continuous law (eq. DistributedControlLawWithLocalMeasurement = eq. ConsensusLaw with the sum
+measured):   d_i' = S_i - N d_i.
+
+Discrete time. The command for the control period [t_k, t_k + T) is computed at t_k from S_i[k],
+measured at t_k; it describes the wrenches of the period just ended. Both laws offered here are
+the same "share" update, d_i moving a fraction g of the way to its share S_i / N of the total:
+
+  d_i[k] = d_i[k-1] + g (S_i[k] / N - d_i[k-1])                         (share update)
+
+* ``paper``: the law's exact solution over dt with S_i held (it is linear in d_i), i.e.
+  ``roboat_model.integrators.linear_decay_step`` with rate N, which is the share update with
+  g = 1 - exp(-N dt). (RKF45, the paper's integrator, converges to this same solution.) Explicit
+  Euler would be g = N dt, unstable for N dt > 2 (N > 20 at 10 Hz): see ``euler_gain``.
+* ``discrete``: the share update with a chosen gain g = ``convergence_gain`` in (0, 1] per control
+  period T (for another dt, g_dt = 1 - (1 - g)^(dt / T)). g = 1 is deadbeat: d_i = S_i / N, the
+  followers agree after one period.
+
+Analysis (N - 1 followers, constant leader wrench d_L, followers' model = alpha x the plant's, ideal
+measurement S[k] = alpha sum_j d_j[k-1]; rho = (N - 1) / N, beta = N - alpha (N - 1)):
+
+* disagreement between followers: pole 1 - g (exp(-N T) for ``paper``; 0 for g = 1);
+* common mode (the followers' distance to their steady wrench): pole lambda = 1 - g beta / N,
+  = 1 - g / N at alpha = 1;
+* steady wrench d_f = alpha d_L / beta = alpha / (N - alpha (N - 1)) d_L, for every g: it depends
+  only on the law's fixed point S = N d_i, so no variant of the law removes it;
+* stable iff |1 - g| < 1 and 0 < g beta / N < 2: alpha < N / (N - 1) always (1.6 % above 1 at
+  N = 65: the loop's DC gain alpha rho reaches 1), and alpha > (N - 2 N / g) / (N - 1), which only
+  binds for g > 1. With one extra period of latency in S (an estimator's or a thruster's lag) the
+  common mode obeys z^2 - (1 - g) z - g alpha rho = 0, stable only for g < 2 / (1 + alpha rho) ~ 1:
+  that is why ``convergence_gain`` is limited to 1;
+* convergence at alpha = 1 from rest: the error to d_L is lambda^k after k periods, so the 5 %
+  time is ceil(ln 0.05 / ln lambda) periods (``convergence_periods``).
+
+At 10 Hz: N = 3 -> ``paper`` 3.4 s, ``discrete`` (g = 1) 0.8 s; N = 65 -> both 19.4 s (lambda =
+1 - 1/N up to 1e-5). The slow convergence at large N is not the integration's: the first-order
+bound is lambda >= 1 - 2 / N for any stable share gain, and a search over finite-memory laws (up to
+6 taps, ``bench.py``'s ``fir_latency_search``) that also stay stable with one extra period of
+latency found none faster than 1 - 1 / N. The measured sum of N wrenches carries each follower's
+own wrench with weight 1 / N; the followers can only agree as fast as that information loop allows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from roboat_model.integrators import linear_decay_step
+from roboat_model.vessel import Dof3Model, coriolis_matrix, damping_matrix, mass_matrix
+
+LAWS = ("paper", "discrete")
+
+
+def structure_wrench_estimate(model: Dof3Model, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
+    """S_i = M_g nu_dot_i + C_g(nu_i) nu_i + D_g nu_i: the total wrench the motion implies."""
+    nu_i = np.asarray(nu_i, dtype=float)
+    nu_dot_i = np.asarray(nu_dot_i, dtype=float)
+    return mass_matrix(model) @ nu_dot_i + coriolis_matrix(model, nu_i) @ nu_i + damping_matrix(model) @ nu_i
+
+
+def law_rate(d_i: np.ndarray, s_i: np.ndarray, robots: int) -> np.ndarray:
+    """d_i' of the continuous law, for a given measured sum S_i."""
+    return np.asarray(s_i, dtype=float) - robots * np.asarray(d_i, dtype=float)
+
+
+def share_gain(law: str, robots: int, dt_s: float, period_s: float, convergence_gain: float) -> float:
+    """g of the share update over a step of dt_s."""
+    if law == "paper":
+        return 1.0 - math.exp(-robots * dt_s)
+    if law == "discrete":
+        return 1.0 - (1.0 - convergence_gain) ** (dt_s / period_s)
+    raise ValueError(f"unknown law {law!r} (use one of {', '.join(LAWS)})")
+
+
+def euler_gain(robots: int, dt_s: float) -> float:
+    """g that an explicit Euler step of the continuous law amounts to (for comparison only)."""
+    return robots * dt_s
+
+
+def disagreement_pole(gain: float) -> float:
+    return 1.0 - gain
+
+
+def common_pole(gain: float, robots: int, alpha: float = 1.0) -> float:
+    beta = robots - alpha * (robots - 1)
+    return 1.0 - gain * beta / robots
+
+
+def steady_fraction(robots: int, alpha: float) -> float:
+    """Follower's steady wrench over the leader's, alpha / (N - alpha (N - 1)) (stable cases only)."""
+    return alpha / (robots - alpha * (robots - 1))
+
+
+def alpha_stable_range(robots: int, gain: float) -> tuple[float, float]:
+    """Open interval of model scales alpha for which the share update is stable (ideal latency)."""
+    upper = robots / (robots - 1)
+    lower = max(0.0, (robots - 2.0 * robots / gain) / (robots - 1))
+    return lower, upper
+
+
+def convergence_periods(gain: float, robots: int, tolerance: float = 0.05) -> int:
+    """Control periods after the leader's first command until the error is within ``tolerance``
+    (alpha = 1, followers starting at rest): the smallest k with lambda^k <= tolerance."""
+    lam = abs(common_pole(gain, robots))
+    if lam <= tolerance:
+        return 1
+    return math.ceil(math.log(tolerance) / math.log(lam) - 1e-12)
+
+
+@dataclass(frozen=True)
+class ConsensusLaw:
+    """One follower's law: the model it believes (Assumption 1 only) and the discrete variant."""
+
+    model: Dof3Model  # M_g, C_g, D_g (already scaled by model_scale)
+    robots: int  # N
+    law: str  # "paper" | "discrete"
+    period_s: float  # T
+    convergence_gain: float  # g for law "discrete"
+
+    def __post_init__(self) -> None:
+        if self.law not in LAWS:
+            raise ValueError(f"unknown law {self.law!r} (use one of {', '.join(LAWS)})")
+
+    def gain(self, dt_s: float | None = None) -> float:
+        return share_gain(self.law, self.robots, self.period_s if dt_s is None else dt_s,
+                          self.period_s, self.convergence_gain)
+
+    def sum_estimate(self, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
+        return structure_wrench_estimate(self.model, nu_i, nu_dot_i)
+
+    def step(self, d_i: np.ndarray, s_i: np.ndarray, dt_s: float) -> np.ndarray:
+        """d_i after dt_s with the measured sum S_i held."""
+        d_i = np.asarray(d_i, dtype=float)
+        if self.law == "paper":
+            return linear_decay_step(d_i, np.asarray(s_i, dtype=float), float(self.robots), dt_s)
+        return d_i + self.gain(dt_s) * (np.asarray(s_i, dtype=float) / self.robots - d_i)
+
+    def convergence_time_s(self, tolerance: float = 0.05) -> float:
+        """Documented convergence time of this law (alpha = 1, ideal measurement, from rest)."""
+        return convergence_periods(self.gain(), self.robots, tolerance) * self.period_s

@@ -1,0 +1,127 @@
+"""One follower's controller: its own estimate in, a wrench its thrusters can produce out.
+
+Per estimate stamp t_k (integer nanoseconds) the controller returns exactly one :class:`Command`:
+
+* ``law``: the consensus law (``roboat_follower.consensus``) on the robot's own local velocity and
+  its rate; the result is allocated to the thrusters (``roboat_model.allocation``) and the law's
+  state is set to what the thrusters achieve, B f. The state can therefore never wind up beyond
+  the thrust limits, and after saturation the law resumes from the wrench really applied.
+* ``decay``: the estimate is NaN/inf or stale: the wrench decays to zero,
+  d <- d exp(-dt / decay_time_s). When good estimates return, the law resumes from there.
+* ``oracle`` / ``passive``: experiment baselines outside the communication-free system: apply
+  the leader's wrench (what a communicating team would reach), or nothing.
+
+The step dt is the difference of consecutive stamps (the nominal period for the first), capped at
+estimate_timeout_s so that a long gap can't be integrated as if the estimate had been held.
+Outputs are always finite and within the thrust limits. Nothing here reads a clock.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from roboat_model.allocation import ThrustAllocator
+from roboat_model.params import ModuleParams
+from roboat_model.structure import paper_structure_model
+
+from roboat_follower.consensus import ConsensusLaw
+from roboat_follower.follower_config import FollowerConfig
+
+MODES = ("law", "decay", "oracle", "passive")
+
+
+@dataclass(frozen=True)
+class Command:
+    stamp_ns: int
+    thrusts_n: np.ndarray  # f1..f4 (left, right, anterior, rear) [N]
+    wrench: np.ndarray  # B f: the wrench those thrusts produce [N, N, N m]
+    saturated: bool  # the requested wrench was out of reach
+    mode: str  # one of MODES
+    sum_estimate: np.ndarray | None = None  # S_i, law mode only [N, N, N m]
+    reason: str = ""  # why the controller decayed
+
+
+class FollowerController:
+    def __init__(self, config: FollowerConfig, module: ModuleParams) -> None:
+        self.config = config
+        model = paper_structure_model(module, config.dims)
+        if config.model_scale != 1.0:
+            model = model.scaled(config.model_scale)
+        self.law = ConsensusLaw(model, config.robots, config.law, config.period_s, config.convergence_gain)
+        self.allocator = ThrustAllocator(module, config.allocation_priority)
+        self.state = np.zeros(3)  # d_i: the achieved wrench of the last command
+        self.last_stamp_ns: int | None = None
+        self.counts: Counter[str] = Counter()  # commands per mode, "saturated", decay reasons
+
+    def command(
+        self,
+        stamp_ns: int,
+        nu_i: np.ndarray | None,
+        nu_dot_i: np.ndarray | None,
+        stale: bool = False,
+        oracle_wrench: np.ndarray | None = None,
+    ) -> Command:
+        """The command for the period starting at ``stamp_ns`` (must increase from call to call).
+
+        ``nu_i``/``nu_dot_i`` None or non-finite, or ``stale``, make the controller decay.
+        ``oracle_wrench`` is the leader's wrench in baseline 'oracle' (None: not received).
+        """
+        dt = self._advance(stamp_ns)
+        reason = self._invalid_reason(nu_i, nu_dot_i, stale)
+        if reason:
+            return self._decay(stamp_ns, dt, reason)
+        if self.config.baseline == "passive":
+            return self._apply(stamp_ns, np.zeros(3), "passive")
+        if self.config.baseline == "oracle":
+            if oracle_wrench is None or not np.all(np.isfinite(oracle_wrench)):
+                return self._decay(stamp_ns, dt, "no leader wrench")
+            return self._apply(stamp_ns, np.asarray(oracle_wrench, dtype=float), "oracle")
+        with np.errstate(over="ignore", invalid="ignore"):
+            s_i = self.law.sum_estimate(nu_i, nu_dot_i)
+            wanted = self.law.step(self.state, s_i, dt)
+        if not np.all(np.isfinite(wanted)):  # finite but absurd inputs can overflow
+            return self._decay(stamp_ns, dt, "sum estimate not finite")
+        return self._apply(stamp_ns, wanted, "law", s_i)
+
+    def decay(self, stamp_ns: int, reason: str) -> Command:
+        """A command without an estimate (the node's stale-estimate watchdog)."""
+        return self._decay(stamp_ns, self._advance(stamp_ns), reason)
+
+    # -- internals ----------------------------------------------------------------------------
+    def _advance(self, stamp_ns: int) -> float:
+        if self.last_stamp_ns is not None and stamp_ns <= self.last_stamp_ns:
+            raise ValueError(f"stamp {stamp_ns} ns is not after the last command's {self.last_stamp_ns} ns")
+        if self.last_stamp_ns is None:
+            dt = self.config.period_s
+        else:
+            dt = min((stamp_ns - self.last_stamp_ns) * 1e-9, self.config.estimate_timeout_s)
+        self.last_stamp_ns = stamp_ns
+        return dt
+
+    @staticmethod
+    def _invalid_reason(nu_i: np.ndarray | None, nu_dot_i: np.ndarray | None, stale: bool) -> str:
+        if stale:
+            return "stale estimate"
+        if nu_i is None or nu_dot_i is None:
+            return "no estimate"
+        if not (np.all(np.isfinite(nu_i)) and np.all(np.isfinite(nu_dot_i))):
+            return "estimate not finite"
+        return ""
+
+    def _decay(self, stamp_ns: int, dt: float, reason: str) -> Command:
+        self.counts[f"decay: {reason}"] += 1
+        factor = math.exp(-dt / self.config.decay_time_s)
+        cmd = self._apply(stamp_ns, self.state * factor, "decay")
+        return Command(cmd.stamp_ns, cmd.thrusts_n, cmd.wrench, cmd.saturated, "decay", reason=reason)
+
+    def _apply(self, stamp_ns: int, wrench: np.ndarray, mode: str, s_i: np.ndarray | None = None) -> Command:
+        alloc = self.allocator.allocate(wrench)
+        self.state = alloc.wrench.copy()
+        self.counts[mode] += 1
+        if alloc.saturated:
+            self.counts["saturated"] += 1
+        return Command(stamp_ns, alloc.thrusts_n, alloc.wrench, alloc.saturated, mode, s_i)

@@ -1,0 +1,69 @@
+"""Thrust feed-forward: the leader's thrusts that would keep the structure on the reference.
+
+With ``R`` penalising absolute thrust, cruising against drag leaves a steady tracking error: the
+optimum trades a little error for a little less thrust. Penalising ``f - f_ref`` instead, with
+f_ref the thrust the reference itself needs, removes that offset without changing the weights.
+
+Notation (Fossen; paper eqs. NRobotDynamics, AppliedForceMaxtrix): the reference's body velocity
+nu_r and its rate nu_dot_r need the structure wrench
+
+    tau_r = M_g nu_dot_r + C_g(nu_r) nu_r + D_g nu_r        (eq. NRobotDynamics read backwards)
+
+of which the leader supplies tau_r / share (share = N when the NMPC assumes the whole team applies
+the leader's wrench, 1 when it assumes the leader alone), allocated to its four thrusters with the
+shared allocator (``roboat_model.allocation``). A share beyond the thrusters' reach is scaled into
+reach and flagged: the reference is then faster than the team can follow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roboat_model.allocation import ThrustAllocator
+from roboat_model.trajectory import Trajectory
+from roboat_model.vessel import Dof3Model, mass_matrix, nu_dot
+
+
+def steady_wrench(model: Dof3Model, nu: np.ndarray, nu_dot_ref: np.ndarray) -> np.ndarray:
+    """tau = M nu_dot_r + C(nu_r) nu_r + D nu_r for rows of (nu, nu_dot) (n x 3 each).
+
+    Written through ``vessel.nu_dot`` (tau = M (nu_dot_r - nu_dot(nu_r, tau=0))) so the inverse
+    dynamics come from the one model code, not a second transcription.
+    """
+    nu = np.atleast_2d(np.asarray(nu, dtype=float))
+    nu_dot_ref = np.atleast_2d(np.asarray(nu_dot_ref, dtype=float))
+    free = np.asarray(nu_dot(model, nu.T, np.zeros_like(nu.T))).T  # -M^-1 (C + D) nu, row-wise
+    return (nu_dot_ref - free) @ mass_matrix(model).T
+
+
+@dataclass(frozen=True)
+class FeedForwardTable:
+    """f_ref and "out of reach" sampled every ``dt`` over the reference; linear in between."""
+
+    t: np.ndarray  # reference time [s] (the trajectory's own clock)
+    thrusts_n: np.ndarray  # len(t) x 4
+    saturated: np.ndarray  # len(t) bools: the leader's share of tau_r is out of its thrusters' reach
+
+    @classmethod
+    def build(cls, traj: Trajectory, model: Dof3Model, allocator: ThrustAllocator, share: int,
+              dt: float) -> "FeedForwardTable":
+        t = np.arange(traj.t[0], traj.t[-1] + 0.5 * dt, dt)
+        _, nu, nu_dot_ref = traj.sample_many(t)
+        wrenches = steady_wrench(model, nu, nu_dot_ref) / float(share)
+        thrusts = np.empty((t.size, 4))
+        saturated = np.zeros(t.size, dtype=bool)
+        for k, tau in enumerate(wrenches):  # allocation is per sample; done once per reference
+            alloc = allocator.allocate(tau)
+            thrusts[k], saturated[k] = alloc.thrusts_n, alloc.saturated
+        return cls(t, thrusts, saturated)
+
+    def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f_ref len(times) x 4, saturated len(times)); before the start the first sample holds,
+        after the end the reference rests (zero thrust), as ``Trajectory.sample`` does."""
+        times = np.asarray(times, dtype=float)
+        f = np.stack([np.interp(times, self.t, self.thrusts_n[:, j], right=0.0) for j in range(4)], axis=1)
+        idx = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, self.t.size - 1)
+        sat = self.saturated[idx] & (times <= self.t[-1])
+        return f, sat

@@ -1,0 +1,156 @@
+"""Parameters of the leader node, as data, and the frozen configuration its core is built from.
+
+Weights follow the paper (section "Leader's Controller"): per-robot Q_m, R_m, Q_Nm, scaled with the
+team size as Q = N Q_m, R = R_m, Q_N = N Q_Nm, so one set of values serves any N. YAML and ROS
+parameters cannot hold matrices, so the (diagonal) weights are lists: ``q_m_diag`` etc.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from roboat_model.errors import ConfigError
+from roboat_model.paramspec import ParamSpec, resolve
+
+OWNER = "leader"
+TEAM_MODELS = ("team", "leader_only")
+SOLVERS = ("sqp", "sqp_exact", "fatrop", "ipopt")
+REFERENCE_SOURCES = ("file", "topic")
+
+PAPER_Q_M = (20.0, 20.0, 20.0, 40.0, 40.0, 40.0)
+PAPER_R_M = (1.0, 1.0, 1.0, 1.0)
+
+PARAM_SPECS: tuple[ParamSpec, ...] = (
+    ParamSpec("module_params_file", "", "module parameter YAML (empty = roboat_model's installed default)"),
+    ParamSpec("control_rate_hz", 10.0, "control rate: one solve per ekf/odom estimate; the horizon's step is "
+              "1/rate", "Hz", min=0.1, max=1000.0),
+    ParamSpec("robots", 3, "N, robots in the structure (paper Assumption 1)", min=1),
+    ParamSpec("structure_length_m", 2.7, "l*a, the structure's length along its x axis (Assumption 1)", "m",
+              min=1e-3),
+    ParamSpec("structure_width_m", 0.45, "w*b, the structure's width along its y axis (Assumption 1)", "m",
+              min=1e-3),
+    ParamSpec("leader_offset_x_m", 0.0, "r_1.x: leader module centre minus the structure's centre of mass, "
+              "body x (the orchestrator sets it from the layout)", "m"),
+    ParamSpec("leader_offset_y_m", 0.0, "r_1.y: the same along body y", "m"),
+    ParamSpec("horizon_s", 4.0, "prediction horizon (a whole number of control periods)", "s", min=1e-3),
+    ParamSpec("q_m_diag", list(PAPER_Q_M), "Q_m, per-robot stage weights on e = q - q_r for x, y, psi, u, v, r "
+              "(Q = N Q_m)", "1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2", item=float),
+    ParamSpec("r_m_diag", list(PAPER_R_M), "R_m = R, weights on the thrusts left, right, anterior, rear (on "
+              "f - f_ref with the feed-forward)", "1/N^2", item=float),
+    ParamSpec("q_nm_diag", list(PAPER_Q_M), "Q_Nm, per-robot terminal weights (Q_N = N Q_Nm)",
+              "as q_m_diag", item=float),
+    ParamSpec("team_model", "team", "what the followers add in the NMPC's model: team = every robot applies the "
+              "leader's wrench (N B f, what consensus converges to), leader_only = B f", choices=TEAM_MODELS),
+    ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
+              "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),
+    ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod + qrqp with the Gauss-Newton Hessian (exact for this "
+              "least-squares cost up to the dynamics' curvature), sqp_exact = the same with the exact Hessian, "
+              "fatrop, ipopt", choices=SOLVERS),
+    ParamSpec("max_iter", 20, "solver iterations per solve; reaching it is a limited solve (falls back)", min=1),
+    ParamSpec("tol_primal", 1e-6, "largest dynamics gap accepted (sqp*, fatrop: tol_pr; ipopt: constr_viol_tol)",
+              "m, rad, m/s, rad/s", min=1e-12),
+    ParamSpec("tol_dual", 1e-2, "stationarity tolerance, on the objective divided by N (sqp*: tol_du; fatrop, "
+              "ipopt: tol)", min=1e-12),
+    ParamSpec("rk4_substeps", 1, "RK4 steps per control period in the prediction model", min=1, max=20),
+    ParamSpec("max_fallback_steps", 10, "control periods the shifted previous plan may stand in for failed "
+              "solves before the safe hold (zero thrust)", min=0),
+    ParamSpec("estimate_timeout_s", 0.5, "an ekf/odom estimate whose stamp differs from the node clock by more "
+              "than this makes the leader hold (zero thrust)", "s", min=1e-3),
+    ParamSpec("reference_source", "file", "file = reference_file (then published latched on /r1/reference so it "
+              "is recorded); topic = subscribe /r1/reference", choices=REFERENCE_SOURCES),
+    ParamSpec("reference_file", "", "reference CSV t,x,y,psi,u,v,r of the centre of mass (reference_source file)"),
+    ParamSpec("reference_start_s", 0.0, "ROS time of the file reference's t = 0 (topic mode: the message's "
+              "header.stamp)", "s", min=0.0),
+    ParamSpec("publish_oracle_wrench", False, "baseline only: also publish the wrench on /baseline/leader_wrench "
+              "(outside the communication-free system)"),
+    ParamSpec("diagnostics_rate_hz", 1.0, "rate of the diagnostics (node clock)", "Hz", min=0.01, max=100.0),
+)
+
+
+@dataclass(frozen=True)
+class LeaderConfig:
+    """Checked values of PARAM_SPECS (build with :func:`leader_config`; the specs hold the defaults)."""
+
+    module_params_file: str
+    control_rate_hz: float
+    robots: int
+    structure_length_m: float
+    structure_width_m: float
+    leader_offset_x_m: float
+    leader_offset_y_m: float
+    horizon_s: float
+    q_m_diag: tuple[float, ...]
+    r_m_diag: tuple[float, ...]
+    q_nm_diag: tuple[float, ...]
+    team_model: str
+    thrust_feedforward: bool
+    solver: str
+    max_iter: int
+    tol_primal: float
+    tol_dual: float
+    rk4_substeps: int
+    max_fallback_steps: int
+    estimate_timeout_s: float
+    reference_source: str
+    reference_file: str
+    reference_start_s: float
+    publish_oracle_wrench: bool
+    diagnostics_rate_hz: float
+
+    @property
+    def period_s(self) -> float:
+        return 1.0 / self.control_rate_hz
+
+    @property
+    def period_ns(self) -> int:
+        return int(round(1e9 / self.control_rate_hz))
+
+    @property
+    def horizon_steps(self) -> int:
+        return int(round(self.horizon_s * self.control_rate_hz))
+
+    @property
+    def leader_offset(self) -> np.ndarray:
+        return np.array([self.leader_offset_x_m, self.leader_offset_y_m])
+
+    @property
+    def team_share(self) -> int:
+        """How many copies of the leader's wrench drive the structure in the NMPC's model."""
+        return self.robots if self.team_model == "team" else 1
+
+
+def _weights(values: Mapping[str, Any], name: str, size: int, positive: bool) -> tuple[float, ...]:
+    items = values[name]
+    if len(items) != size or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in items):
+        raise ConfigError(f"{OWNER}.{name}", f"expected {size} numbers (a diagonal), got {items!r}")
+    arr = np.asarray(items, dtype=float)
+    if np.any(arr < 0.0) or (positive and np.any(arr <= 0.0)):
+        raise ConfigError(f"{OWNER}.{name}", f"every entry must be {'> 0' if positive else '>= 0'}, got {items!r}")
+    return tuple(float(v) for v in arr)
+
+
+def leader_config(values: Mapping[str, Any]) -> LeaderConfig:
+    """Defaults overlaid with ``values``, each checked; raises ConfigError("leader.<field>: ...")."""
+    v = resolve(PARAM_SPECS, values, OWNER)
+    v["q_m_diag"] = _weights(v, "q_m_diag", 6, positive=False)
+    v["q_nm_diag"] = _weights(v, "q_nm_diag", 6, positive=False)
+    # R > 0 keeps every QP strictly convex (the Gauss-Newton Hessian is then positive definite).
+    v["r_m_diag"] = _weights(v, "r_m_diag", 4, positive=True)
+    if sum(v["q_m_diag"]) + sum(v["q_nm_diag"]) <= 0.0:
+        raise ConfigError(f"{OWNER}.q_m_diag", "Q_m and Q_Nm are both zero: nothing would be tracked")
+    steps = v["horizon_s"] * v["control_rate_hz"]
+    if abs(steps - round(steps)) > 1e-6 or round(steps) < 2:
+        raise ConfigError(f"{OWNER}.horizon_s", f"must be at least 2 whole control periods, got {v['horizon_s']:g} s "
+                          f"at {v['control_rate_hz']:g} Hz ({steps:g} periods)")
+    if abs(v["leader_offset_x_m"]) > v["structure_length_m"] / 2.0:
+        raise ConfigError(f"{OWNER}.leader_offset_x_m", f"|{v['leader_offset_x_m']:g}| m lies outside the structure "
+                          f"(structure_length_m = {v['structure_length_m']:g} m)")
+    if abs(v["leader_offset_y_m"]) > v["structure_width_m"] / 2.0:
+        raise ConfigError(f"{OWNER}.leader_offset_y_m", f"|{v['leader_offset_y_m']:g}| m lies outside the structure "
+                          f"(structure_width_m = {v['structure_width_m']:g} m)")
+    if v["reference_source"] == "file" and not v["reference_file"]:
+        raise ConfigError(f"{OWNER}.reference_file", "required when reference_source is file")
+    return LeaderConfig(**v)

@@ -1,0 +1,113 @@
+"""Per-period bookkeeping of every robot's thrust commands, and the command watchdog.
+
+Lockstep (docs/interfaces.md, "The clock and the control cycle"): a command is for the period that
+starts at its header stamp. The buffer keeps commands by stamp (integer ns); the period starting at
+``t_k`` uses the command stamped exactly ``t_k``. A command stamped before the current period is
+stale (counted, dropped). A robot without a command for ``t_k`` keeps its last valid command until
+that command is older than ``timeout_ns`` in simulated time; then the watchdog zeroes it. The plant
+does not wait for a robot whose watchdog has tripped (it is silent, not slow), so one dead robot
+costs one lockstep timeout per period only until its watchdog trips.
+
+Realtime: the newest valid command holds; the watchdog compares its receipt time with now.
+
+A robot that never sent a command counts from the start time, so at the start it is waited for
+like any other robot, and its thrusters stay at zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roboat_model.contract import THRUSTER_NAMES
+
+N_THRUSTERS = len(THRUSTER_NAMES)
+
+
+@dataclass
+class RobotCommandStats:
+    accepted: int = 0
+    stale: int = 0  # stamped before the current period (lockstep)
+    held: int = 0  # periods run on the last valid command because the period's command was missing
+    watchdog_trips: int = 0
+    zeroed: bool = False  # the watchdog holds this robot's thrusters at zero now
+
+
+class CommandBuffer:
+    def __init__(self, robots: int, timeout_ns: int) -> None:
+        self.robots = robots
+        self.timeout_ns = timeout_ns
+        self._pending: list[dict[int, np.ndarray]] = [{} for _ in range(robots)]
+        self._last = np.zeros((robots, N_THRUSTERS))
+        self._last_ns: list[int | None] = [None] * robots
+        self._start_ns = 0
+        self._floor_ns = 0  # lockstep: commands stamped below this are stale
+        self.stats = [RobotCommandStats() for _ in range(robots)]
+
+    def start(self, start_ns: int) -> None:
+        self._start_ns = start_ns
+        self._floor_ns = start_ns
+
+    # -- lockstep ---------------------------------------------------------------------------------
+    def offer_stamped(self, robot: int, stamp_ns: int, thrusts: np.ndarray) -> bool:
+        """Keep a valid command for the period starting at ``stamp_ns``; False if it is stale."""
+        if stamp_ns < self._floor_ns:
+            self.stats[robot].stale += 1
+            return False
+        self._pending[robot][stamp_ns] = np.array(thrusts, dtype=float)
+        self.stats[robot].accepted += 1
+        return True
+
+    def has_command(self, robot: int, t_ns: int) -> bool:
+        return t_ns in self._pending[robot]
+
+    def live(self, robot: int, t_ns: int) -> bool:
+        """The robot's watchdog has not tripped at ``t_ns`` (it is still expected to command)."""
+        ref = self._last_ns[robot]
+        return t_ns - (self._start_ns if ref is None else ref) <= self.timeout_ns
+
+    def missing(self, t_ns: int) -> list[int]:
+        """Live robots (0-based) that have not yet commanded the period starting at ``t_ns``."""
+        return [i for i in range(self.robots) if not self.has_command(i, t_ns) and self.live(i, t_ns)]
+
+    def take_period(self, t_ns: int) -> np.ndarray:
+        """The commands (robots x 4, N) for the period starting at ``t_ns``; later offers stamped
+        <= t_ns are stale."""
+        out = np.zeros((self.robots, N_THRUSTERS))
+        for i in range(self.robots):
+            cmd = self._pending[i].pop(t_ns, None)
+            if cmd is not None:
+                self._last[i] = cmd
+                self._last_ns[i] = t_ns
+            elif self._last_ns[i] is not None and self.live(i, t_ns):
+                self.stats[i].held += 1
+            out[i] = self._apply_watchdog(i, t_ns)
+            for stamp in [s for s in self._pending[i] if s <= t_ns]:
+                del self._pending[i][stamp]
+        self._floor_ns = t_ns + 1
+        return out
+
+    # -- realtime ---------------------------------------------------------------------------------
+    def offer_latest(self, robot: int, receipt_ns: int, thrusts: np.ndarray) -> None:
+        self._last[robot] = np.array(thrusts, dtype=float)
+        self._last_ns[robot] = receipt_ns
+        self.stats[robot].accepted += 1
+
+    def take_latest(self, now_ns: int) -> np.ndarray:
+        return np.array([self._apply_watchdog(i, now_ns) for i in range(self.robots)]).reshape(
+            self.robots, N_THRUSTERS
+        )
+
+    # -- both -------------------------------------------------------------------------------------
+    def age_s(self, robot: int, now_ns: int) -> float | None:
+        ref = self._last_ns[robot]
+        return None if ref is None else (now_ns - ref) * 1e-9
+
+    def _apply_watchdog(self, robot: int, t_ns: int) -> np.ndarray:
+        stats = self.stats[robot]
+        ok = self._last_ns[robot] is not None and self.live(robot, t_ns)
+        if not ok and not stats.zeroed and self._last_ns[robot] is not None:
+            stats.watchdog_trips += 1
+        stats.zeroed = not ok and self._last_ns[robot] is not None
+        return self._last[robot].copy() if ok else np.zeros(N_THRUSTERS)

@@ -1,0 +1,242 @@
+"""The plant node (/sim/plant): serves every robot's hardware topics from roboat_sim.plant_core.
+
+Publishes each robot's ``imu`` and ``lidar/odom``, the ground truth (``/sim/...``), ``/clock`` in
+lockstep mode and ``/diagnostics``; subscribes each robot's ``thrusters/command``; serves
+``/sim/start``. The clock protocol is docs/interfaces.md, "The clock and the control cycle".
+
+Lockstep: the node steps from its callbacks (the last command of a period, or the wall-clock
+lockstep-timeout timer), so the executor keeps spinning. Stamps are simulated time from 0.
+Realtime: a wall-clock timer steps the core up to the node clock's now with the latest commands.
+
+Autostart (lockstep): the plant starts once every robot's command topic has a matched publisher
+and its odometry topic a matched subscriber, so a team started by hand loses no t0 sample. The
+orchestrator sets autostart false and calls /sim/start itself. Realtime autostarts at once.
+"""
+
+from __future__ import annotations
+
+import time
+from functools import partial
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from roboat_model.errors import ConfigError
+from roboat_model.layout import robot_namespace
+from roboat_model.rejects import RejectCounter
+from roboat_model.ros.node import ContractNode
+from roboat_model.ros.runner import main_single
+
+from roboat_sim import plant_diagnostics as diag
+from roboat_sim.command_buffer import CommandBuffer
+from roboat_sim.plant_config import PARAM_SPECS, PlantConfig, plant_config
+from roboat_sim.plant_core import PeriodOutput, PlantCore
+from roboat_sim.ros import plant_msgs as msgs
+from roboat_sim.sensor_models import ImuSample
+from roboat_sim.thrust_command import BadCommand, parse_thrusts, stamp_ns
+
+START_SERVICE = "/sim/start"
+REALTIME_MAX_CATCH_UP_PERIODS = 5  # a realtime plant further behind skips time (counted) instead
+_LEVELS = {diag.OK: DiagnosticStatus.OK, diag.WARN: DiagnosticStatus.WARN, diag.ERROR: DiagnosticStatus.ERROR}
+
+
+class PlantNode(ContractNode):
+    def __init__(self, namespace: str = "sim", **kwargs: Any) -> None:
+        super().__init__("plant", namespace=namespace, **kwargs)
+        self.cfg: PlantConfig = plant_config(self._declare_parameters())
+        if self.cfg.mode == "realtime" and self.get_parameter("use_sim_time").value:
+            raise ConfigError("plant.use_sim_time", "a realtime plant stamps with the wall clock: set it false")
+        self.core = PlantCore(self.cfg)
+        self.commands = CommandBuffer(self.cfg.robots, self.cfg.command_timeout_ns)
+        self.rejects = RejectCounter()
+        self._stale_log = RejectCounter()
+        self.saturated = [0] * self.cfg.robots
+        self.stats = diag.ClockStats(self.cfg.mode)
+        self._sensor_msgs = msgs.SensorMessages(self.cfg.robots, self.cfg.noise)
+        self._thrust_names = msgs.applied_thrust_names(self.cfg.robots)
+        self._make_interfaces()
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)  # timers independent of use_sim_time
+        self._step_s: list[float] = []
+        self._waiting_since = 0.0
+        self._last_report = (time.monotonic(), 0.0)
+        self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
+        self._tick = self.create_timer(
+            0.02 if self.cfg.mode == "lockstep" else self.cfg.control_period_s, self._on_tick, clock=self._wall
+        )
+        self.get_logger().info(
+            f"plant: {self.cfg.layout.name} ({self.cfg.robots} robots), {self.cfg.structure_model} model, "
+            f"{self.cfg.mode}, T = {self.cfg.control_period_s:g} s, seed {self.cfg.seed}"
+        )
+
+    def _declare_parameters(self) -> dict[str, Any]:
+        # Workaround: roboat_model.ros.params declares an empty-list default as a type together with
+        # a dynamic_typing descriptor, which rclpy refuses; declare those as typed arrays here.
+        empty = [s for s in PARAM_SPECS if s.kind is list and not s.default]
+        values = self.declare_specs([s for s in PARAM_SPECS if s not in empty])
+        for spec in empty:
+            param = self.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY,
+                                           ParameterDescriptor(description=spec.describe(), read_only=True))
+            values[spec.name] = list(param.value or [])
+        return values
+
+    def _make_interfaces(self) -> None:
+        robots = range(1, self.cfg.robots + 1)
+        self._imu_pubs = [self.contract_publisher("imu", robot_index=k) for k in robots]
+        self._odom_pubs = [self.contract_publisher("lidar_odom", robot_index=k) for k in robots]
+        self._truth_pubs = {key: self.contract_publisher(key) for key in
+                            ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust")}
+        self._clock_pub = self.contract_publisher("clock") if self.cfg.mode == "lockstep" else None
+        self._diag_pub = self.contract_publisher("diagnostics")
+        self._command_subs = [
+            self.contract_subscription("thrust_command", partial(self._on_command, k - 1), robot_index=k)
+            for k in robots
+        ]
+        self.create_service(Trigger, START_SERVICE, self._on_start_service)
+
+    # -- start ------------------------------------------------------------------------------------
+    def _on_start_service(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        response.success = not self.core.started
+        response.message = "started" if response.success else "already started"
+        if response.success:
+            self.start()
+        return response
+
+    def start(self) -> None:
+        t0 = 0 if self.cfg.mode == "lockstep" else self.get_clock().now().nanoseconds
+        self.commands.start(t0)
+        self._publish(self.core.start(t0))
+        self.stats.started = True
+        self._waiting_since = time.monotonic()
+        self.get_logger().info(f"plant: started ({self.cfg.mode})")
+
+    def _graph_ready(self) -> bool:
+        return all(sub.get_publisher_count() > 0 for sub in self._command_subs) and all(
+            pub.get_subscription_count() > 0 for pub in self._odom_pubs
+        )
+
+    # -- commands ---------------------------------------------------------------------------------
+    def _on_command(self, robot: int, msg: JointState) -> None:
+        try:
+            thrusts = parse_thrusts(msg.name, msg.effort)
+        except BadCommand as err:
+            self._log_once(self.rejects, robot_namespace(robot + 1), str(err))
+            return
+        if self.cfg.mode == "realtime":
+            self.commands.offer_latest(robot, self.get_clock().now().nanoseconds, thrusts)
+            return
+        t = stamp_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if not self.commands.offer_stamped(robot, t, thrusts):
+            self._log_once(self._stale_log, robot_namespace(robot + 1),
+                           f"stale command stamped {t * 1e-9:.3f} s (plant at {self.core.sim_time_s:.3f} s)")
+        elif self._can_step() and not self.commands.missing(self.core.t_ns):
+            self._step_lockstep()
+
+    def _log_once(self, counter: RejectCounter, source: str, reason: str) -> None:
+        line = counter.reject(source, reason)
+        if line:
+            self.get_logger().warning(line)
+
+    # -- stepping ---------------------------------------------------------------------------------
+    def _can_step(self) -> bool:
+        return self.core.started and not self.core.finished
+
+    def _on_tick(self) -> None:
+        if not self.core.started:
+            if self.cfg.autostart and (self.cfg.mode == "realtime" or self._graph_ready()):
+                self.start()
+        elif not self._can_step():
+            return
+        elif self.cfg.mode == "realtime":
+            self._step_realtime()
+        elif not (missing := self.commands.missing(self.core.t_ns)):
+            self._step_lockstep()
+        elif time.monotonic() - self._waiting_since > self.cfg.lockstep_timeout_s:
+            self.stats.lockstep_timeouts += 1
+            names = ", ".join(robot_namespace(i + 1) for i in missing)
+            self.get_logger().warning(
+                f"lockstep timeout at t = {self.core.sim_time_s:.3f} s: no command from {names}; holding their "
+                f"last valid command ({self.stats.lockstep_timeouts} timeouts so far)"
+            )
+            self._step_lockstep()
+
+    def _step_lockstep(self) -> None:
+        t_k = self.core.t_ns
+        out = self._timed_step(t_k + self.cfg.control_period_ns, self.commands.take_period(t_k))
+        self._publish(out)
+        self._waiting_since = time.monotonic()
+        if self.core.finished:
+            self._on_finished()
+
+    def _step_realtime(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        behind = now - self.core.t_ns
+        if behind <= 0:
+            return
+        if behind > REALTIME_MAX_CATCH_UP_PERIODS * self.cfg.control_period_ns:
+            self.stats.realtime_skipped_s += (behind - self.cfg.control_period_ns) * 1e-9
+            self.core.skip_to(now - self.cfg.control_period_ns)
+        self._publish(self._timed_step(now, self.commands.take_latest(self.core.t_ns)))
+        if self.core.finished:
+            self._on_finished()
+
+    def _timed_step(self, t_end_ns: int, commands) -> PeriodOutput:
+        started = time.perf_counter()
+        out = self.core.step(t_end_ns, commands)
+        self._step_s.append(time.perf_counter() - started)
+        for i in out.applied.saturated.nonzero()[0]:
+            self.saturated[i] += 1
+        return out
+
+    def _on_finished(self) -> None:
+        self.get_logger().info(f"plant: finished at t = {self.core.sim_time_s:.3f} s ({self.core.periods} periods)")
+        self._publish_diagnostics()
+
+    # -- output -----------------------------------------------------------------------------------
+    def _publish(self, out: PeriodOutput) -> None:
+        for sample in out.samples:
+            if isinstance(sample, ImuSample):
+                for i, pub in enumerate(self._imu_pubs):
+                    pub.publish(self._sensor_msgs.imu_msg(i, sample))
+            else:
+                for i, pub in enumerate(self._odom_pubs):
+                    pub.publish(self._sensor_msgs.odom_msg(i, sample))
+        truth = out.truth
+        self._truth_pubs["truth_structure"].publish(msgs.structure_odom(truth))
+        self._truth_pubs["truth_structure_accel"].publish(msgs.structure_accel(truth))
+        self._truth_pubs["truth_modules"].publish(msgs.module_poses(truth))
+        if out.applied is not None:
+            self._truth_pubs["truth_thrust"].publish(msgs.applied_thrust(out.applied, self._thrust_names))
+        if self._clock_pub is not None:
+            self._clock_pub.publish(msgs.clock(truth.t_ns))
+
+    def _now_ns(self) -> int:
+        if self.cfg.mode == "lockstep":
+            return self.core.t_ns or 0
+        return self.get_clock().now().nanoseconds
+
+    def _publish_diagnostics(self) -> None:
+        wall, sim = time.monotonic(), self.core.sim_time_s
+        last_wall, last_sim = self._last_report
+        s = self.stats
+        s.finished, s.sim_time_s, s.periods = self.core.finished, sim, self.core.periods
+        s.realtime_factor = (sim - last_sim) / max(wall - last_wall, 1e-9)
+        s.step_ms_mean = 1e3 * sum(self._step_s) / len(self._step_s) if self._step_s else 0.0
+        reports = [diag.clock_report(s), *diag.robot_reports(
+            self.commands, self.rejects.counts, self.saturated, self._now_ns())]
+        s.lockstep_timeouts_reported = s.lockstep_timeouts
+        self._last_report, self._step_s = (wall, sim), []
+        array = DiagnosticArray()
+        array.header.stamp = msgs.stamp(self._now_ns())
+        fqn = self.get_fully_qualified_name()
+        array.status = [msgs.diagnostic_status(f"{fqn}: {r.concern}", r.hardware_id, _LEVELS[r.level], r.message,
+                                               r.values) for r in reports]
+        self._diag_pub.publish(array)
+
+
+def main() -> None:
+    main_single(PlantNode, "plant")

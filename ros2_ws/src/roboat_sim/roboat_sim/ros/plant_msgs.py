@@ -1,0 +1,137 @@
+"""Plant core outputs -> contract messages.
+
+Sensor messages are built once per robot (frames, covariances, constant fields) and only their
+stamp and measured values change per sample: publishing serialises the message at once, so reusing
+it is safe, and it keeps the 65-robot plant's per-sample cost to a few field writes.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import AccelStamped, Pose, PoseArray
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+from roboat_model.contract import STRUCTURE_FRAME, THRUSTER_NAMES, WORLD_FRAME, base_frame
+from roboat_model.layout import robot_namespace
+from roboat_model.ros.convert import set_pose, set_twist
+
+from roboat_sim import noise as noise_cov
+from roboat_sim.noise import NoiseSpec
+from roboat_sim.plant_core import AppliedThrust, Truth
+from roboat_sim.sensor_models import ImuSample, OdomSample
+
+STANDARD_GRAVITY = 9.80665  # [m/s^2] the accelerometer's z reads +g at rest (REP-145)
+
+
+def stamp(t_ns: int) -> Time:
+    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+
+class SensorMessages:
+    """One reusable Imu and Odometry message per robot."""
+
+    def __init__(self, robots: int, spec: NoiseSpec) -> None:
+        self.imu = [self._imu_template(k, spec) for k in range(1, robots + 1)]
+        self.odom = [self._odom_template(k, spec) for k in range(1, robots + 1)]
+
+    @staticmethod
+    def _imu_template(k: int, spec: NoiseSpec) -> Imu:
+        msg = Imu()
+        msg.header.frame_id = base_frame(k)
+        msg.orientation_covariance = [-1.0] + [0.0] * 8  # no orientation (REP-145)
+        msg.angular_velocity_covariance = noise_cov.imu_angular_velocity_covariance(spec)
+        msg.linear_acceleration_covariance = noise_cov.imu_linear_acceleration_covariance(spec)
+        msg.linear_acceleration.z = STANDARD_GRAVITY
+        return msg
+
+    @staticmethod
+    def _odom_template(k: int, spec: NoiseSpec) -> Odometry:
+        msg = Odometry()
+        msg.header.frame_id = WORLD_FRAME
+        msg.child_frame_id = base_frame(k)
+        msg.pose.covariance = noise_cov.odom_pose_covariance(spec)
+        msg.twist.covariance = noise_cov.odom_twist_covariance(spec)
+        return msg
+
+    def imu_msg(self, i: int, sample: ImuSample) -> Imu:
+        msg = self.imu[i]
+        msg.header.stamp = stamp(sample.t_ns)
+        msg.angular_velocity.z = float(sample.yaw_rate[i])
+        msg.linear_acceleration.x = float(sample.specific_force[i, 0])
+        msg.linear_acceleration.y = float(sample.specific_force[i, 1])
+        return msg
+
+    def odom_msg(self, i: int, sample: OdomSample) -> Odometry:
+        msg = self.odom[i]
+        msg.header.stamp = stamp(sample.t_ns)
+        set_pose(msg.pose.pose, sample.pose[i])
+        set_twist(msg.twist.twist, sample.twist[i])
+        return msg
+
+
+def structure_odom(truth: Truth) -> Odometry:
+    msg = Odometry()
+    msg.header.stamp = stamp(truth.t_ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.child_frame_id = STRUCTURE_FRAME
+    set_pose(msg.pose.pose, truth.eta)
+    set_twist(msg.twist.twist, truth.nu)
+    return msg
+
+
+def structure_accel(truth: Truth) -> AccelStamped:
+    msg = AccelStamped()
+    msg.header.stamp = stamp(truth.t_ns)
+    msg.header.frame_id = STRUCTURE_FRAME
+    msg.accel.linear.x, msg.accel.linear.y = float(truth.nu_dot[0]), float(truth.nu_dot[1])
+    msg.accel.angular.z = float(truth.nu_dot[2])
+    return msg
+
+
+def module_poses(truth: Truth) -> PoseArray:
+    msg = PoseArray()
+    msg.header.stamp = stamp(truth.t_ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.poses = [set_pose(Pose(), row) for row in truth.module_poses]
+    return msg
+
+
+def applied_thrust_names(robots: int) -> list[str]:
+    return [f"{robot_namespace(k)}/{name}" for k in range(1, robots + 1) for name in THRUSTER_NAMES]
+
+
+def applied_thrust(applied: AppliedThrust, names: list[str]) -> JointState:
+    msg = JointState()
+    msg.header.stamp = stamp(applied.t_ns)
+    msg.name = names
+    msg.effort = applied.efforts.reshape(-1).tolist()
+    return msg
+
+
+def clock(t_ns: int) -> Clock:
+    return Clock(clock=stamp(t_ns))
+
+
+def diagnostic_status(
+    name: str, hardware_id: str, level: bytes, message: str, values: Mapping[str, object]
+) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=level, name=name, message=message, hardware_id=hardware_id,
+        values=[KeyValue(key=k, value=_text(v)) for k, v in values.items()],
+    )
+
+
+def _text(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if value is None:
+        return "none"
+    return str(value)
+

@@ -1,0 +1,91 @@
+"""The orchestrator's pure parts: plans, process layout, graph expectations, drops, geometry."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from roboat_bringup.drops import count_drops
+from roboat_bringup.geometry import footprint_clearance, module_corners, segment_distances
+from roboat_bringup.metrics import consensus_errors, tracking_errors
+from roboat_bringup.run_config import RunOptions, layout_for, parse_set, robot_groups
+from roboat_bringup.scenarios import SCENARIOS, get_scenario
+from roboat_model.errors import ConfigError
+from roboat_model.trajectory import TrajectoryBuilder
+
+
+def test_small_teams_get_a_process_per_robot_large_ones_at_most_eight():
+    assert robot_groups(3, None) == [[1], [2], [3]]
+    groups = robot_groups(65, None)
+    assert len(groups) <= 8 and sorted(sum(groups, [])) == list(range(1, 66))
+    assert robot_groups(5, 2) == [[1, 2], [3, 4], [5]]
+
+
+def test_layout_from_the_command_line():
+    s = get_scenario("parallel3")
+    assert layout_for(RunOptions(layout="4x2"), s).robots == 8
+    assert (layout_for(RunOptions(robots=6), s).l, layout_for(RunOptions(robots=6), s).w) == (3, 2)
+    assert layout_for(RunOptions(), s).name == "parallel3"
+    with pytest.raises(ConfigError, match="^robots: --robots 5 but layout 4x2 has 8"):
+        layout_for(RunOptions(robots=5, layout="4x2"), s)
+
+
+def test_set_overrides_are_parsed_and_checked():
+    assert parse_set("follower.law=discrete") == ("follower", "law", "discrete")
+    assert parse_set("plant.imu_rate_hz=20") == ("plant", "imu_rate_hz", 20)
+    with pytest.raises(ConfigError, match="^set: unknown node type 'boat'"):
+        parse_set("boat.speed=3")
+    with pytest.raises(ConfigError, match="^set: expected TYPE.KEY=VALUE"):
+        parse_set("follower.law")
+
+
+def test_scenarios_stay_inside_their_walls():
+    """The references keep the structure's footprint off the walls (before any tracking error)."""
+    from roboat_bringup.run_config import layout_for as lay_for
+    from roboat_model.kinematics import module_pose
+    from roboat_model.params import load_module_params
+
+    module = load_module_params()
+    for s in SCENARIOS.values():
+        layout = lay_for(RunOptions(scenario=s.name), s)
+        traj = s.trajectory().resampled(1.0)
+        offsets = layout.offsets(module)
+        poses = np.array([[module_pose(eta, r) for r in offsets] for eta in traj.eta])
+        clearance = footprint_clearance(poses, module.length_a_m, module.width_b_m, [np.asarray(w) for w in s.walls])
+        assert clearance > 0.4, (s.name, clearance)
+
+
+def test_drop_count_compares_published_and_received(tmp_path):
+    (tmp_path / "r1.published.json").write_text(json.dumps({"/r1/wrench": 10, "/r1/ekf/odom": 10}))
+    (tmp_path / "plant.published.json").write_text(json.dumps({"/r1/imu": 50}))
+    (tmp_path / "recorder.received.json").write_text(json.dumps({"/r1/wrench": 10, "/r1/ekf/odom": 8, "/r1/imu": 50}))
+    assert count_drops(tmp_path) == (2, {"/r1/ekf/odom": 2})
+    (tmp_path / "recorder.received.json").unlink()
+    assert count_drops(tmp_path) == (None, {})
+
+
+def test_segment_distance_and_footprint_clearance():
+    d = segment_distances(np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]]),
+                          np.array([[0.5, 1.0], [0.5, -1.0]]), np.array([[0.5, 2.0], [0.5, 1.0]]))
+    np.testing.assert_allclose(d, [[1.0, 0.0]])  # the second one crosses
+    corners = module_corners(np.array([1.0, 2.0, math.pi / 2]), 0.9, 0.45)
+    np.testing.assert_allclose(corners.min(axis=0), [1.0 - 0.225, 2.0 - 0.45], atol=1e-12)
+    wall = np.array([[-5.0, 3.0], [5.0, 3.0]])
+    clearance = footprint_clearance(np.array([[[0.0, 0.0, 0.0]]]), 0.9, 0.45, [wall])
+    assert clearance == pytest.approx(3.0 - 0.225)
+
+
+def test_tracking_and_consensus_metrics():
+    ref = TrajectoryBuilder().move(2.0, 0.0, 0.0, 10.0).build()
+    t = np.linspace(0, 10, 101)
+    eta, _, _ = ref.sample_many(t)
+    shifted = eta + [0.0, 0.1, math.radians(2.0)]
+    m = tracking_errors(t, shifted, ref)
+    assert m["position_rms_m"] == pytest.approx(0.1) and m["heading_rms_deg"] == pytest.approx(2.0)
+    stamps = np.arange(0, 20, 0.1)
+    lead = np.tile([4.0, 0.0, 1.0], (len(stamps), 1))
+    follower = lead * [0.5, 1.0, 1.0]  # half the leader's force, same torque
+    errs = consensus_errors({1: (stamps, lead), 2: (stamps, follower)})
+    assert errs["consensus_force_rel_error"] == pytest.approx(2.0 / 5.0)
+    assert errs["consensus_torque_rel_error"] == pytest.approx(0.0)

@@ -1,0 +1,53 @@
+"""Child process control (ExecuteLocal-like): own session, prefixed output, escalating stop."""
+
+import io
+import os
+import signal
+import sys
+import time
+
+import pytest
+
+from roboat_bringup.process import ManagedProcess, describe_exit, stop_all
+
+CHILD = """
+import signal, sys, time
+mode = sys.argv[1]
+if mode in ("no-int", "stubborn"):
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+if mode == "stubborn":
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+print("ready", flush=True)
+while True:
+    time.sleep(0.05)
+"""
+
+
+def _spawn(tmp_path, mode, echo=None):
+    p = ManagedProcess(mode, [sys.executable, "-c", CHILD, mode], dict(os.environ), tmp_path / f"{mode}.log", echo=echo)
+    deadline = time.monotonic() + 10
+    while "ready" not in (tmp_path / f"{mode}.log").read_text() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return p
+
+
+def test_child_runs_in_its_own_session_with_prefixed_output(tmp_path):
+    echo = io.StringIO()
+    p = _spawn(tmp_path, "polite", echo)
+    assert os.getpgid(p.pid) == p.pid != os.getpgid(0)
+    assert p.stop() == -signal.SIGINT  # an uncaught KeyboardInterrupt ends Python by SIGINT
+    assert "[polite] ready" in echo.getvalue()
+    assert (tmp_path / "polite.log").read_text().startswith("ready")
+
+
+def test_stop_escalates_to_sigterm_then_sigkill_and_is_safe_twice(tmp_path):
+    no_int = _spawn(tmp_path, "no-int")
+    stubborn = _spawn(tmp_path, "stubborn")
+    started = time.monotonic()
+    codes = stop_all([no_int, stubborn], timeouts=(0.5, 0.5))
+    assert codes == {"no-int": -signal.SIGTERM, "stubborn": -signal.SIGKILL}
+    assert time.monotonic() - started < 5.0  # concurrently, not one after the other
+    assert stubborn.stop() == -signal.SIGKILL  # second call: same answer, no error
+    with pytest.raises(ProcessLookupError):
+        os.kill(stubborn.pid, 0)
+    assert describe_exit(-signal.SIGKILL) == "killed by SIGKILL" and describe_exit(3) == "exit code 3"
