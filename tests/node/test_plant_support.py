@@ -100,8 +100,15 @@ class Run:
     responder: LockstepResponder
     recorder: Recorder
 
+    def close(self, ros: Any) -> None:
+        """Destroy this run's nodes, so another run can follow in the same test."""
+        for node in (self.plant, self.responder.node, self.recorder.node):
+            ros.executor.remove_node(node)
+            ros.nodes.remove(node)
+            node.destroy_node()
+
     def truth_rows(self) -> np.ndarray:
-        """(periods + 1) x 7: t, x, y, qz, qw, u, r of /sim/structure/odom in stamp order."""
+        """(periods + 1) x 8: t, x, y, qz, qw, u, v, r of /sim/structure/odom in stamp order."""
         rows = []
         for t, m in sorted(self.recorder.by_stamp("truth_structure").items()):
             p, tw = m.pose.pose, m.twist.twist

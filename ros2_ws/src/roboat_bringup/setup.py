@@ -22,7 +22,7 @@ setup(
     entry_points={
         "console_scripts": [
             "recorder_node = roboat_bringup.recorder_node:main",
-            "roboat_host = roboat_bringup.host:main",
+            "roboat_host = roboat_bringup.ros.host:main",
             "roboat = roboat_bringup.cli:main",
         ],
     },

@@ -34,7 +34,7 @@ from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
 from roboat_bringup.team import graph_expectations, process_specs
 from roboat_model.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
-from roboat_model.ros.runner import STATS_DIR_ENV
+from roboat_model.run_stats import STATS_DIR_ENV
 from roboat_model.trajectory_io import save_csv
 
 REPO_ROOT = Path(__file__).resolve().parents[4]
@@ -140,7 +140,7 @@ class Team:
             for n in spec.nodes:
                 args += ["--node", n]
             self.processes.append(ManagedProcess(
-                spec.name, python_argv("roboat_bringup.host", *args), env,
+                spec.name, python_argv("roboat_bringup.ros.host", *args), env,
                 self.run_dir / "logs" / f"{spec.name}.log", echo=self.echo, preexec=_die_with_parent,
             ))
         self.rss.start()

@@ -10,8 +10,6 @@ time in lockstep runs). At shutdown the bag is closed and what was received per 
 
 from __future__ import annotations
 
-import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +23,8 @@ from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
 from roboat_model import contract
 from roboat_model.ros.node import ContractNode
 from roboat_model.ros.qos import message_class
-from roboat_model.ros.runner import STATS_DIR_ENV, main_single
+from roboat_model.ros.runner import main_single
+from roboat_model.run_stats import write_stats
 
 class RecorderNode(ContractNode):
     def __init__(self, namespace: str = "", **kwargs: Any) -> None:
@@ -85,11 +84,7 @@ class RecorderNode(ContractNode):
 
     def on_shutdown(self) -> None:
         self.bag.close()
-        directory = os.environ.get(STATS_DIR_ENV)
-        if directory:
-            path = Path(directory) / "recorder.received.json"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.received, indent=1, sort_keys=True))
+        write_stats("recorder.received", self.received)
 
 
 def _matches(spec: contract.TopicSpec, name: str) -> bool:

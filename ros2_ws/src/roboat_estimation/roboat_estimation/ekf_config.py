@@ -40,9 +40,11 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("imu_yaw_rate_std_radps", _VELOCITY_STD, "gyro z noise, 1 sigma", "rad/s", min=1e-6),
     ParamSpec("imu_accel_std_mps2", _ACCEL_STD, "accelerometer x, y noise, 1 sigma", "m/s^2", min=1e-6),
     # Process model: constant body acceleration driven by white jerk.
-    ParamSpec("jerk_psd_linear", 0.05, "power spectral density of the white jerk driving u_dot and v_dot",
+    # PSD q ~ (change of the acceleration per control period)^2 / T: the commanded wrench steps
+    # once per period. 0.003 <=> 0.017 m/s^2 per 0.1 s; 0.002 <=> 0.014 rad/s^2 per 0.1 s.
+    ParamSpec("jerk_psd_linear", 0.003, "power spectral density of the white jerk driving u_dot and v_dot",
               "m^2/s^5", min=1e-9),
-    ParamSpec("jerk_psd_yaw", 0.05, "power spectral density of the white yaw jerk driving r_dot", "rad^2/s^5",
+    ParamSpec("jerk_psd_yaw", 0.002, "power spectral density of the white yaw jerk driving r_dot", "rad^2/s^5",
               min=1e-9),
     # Gates: Mahalanobis distance of the innovation, computed before the update (0 = no gate).
     ParamSpec("odom_pose_gate", 5.0, "Mahalanobis gate of the odometry pose (3 dof); 0 disables it", min=0.0),

@@ -1,13 +1,17 @@
 """The EKF of one robot: filterpy's ExtendedKalmanFilter with our process and measurement models.
 
-What we add to filterpy, and why:
-* the nonlinear prediction (``process_model.propagate``; filterpy's predict is linear in x) and the
-  white-jerk process noise, substepped so that no step exceeds ``max_step_s``;
+filterpy's ``ExtendedKalmanFilter`` holds x and P and predicts the covariance (P = F P F^T + Q).
+What we add, and why:
+* the nonlinear state prediction (``process_model.propagate``; filterpy's predict_x is linear) and
+  the white-jerk process noise, substepped so that no step exceeds ``max_step_s``;
 * gating on the Mahalanobis distance d = sqrt(y^T S^-1 y) of the innovation BEFORE the update
-  (filterpy's ``mahalanobis`` property is computed after it, from the posterior);
+  (filterpy's ``mahalanobis`` property is computed after it, from the posterior). The update
+  itself is filterpy's Joseph-form update written out so that it reuses the gate's S^-1
+  (a unit test holds it equal to ``ExtendedKalmanFilter.update``);
 * the yaw kept in (-pi, pi] and yaw residuals wrapped;
 * the covariance kept symmetric positive definite: filterpy updates in Joseph form, we symmetrise
-  after every step and, if a Cholesky factorisation fails, floor its eigenvalues (counted);
+  after every step, and :meth:`PlanarEkf.ensure_positive_definite` (called at every published
+  boundary) floors the eigenvalues if a Cholesky factorisation fails (counted);
 * nothing non-finite ever replaces the state: such a step is undone and reported.
 
 Times are integer nanoseconds (lockstep: bit-reproducible), state and covariance as in
@@ -16,6 +20,7 @@ Times are integer nanoseconds (lockstep: bit-reproducible), state and covariance
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +65,7 @@ class PlanarEkf:
         self.q_yaw = jerk_psd_yaw
         self.max_step_ns = int(round(max_step_s * 1e9))
         self._kf = _Ekf(dim_x=DIM, dim_z=3)
+        self._eye = np.eye(DIM)
         self.t_ns: int | None = None
         self.covariance_repairs = 0
 
@@ -79,8 +85,9 @@ class PlanarEkf:
         x0 = np.asarray(x0, dtype=float).copy()
         x0[PSI] = wrap(float(x0[PSI]))
         self._kf.x = x0.reshape(DIM, 1)
-        self._kf.P = self._repaired(np.asarray(P0, dtype=float))
+        self._kf.P = np.asarray(P0, dtype=float).copy()
         self.t_ns = int(t_ns)
+        self.ensure_positive_definite()
 
     def reset(self) -> None:
         self.t_ns = None
@@ -103,7 +110,7 @@ class PlanarEkf:
         if self.t_ns is None or t_ns <= self.t_ns:
             return True
         kf = self._kf
-        x_before, P_before, t_before = kf.x.copy(), kf.P.copy(), self.t_ns
+        x_before, P_before, t_before = kf.x, kf.P, self.t_ns  # filterpy rebinds, never mutates, them
         while self.t_ns < t_ns:
             step_ns = min(self.max_step_ns, t_ns - self.t_ns)
             dt = step_ns * 1e-9
@@ -113,9 +120,9 @@ class PlanarEkf:
             kf.F = F
             kf.Q = process_noise(s, dt, self.q_linear, self.q_yaw)
             kf.predict()
-            kf.P = self._repaired(kf.P)
             self.t_ns += step_ns
-        if not (np.all(np.isfinite(kf.x)) and np.all(np.isfinite(kf.P))):
+        kf.P = 0.5 * (kf.P + kf.P.T)
+        if not _finite(kf.x, kf.P):
             kf.x, kf.P, self.t_ns = x_before, P_before, t_before
             return False
         return True
@@ -129,37 +136,56 @@ class PlanarEkf:
         hx = h(s)
         H = jacobian(s)
         y = residual(block.z, hx)
-        S = H @ kf.P @ H.T + block.cov
-        try:
-            d2 = float(y @ np.linalg.solve(S, y))
-        except np.linalg.LinAlgError:
+        PHt = kf.P @ H.T
+        S_inv = _inverse3(H @ PHt + block.cov)
+        if S_inv is None:
             return UpdateResult(NUMERICAL, float("inf"))
-        distance = float(np.sqrt(max(d2, 0.0)))
-        if not np.isfinite(distance):
+        distance = math.sqrt(max(float(y @ S_inv @ y), 0.0))
+        if not math.isfinite(distance):
             return UpdateResult(NUMERICAL, float("inf"))
         if gate > 0.0 and distance > gate:
             return UpdateResult(GATED, distance)
-        x_before, P_before = kf.x.copy(), kf.P.copy()
-        y_col = y.reshape(3, 1)
-        kf.update(
-            block.z.reshape(3, 1), HJacobian=lambda _x: H, Hx=lambda _x: hx.reshape(3, 1), R=block.cov,
-            residual=lambda _z, _hx: y_col,
-        )
+        x_before, P_before = kf.x, kf.P
+        # Joseph form, as filterpy's update, reusing S^-1 of the gate (filterpy's would form and
+        # invert S again: 60 of the ~120 us an update cost).
+        K = PHt @ S_inv
+        kf.x = kf.x + K @ y.reshape(3, 1)
+        I_KH = self._eye - K @ H
+        kf.P = I_KH @ kf.P @ I_KH.T + K @ block.cov @ K.T
         kf.x[PSI, 0] = wrap(float(kf.x[PSI, 0]))
-        kf.P = self._repaired(kf.P)
-        if not (np.all(np.isfinite(kf.x)) and np.all(np.isfinite(kf.P))):
+        kf.P = 0.5 * (kf.P + kf.P.T)
+        if not _finite(kf.x, kf.P):
             kf.x, kf.P = x_before, P_before
             return UpdateResult(NUMERICAL, distance)
         return UpdateResult(FUSED, distance)
 
-    def _repaired(self, P: np.ndarray) -> np.ndarray:
-        P = 0.5 * (P + P.T)
+    def ensure_positive_definite(self) -> None:
+        """Keep P symmetric positive definite: floor its eigenvalues if Cholesky fails (counted)."""
+        P = 0.5 * (self._kf.P + self._kf.P.T)
         try:
             np.linalg.cholesky(P)
-            return P
         except np.linalg.LinAlgError:
-            if not np.all(np.isfinite(P)):
-                return P  # the caller undoes a non-finite step
             self.covariance_repairs += 1
             values, vectors = np.linalg.eigh(P)
-            return (vectors * np.maximum(values, EIGEN_FLOOR)) @ vectors.T
+            P = (vectors * np.maximum(values, EIGEN_FLOOR)) @ vectors.T
+        self._kf.P = P
+
+
+def _finite(x: np.ndarray, P: np.ndarray) -> bool:
+    # A sum is non-finite if any term is (inf - inf = nan): one reduction instead of two masks.
+    return math.isfinite(float(x.sum()) + float(P.sum()))
+
+
+def _inverse3(S: np.ndarray) -> np.ndarray | None:
+    """Inverse of a 3x3 matrix by cofactors (scalar math: 5x faster than numpy's at this size);
+    None if it is singular or not finite."""
+    (a, b, c), (d, e, f), (g, h, i) = S.tolist()
+    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * co_a + b * co_b + c * co_c
+    if not math.isfinite(det) or abs(det) < 1e-300:
+        return None
+    return np.array([
+        [co_a, c * h - b * i, b * f - c * e],
+        [co_b, a * i - c * g, c * d - a * f],
+        [co_c, b * g - a * h, a * e - b * d],
+    ]) / det

@@ -11,7 +11,9 @@ period in integer nanoseconds and boundaries t_k = k T:
 3. Closing t_k fuses every buffered measurement stamped <= t_k in stamp order (equal stamps:
    odometry before IMU, then arrival order), predicts to t_k and yields an estimate stamped t_k.
 4. A wall-clock grace (``sync_grace_s``) bounds the wait when a sample of a live sensor is lost:
-   the boundary is then closed without it (counted as a late publish).
+   the boundary is then closed without it (counted as a late publish). When the sensors run far
+   ahead (by more than max(history_s, 5 T): a stalled realtime process), the boundaries in between
+   are skipped (counted) and the newest one is closed; their measurements are still fused.
 5. A measurement stamped at or before the last closed boundary (it came after its boundary closed)
    is inserted into the stored history of the last ``history_s`` and the intervals from it on are
    re-fused (robot_localization's approach); older ones are rejected (counted).
@@ -168,11 +170,12 @@ class EkfFusion:
                 self._pending_since_s = None
                 break
             if newest_any - t_k > self._catchup_ns:
-                skip = (newest_any - t_k - self._catchup_ns) // self.period_ns + 1
-                self.stats.skipped_boundaries += int(skip)
-                t_k += int(skip) * self.period_ns
-                self._next_boundary_ns = t_k
-            missing = [s for s in SENSORS if self._is_live(s, newest_any) and self._newest(s) < t_k]
+                # Far behind (a stall in realtime): jump to the newest boundary instead of
+                # publishing a burst of stale estimates; the skipped measurements are still fused.
+                newest_boundary = newest_any // self.period_ns * self.period_ns
+                self.stats.skipped_boundaries += (newest_boundary - t_k) // self.period_ns
+                t_k = self._next_boundary_ns = newest_boundary
+            missing = [s for s in SENSORS if self._is_live(s, newest_any) and not self._reached(s, t_k)]
             if missing:
                 if self._pending_since_s is None:
                     self._pending_since_s = wall_now_s
@@ -193,11 +196,14 @@ class EkfFusion:
         return events
 
     # ---- liveness ----------------------------------------------------------------------------
-    def _newest(self, sensor: str) -> int:
-        return self._newest_ns.get(sensor, self._first_ns if self._first_ns is not None else 0)
+    def _reached(self, sensor: str, t_ns: int) -> bool:
+        newest = self._newest_ns.get(sensor)
+        return newest is not None and newest >= t_ns
 
     def _is_live(self, sensor: str, newest_any: int) -> bool:
-        return self._newest(sensor) >= newest_any - self.config.timeout_ns(sensor)
+        # A sensor not heard from yet is waited for as if its last sample came at the first stamp.
+        newest = self._newest_ns.get(sensor, self._first_ns)
+        return newest >= newest_any - self.config.timeout_ns(sensor)
 
     # ---- fusion ------------------------------------------------------------------------------
     def _close(self, t_k: int) -> Estimate | None:
@@ -279,6 +285,7 @@ class EkfFusion:
     def _estimate(self, t_k: int) -> Estimate | None:
         if not self.ekf.initialised:
             return None
+        self.ekf.ensure_positive_definite()
         x, P = self.ekf.x, self.ekf.P
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
             self._numerical_reset("estimate was not finite")
@@ -335,6 +342,11 @@ class EkfFusion:
     @property
     def reinitialisations(self) -> int:
         return self.book.reinitialisations
+
+    @property
+    def waiting(self) -> bool:
+        """A boundary waits for a live sensor: the caller must poll again once the grace may expire."""
+        return self._pending_since_s is not None
 
     @property
     def buffered(self) -> int:

@@ -29,7 +29,10 @@ _TWIST_H[0, U] = _TWIST_H[1, V] = _TWIST_H[2, R] = 1.0
 
 
 def imu_h(s: np.ndarray) -> np.ndarray:
-    return np.concatenate([[s[R]], specific_force(s[3:6], s[6:9])])
+    out = np.empty(3)
+    out[0] = s[R]
+    out[1:] = specific_force(s[3:6], s[6:9])
+    return out
 
 
 def imu_jacobian(s: np.ndarray) -> np.ndarray:

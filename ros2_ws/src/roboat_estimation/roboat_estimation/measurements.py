@@ -7,6 +7,7 @@ that publishes zeros or -1 is told to switch ``covariance_source`` to ``config``
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -81,21 +82,24 @@ def odometry_measurement(
 
 
 def checked_covariance(cov: np.ndarray, what: str) -> np.ndarray:
+    """``cov`` if it is a finite, symmetric, positive-definite 3x3 matrix; else InvalidMeasurement.
+    Scalar math (Sylvester's criterion): numpy's checks cost ~100 us at this size, per message."""
     cov = np.asarray(cov, dtype=float)
     if cov.shape != (3, 3):
         raise InvalidMeasurement(f"{what}: expected 3x3, got shape {cov.shape}")
-    if not np.all(np.isfinite(cov)):
+    (a, b, c), (d, e, f), (g, h, i) = cov.tolist()
+    if not math.isfinite(a + b + c + d + e + f + g + h + i):
         raise InvalidMeasurement(f"{what}: not finite")
-    if not np.allclose(cov, cov.T, rtol=1e-6, atol=1e-12):
+    scale = max(abs(a), abs(e), abs(i), 1e-300)
+    if max(abs(b - d), abs(c - g), abs(f - h)) > 1e-9 * scale:
         raise InvalidMeasurement(f"{what}: not symmetric")
-    try:
-        np.linalg.cholesky(cov)
-    except np.linalg.LinAlgError:
-        diag = ", ".join(f"{d:g}" for d in np.diag(cov))
+    minor2 = a * e - b * d
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if not (a > 0.0 and minor2 > 0.0 and det > 0.0):
         raise InvalidMeasurement(
-            f"{what}: not positive definite (diagonal {diag}); if the driver's covariances are "
-            "placeholders, set covariance_source: config"
-        ) from None
+            f"{what}: not positive definite (diagonal {a:g}, {e:g}, {i:g}); if the driver's "
+            "covariances are placeholders, set covariance_source: config"
+        )
     return cov
 
 
@@ -106,7 +110,7 @@ def _finite_vector(values: object, size: int, what: str) -> np.ndarray:
         raise InvalidMeasurement(f"{what}: not numbers") from None
     if vec.size != size:
         raise InvalidMeasurement(f"{what}: expected {size} values, got {vec.size}")
-    if not np.all(np.isfinite(vec)):
+    if not math.isfinite(float(vec.sum())):
         raise InvalidMeasurement(f"{what}: not finite ({', '.join(f'{v:g}' for v in vec)})")
     return vec
 

@@ -23,6 +23,7 @@ Q = sum_{i,j} B_i Qc B_j^T dt^(i+j+1) / (i+j+1), B_i = A^i G / i!.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -32,9 +33,6 @@ POSE = slice(0, 3)
 VELOCITY = slice(3, 6)
 ACCELERATION = slice(6, 9)
 
-_SIMPSON_TAU = np.array([0.0, 0.5, 1.0])
-_SIMPSON_W = np.array([1.0, 4.0, 1.0]) / 6.0
-# H_ij = 1 / (i + j + 1): the time integrals of t^(i+j) (times dt^(i+j+1), applied per call).
 _ORDERS = np.add.outer(np.arange(4), np.arange(4)) + 1.0
 
 
@@ -48,43 +46,58 @@ def wrap(angle: float) -> float:
 
 def propagate(s: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """(s(t + dt), F = d s(t + dt) / d s(t)) for the constant-acceleration model."""
-    x, y, psi, u, v, r, ud, vd, rd = s
-    tau = _SIMPSON_TAU * dt
-    psi_t = psi + r * tau + 0.5 * rd * tau * tau
-    u_t = u + ud * tau
-    v_t = v + vd * tau
-    c, sn = np.cos(psi_t), np.sin(psi_t)
-    w = _SIMPSON_W * dt  # quadrature weights
-    vx = u_t * c - v_t * sn  # world velocity at the nodes
-    vy = u_t * sn + v_t * c
+    x, y, psi, u, v, r, ud, vd, rd = (float(value) for value in s)
+    # Simpson's rule over the nodes 0, dt/2, dt (scalar math: numpy is slower on 3-vectors).
+    sx = sy = 0.0  # integrals of the world velocity
+    gx = gy = 0.0  # ... of d(world velocity)/d(psi_t) = [-vy, vx]
+    gx_t = gy_t = gx_t2 = gy_t2 = 0.0  # ... times tau and tau^2 / 2 (psi_t's derivatives in r, r_dot)
+    cu = su = cu_t = su_t = 0.0  # integrals of cos, sin and tau cos, tau sin (derivatives in u, u_dot, v, v_dot)
+    for frac, weight in ((0.0, 1.0 / 6.0), (0.5, 4.0 / 6.0), (1.0, 1.0 / 6.0)):
+        tau = frac * dt
+        w = weight * dt
+        psi_t = psi + r * tau + 0.5 * rd * tau * tau
+        c, sn = math.cos(psi_t), math.sin(psi_t)
+        u_t, v_t = u + ud * tau, v + vd * tau
+        vx, vy = u_t * c - v_t * sn, u_t * sn + v_t * c
+        sx += w * vx
+        sy += w * vy
+        gx -= w * vy
+        gy += w * vx
+        gx_t -= w * vy * tau
+        gy_t += w * vx * tau
+        gx_t2 -= w * vy * 0.5 * tau * tau
+        gy_t2 += w * vx * 0.5 * tau * tau
+        cu += w * c
+        su += w * sn
+        cu_t += w * tau * c
+        su_t += w * tau * sn
     out = np.array([
-        x + w @ vx,
-        y + w @ vy,
-        wrap(psi + r * dt + 0.5 * rd * dt * dt),
-        u + ud * dt,
-        v + vd * dt,
-        r + rd * dt,
-        ud, vd, rd,
+        x + sx, y + sy, wrap(psi + r * dt + 0.5 * rd * dt * dt),
+        u + ud * dt, v + vd * dt, r + rd * dt, ud, vd, rd,
     ])
     F = np.eye(DIM)
-    # d(world velocity)/d(psi_t) = [-vy, vx]; psi_t depends on psi, r (tau) and r_dot (tau^2 / 2).
-    dpsi_x, dpsi_y = w * -vy, w * vx
-    F[X, PSI], F[Y, PSI] = dpsi_x.sum(), dpsi_y.sum()
-    F[X, R], F[Y, R] = dpsi_x @ tau, dpsi_y @ tau
-    half_tau2 = 0.5 * tau * tau
-    F[X, RD], F[Y, RD] = dpsi_x @ half_tau2, dpsi_y @ half_tau2
-    F[X, U], F[Y, U] = w @ c, w @ sn
-    F[X, V], F[Y, V] = -(w @ sn), w @ c
-    F[X, UD], F[Y, UD] = (w * tau) @ c, (w * tau) @ sn
-    F[X, VD], F[Y, VD] = -((w * tau) @ sn), (w * tau) @ c
+    F[X, PSI], F[Y, PSI] = gx, gy
+    F[X, R], F[Y, R] = gx_t, gy_t
+    F[X, RD], F[Y, RD] = gx_t2, gy_t2
+    F[X, U], F[Y, U] = cu, su
+    F[X, V], F[Y, V] = -su, cu
+    F[X, UD], F[Y, UD] = cu_t, su_t
+    F[X, VD], F[Y, VD] = -su_t, cu_t
     F[PSI, R], F[PSI, RD] = dt, 0.5 * dt * dt
     F[U, UD] = F[V, VD] = F[R, RD] = dt
     return out, F
 
 
+@lru_cache(maxsize=64)
+def _noise_weights(dt: float, q_linear: float, q_yaw: float) -> np.ndarray:
+    """kron(H(dt), Qc), H_ij = dt^(i+j+1) / (i+j+1): the time integrals of t^(i+j)."""
+    weights = dt**_ORDERS / _ORDERS
+    return np.kron(weights, np.diag([q_linear, q_linear, q_yaw]))
+
+
 def process_noise(s: np.ndarray, dt: float, q_linear: float, q_yaw: float) -> np.ndarray:
     """Q over dt for white jerk of PSD diag(q_linear, q_linear, q_yaw), linearised at ``s``."""
-    _, _, psi, u, v, _, _, _, _ = s
+    psi, u, v = float(s[PSI]), float(s[U]), float(s[V])
     c, sn = math.cos(psi), math.sin(psi)
     bases = np.zeros((DIM, 12))  # [B0 B1 B2 B3], each DIM x 3 (columns: u_dot, v_dot, r_dot jerk)
     bases[UD, 0] = bases[VD, 1] = bases[RD, 2] = 1.0  # B0 = G
@@ -94,6 +107,4 @@ def process_noise(s: np.ndarray, dt: float, q_linear: float, q_yaw: float) -> np
     bases[PSI, 8] = 0.5
     bases[X, 11] = (-u * sn - v * c) / 6.0  # B3 = A^3 G / 6 (only the yaw jerk reaches this far)
     bases[Y, 11] = (u * c - v * sn) / 6.0
-    weights = dt**_ORDERS / _ORDERS
-    qc = np.array([q_linear, q_linear, q_yaw])
-    return bases @ np.kron(weights, np.diag(qc)) @ bases.T
+    return bases @ _noise_weights(dt, q_linear, q_yaw) @ bases.T

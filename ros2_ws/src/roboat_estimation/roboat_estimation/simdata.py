@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +33,9 @@ from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, wrap_angle
 
 from roboat_estimation.ekf_config import EkfConfig
 from roboat_estimation.measurements import Measurement, imu_measurement, odometry_measurement
+
+if TYPE_CHECKING:  # fusion imports nothing from here; only the type names are needed
+    from roboat_estimation.fusion import EkfFusion, Estimate
 
 
 @dataclass(frozen=True)
@@ -197,17 +201,22 @@ Sample = ImuSample | OdomSample
 
 def arrivals(data: SimData, period_ns: int, rng: np.random.Generator | None = None) -> list[list[Sample]]:
     """The samples as a lockstep plant publishes them: one list per control period (t_{k-1}, t_k]
-    (the first holds the samples at t_0), IMU before odometry, or shuffled within each period by
-    ``rng`` (the arrival order over two topics is not defined)."""
-    groups: dict[int, list[Sample]] = {}
-    for sample in [*data.imu, *data.odom]:
-        groups.setdefault(-(-sample.stamp_ns // period_ns), []).append(sample)
+    (the first holds the samples at t_0), IMU before odometry; with ``rng``, the two topics are
+    interleaved at random within each period (their relative order is not defined; each topic's
+    own samples stay in order, as one reliable publisher delivers them)."""
+    groups: dict[int, tuple[list[Sample], list[Sample]]] = {}
+    for stream, samples in enumerate((data.imu, data.odom)):
+        for sample in samples:
+            groups.setdefault(-(-sample.stamp_ns // period_ns), ([], []))[stream].append(sample)
     out = []
     for key in sorted(groups):
-        group = groups[key]
-        if rng is not None:
-            group = [group[i] for i in rng.permutation(len(group))]
-        out.append(group)
+        imu, odom = groups[key]
+        if rng is None:
+            out.append(imu + odom)
+            continue
+        picks = rng.permutation([0] * len(imu) + [1] * len(odom))
+        streams = (iter(imu), iter(odom))
+        out.append([next(streams[p]) for p in picks])
     return out
 
 
@@ -217,3 +226,11 @@ def to_measurement(sample: Sample, config: EkfConfig) -> Measurement:
         return imu_measurement(sample.stamp_ns, sample.yaw_rate, sample.accel, sample.yaw_rate_var,
                                sample.accel_cov, config)
     return odometry_measurement(sample.stamp_ns, sample.eta, sample.nu, sample.pose_cov, sample.twist_cov, config)
+
+
+def feed(fusion: "EkfFusion", samples: list[Sample], wall_now_s: float = 0.0) -> list["Estimate"]:
+    """Give ``samples`` to ``fusion`` in this order (as the node would, message by message)."""
+    out = []
+    for sample in samples:
+        out += fusion.add(to_measurement(sample, fusion.config), wall_now_s)
+    return out

@@ -12,8 +12,12 @@ No ROS and no estimator: it isolates the law (tests, ``bench.py``). Per control 
 3. the structure (``plant_model``: the paper's model, or the composite rigid body) integrates
    [t_k, t_k + T] with the total wrench of eq. NForce held, by the Gauss-Legendre method.
 
-The followers' model is the paper's structure model scaled by ``model_scale`` (alpha); the plant's
-is unscaled, so alpha is the followers' model error.
+The followers' model (``structure_model``: ``paper`` or ``modules``, see
+``roboat_follower.consensus``) is scaled by ``model_scale`` (alpha); the plant's is not, so alpha is
+the followers' model error. ``yaw_locked`` holds the heading (r = r_dot = 0, as if the yaw inertia
+were infinite): the translation-only setting of the paper's analysis
+(eq. XTranslationControlWithLocalMeasurement without rotation), which isolates the translation
+consensus from the yaw feedback described in ``roboat_follower.stability``.
 """
 
 from __future__ import annotations
@@ -28,11 +32,12 @@ from roboat_model.integrators import gauss_legendre2_step
 from roboat_model.kinematics import local_velocity, local_velocity_rate
 from roboat_model.layout import Layout
 from roboat_model.params import ModuleParams
-from roboat_model.structure import composite_structure_model, paper_structure_model, structure_wrench
+from roboat_model.structure import structure_wrench
 from roboat_model.vessel import nu_dot, state_derivative
 
 from roboat_follower.controller import FollowerController
 from roboat_follower.follower_config import follower_config
+from roboat_follower.stability import plant_structure_model
 
 PAPER_VELOCITY_NOISE_STD = 0.316  # sqrt(0.1): the paper's N(0, 0.1 I3) on measured velocities
 PAPER_ACCEL_NOISE_STD = 0.173  # sqrt(0.03): N(0, 0.03 I3) on measured accelerations
@@ -53,8 +58,10 @@ class Scenario:
     leader_wrench: Wrench = field(default_factory=lambda: constant((4.0, 1.5, 0.8)))  # [N, N, N m]
     law: str = "paper"
     convergence_gain: float = 1.0
+    structure_model: str = "paper"  # the followers' model: "paper" | "modules"
     model_scale: float = 1.0  # alpha: followers' model / plant's model
     plant_model: str = "paper"  # "paper" | "composite"
+    yaw_locked: bool = False  # hold r = r_dot = 0 (translation only)
     control_rate_hz: float = 10.0
     velocity_noise_std: float = 0.0  # on each component of nu_i [m/s, m/s, rad/s]
     accel_noise_std: float = 0.0  # on each component of nu_dot_i
@@ -72,15 +79,15 @@ class ClosedLoopResult:
 
     def relative_errors(self) -> tuple[np.ndarray, np.ndarray]:
         """Per period, the worst follower's force error |F_i - F_L| / |F_L| and torque error
-        |N_i - N_L| / |N_L| (a zero leader force or torque is left out: NaN)."""
+        |N_i - N_L| / |N_L| (a leader force or torque below 1e-9 is left out: NaN)."""
         diff = self.followers - self.leader[:, None, :]
         f_lead = np.linalg.norm(self.leader[:, :2], axis=1)
         t_lead = np.abs(self.leader[:, 2])
         with np.errstate(divide="ignore", invalid="ignore"):
             force = np.max(np.linalg.norm(diff[:, :, :2], axis=2), axis=1) / f_lead
             torque = np.max(np.abs(diff[:, :, 2]), axis=1) / t_lead
-        force[f_lead == 0.0] = np.nan
-        torque[t_lead == 0.0] = np.nan
+        force[f_lead < 1e-9] = np.nan
+        torque[t_lead < 1e-9] = np.nan
         return force, torque
 
     def convergence_time_s(self, tolerance: float = 0.05) -> float:
@@ -98,17 +105,12 @@ class ClosedLoopResult:
 def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
     layout = scenario.layout
     dims = layout.dims(module)
-    if scenario.plant_model == "paper":
-        truth = paper_structure_model(module, dims)
-    elif scenario.plant_model == "composite":
-        truth = composite_structure_model(module, layout)
-    else:
-        raise ValueError(f"plant_model must be 'paper' or 'composite', got {scenario.plant_model!r}")
+    truth = plant_structure_model(module, layout, scenario.plant_model)
     offsets = layout.offsets(module)
     config = follower_config({
         "robots": layout.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
         "law": scenario.law, "convergence_gain": scenario.convergence_gain,
-        "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
+        "structure_model": scenario.structure_model, "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
     })
     followers = [FollowerController(config, module) for _ in range(layout.robots - 1)]
     leader_alloc = ThrustAllocator(module)
@@ -117,6 +119,10 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
     period_ns = round(1e9 * period_s)
     steps = int(round(scenario.duration_s / period_s))
     h = period_s / scenario.substeps
+    keep = np.array([1.0, 1.0, 0.0, 1.0, 1.0, 0.0]) if scenario.yaw_locked else np.ones(6)
+
+    def rhs(tau: np.ndarray) -> Callable[[float, np.ndarray], np.ndarray]:
+        return lambda _t, y: keep * state_derivative(truth, y, tau)
 
     q = np.zeros(6)
     tau_prev = np.zeros(3)
@@ -124,7 +130,7 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
     for k in range(steps):
         t = k * period_s
         nu = q[3:].copy()
-        rate = nu_dot(truth, nu, tau_prev)
+        rate = keep[3:] * nu_dot(truth, nu, tau_prev)
         noise = rng.normal(size=(len(followers), 3, 3))
         lead = leader_alloc.allocate(scenario.leader_wrench(t)).wrench
         wrenches = [lead]
@@ -138,7 +144,7 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
         applied[1:] += scenario.actuation_noise_std * noise[:, 2]
         tau = structure_wrench(offsets, applied)
         for j in range(scenario.substeps):
-            q = gauss_legendre2_step(lambda _t, y: state_derivative(truth, y, tau), t + j * h, q, h)
+            q = gauss_legendre2_step(rhs(tau), t + j * h, q, h)
         tau_prev = tau
         out_t.append(t)
         out_lead.append(lead)

@@ -63,9 +63,31 @@ from dataclasses import dataclass
 import numpy as np
 
 from roboat_model.integrators import linear_decay_step
-from roboat_model.vessel import Dof3Model, coriolis_matrix, damping_matrix, mass_matrix
+from roboat_model.layout import StructureDims
+from roboat_model.params import ModuleParams
+from roboat_model.structure import paper_structure_model
+from roboat_model.vessel import Dof3Model, coriolis_matrix, damping_matrix, mass_matrix, module_model
 
 LAWS = ("paper", "discrete")
+FOLLOWER_MODELS = ("paper", "modules")
+
+
+def follower_structure_model(module: ModuleParams, dims: StructureDims, kind: str = "paper",
+                             alpha: float = 1.0) -> Dof3Model:
+    """The M_g, C_g, D_g a follower believes: from Assumption 1 only, times ``alpha``.
+
+    * ``paper``: ``paper_structure_model`` (eqs. Nmassmatrix, NCoriolis, Ndrag).
+    * ``modules``: N x the module model. With local measurements nu_i = H_i nu this is the exact
+      rigid-body sum: (1/N) sum_i H_i^T (N M_1 H_i nu_dot + N D_1 H_i nu) = M nu_dot + D nu of
+      ``composite_structure_model``, whatever the layout, so the followers need no position.
+    """
+    if kind == "paper":
+        model = paper_structure_model(module, dims)
+    elif kind == "modules":
+        model = module_model(module).scaled(float(dims.robots))
+    else:
+        raise ValueError(f"unknown structure model {kind!r} (use one of {', '.join(FOLLOWER_MODELS)})")
+    return model if alpha == 1.0 else model.scaled(alpha)
 
 
 def structure_wrench_estimate(model: Dof3Model, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
@@ -137,13 +159,18 @@ class ConsensusLaw:
     def __post_init__(self) -> None:
         if self.law not in LAWS:
             raise ValueError(f"unknown law {self.law!r} (use one of {', '.join(LAWS)})")
+        # M_g and D_g once: the law runs for every follower every period.
+        object.__setattr__(self, "_m", mass_matrix(self.model))
+        object.__setattr__(self, "_d", damping_matrix(self.model))
 
     def gain(self, dt_s: float | None = None) -> float:
         return share_gain(self.law, self.robots, self.period_s if dt_s is None else dt_s,
                           self.period_s, self.convergence_gain)
 
     def sum_estimate(self, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
-        return structure_wrench_estimate(self.model, nu_i, nu_dot_i)
+        """S_i (same as :func:`structure_wrench_estimate`, with the matrices cached)."""
+        nu_i = np.asarray(nu_i, dtype=float)
+        return self._m @ np.asarray(nu_dot_i, dtype=float) + (coriolis_matrix(self.model, nu_i) + self._d) @ nu_i
 
     def step(self, d_i: np.ndarray, s_i: np.ndarray, dt_s: float) -> np.ndarray:
         """d_i after dt_s with the measured sum S_i held."""

@@ -26,9 +26,8 @@ import numpy as np
 
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.params import ModuleParams
-from roboat_model.structure import paper_structure_model
 
-from roboat_follower.consensus import ConsensusLaw
+from roboat_follower.consensus import ConsensusLaw, follower_structure_model
 from roboat_follower.follower_config import FollowerConfig
 
 MODES = ("law", "decay", "oracle", "passive")
@@ -48,14 +47,14 @@ class Command:
 class FollowerController:
     def __init__(self, config: FollowerConfig, module: ModuleParams) -> None:
         self.config = config
-        model = paper_structure_model(module, config.dims)
-        if config.model_scale != 1.0:
-            model = model.scaled(config.model_scale)
+        model = follower_structure_model(module, config.dims, config.structure_model, config.model_scale)
         self.law = ConsensusLaw(model, config.robots, config.law, config.period_s, config.convergence_gain)
         self.allocator = ThrustAllocator(module, config.allocation_priority)
         self.state = np.zeros(3)  # d_i: the achieved wrench of the last command
         self.last_stamp_ns: int | None = None
         self.counts: Counter[str] = Counter()  # commands per mode, "saturated", decay reasons
+        self.last_mode = ""  # mode of the last command
+        self.last_reason = ""  # why the last command decayed ("" if it did not)
 
     def command(
         self,
@@ -77,13 +76,13 @@ class FollowerController:
         if self.config.baseline == "passive":
             return self._apply(stamp_ns, np.zeros(3), "passive")
         if self.config.baseline == "oracle":
-            if oracle_wrench is None or not np.all(np.isfinite(oracle_wrench)):
+            if oracle_wrench is None or not np.isfinite(oracle_wrench).all():
                 return self._decay(stamp_ns, dt, "no leader wrench")
             return self._apply(stamp_ns, np.asarray(oracle_wrench, dtype=float), "oracle")
         with np.errstate(over="ignore", invalid="ignore"):
             s_i = self.law.sum_estimate(nu_i, nu_dot_i)
             wanted = self.law.step(self.state, s_i, dt)
-        if not np.all(np.isfinite(wanted)):  # finite but absurd inputs can overflow
+        if not np.isfinite(wanted).all():  # finite but absurd inputs can overflow
             return self._decay(stamp_ns, dt, "sum estimate not finite")
         return self._apply(stamp_ns, wanted, "law", s_i)
 
@@ -108,7 +107,7 @@ class FollowerController:
             return "stale estimate"
         if nu_i is None or nu_dot_i is None:
             return "no estimate"
-        if not (np.all(np.isfinite(nu_i)) and np.all(np.isfinite(nu_dot_i))):
+        if not (np.isfinite(nu_i).all() and np.isfinite(nu_dot_i).all()):
             return "estimate not finite"
         return ""
 
@@ -116,12 +115,14 @@ class FollowerController:
         self.counts[f"decay: {reason}"] += 1
         factor = math.exp(-dt / self.config.decay_time_s)
         cmd = self._apply(stamp_ns, self.state * factor, "decay")
+        self.last_reason = reason
         return Command(cmd.stamp_ns, cmd.thrusts_n, cmd.wrench, cmd.saturated, "decay", reason=reason)
 
     def _apply(self, stamp_ns: int, wrench: np.ndarray, mode: str, s_i: np.ndarray | None = None) -> Command:
         alloc = self.allocator.allocate(wrench)
         self.state = alloc.wrench.copy()
         self.counts[mode] += 1
+        self.last_mode, self.last_reason = mode, ""
         if alloc.saturated:
             self.counts["saturated"] += 1
         return Command(stamp_ns, alloc.thrusts_n, alloc.wrench, alloc.saturated, mode, s_i)

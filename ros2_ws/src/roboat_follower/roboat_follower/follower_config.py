@@ -15,7 +15,7 @@ from roboat_model.errors import ConfigError
 from roboat_model.layout import StructureDims
 from roboat_model.paramspec import ParamSpec, resolve
 
-from roboat_follower.consensus import LAWS
+from roboat_follower.consensus import FOLLOWER_MODELS, LAWS
 
 BASELINES = ("none", "oracle", "passive")
 OWNER = "follower"
@@ -30,6 +30,10 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "discrete: share update with convergence_gain per period", choices=LAWS),
     ParamSpec("convergence_gain", 1.0, "law 'discrete': fraction of the way to S/N per period "
               "(1 = deadbeat agreement between followers)", min=0.0, max=1.0),
+    ParamSpec("structure_model", "paper", "the followers' structure model: paper = the paper's scaling "
+              "laws (eqs. Nmassmatrix, Ndrag); modules = N x the module model, the rigid-body sum seen "
+              "through local measurements (needs no position; consistent with a composite plant)",
+              choices=FOLLOWER_MODELS),
     ParamSpec("model_scale", 1.0, "alpha: the followers' structure model is alpha x the paper's "
               "(sensitivity studies; stable only for alpha < N/(N-1))", min=0.01, max=100.0),
     ParamSpec("allocation_priority", "scale", "what to keep when the wrench is out of reach", choices=PRIORITIES),
@@ -52,6 +56,7 @@ class FollowerConfig:
     structure_width_m: float
     law: str
     convergence_gain: float
+    structure_model: str
     model_scale: float
     allocation_priority: str
     estimate_timeout_s: float

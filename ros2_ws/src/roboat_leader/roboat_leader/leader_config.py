@@ -7,6 +7,7 @@ parameters cannot hold matrices, so the (diagonal) weights are lists: ``q_m_diag
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -16,8 +17,10 @@ from roboat_model.errors import ConfigError
 from roboat_model.paramspec import ParamSpec, resolve
 
 OWNER = "leader"
-TEAM_MODELS = ("team", "leader_only")
+TEAM_MODELS = ("team", "consensus", "leader_only")
+FOLLOWER_LAWS = ("paper", "discrete")
 SOLVERS = ("sqp", "sqp_exact", "fatrop", "ipopt")
+QP_SOLVERS = ("hpipm", "qrqp")
 REFERENCE_SOURCES = ("file", "topic")
 
 PAPER_Q_M = (20.0, 20.0, 20.0, 40.0, 40.0, 40.0)
@@ -42,13 +45,21 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "f - f_ref with the feed-forward)", "1/N^2", item=float),
     ParamSpec("q_nm_diag", list(PAPER_Q_M), "Q_Nm, per-robot terminal weights (Q_N = N Q_Nm)",
               "as q_m_diag", item=float),
-    ParamSpec("team_model", "team", "what the followers add in the NMPC's model: team = every robot applies the "
-              "leader's wrench (N B f, what consensus converges to), leader_only = B f", choices=TEAM_MODELS),
+    ParamSpec("team_model", "consensus", "what the followers add in the NMPC's model: team = every robot applies the "
+              "leader's wrench at once (N B f, what consensus converges to); consensus = B f plus N - 1 followers "
+              "whose wrench follows the leader's through the consensus law's discrete lag (follower_law); "
+              "leader_only = B f", choices=TEAM_MODELS),
+    ParamSpec("follower_law", "paper", "team_model consensus: the followers' law (their 'law' parameter): paper "
+              "= share gain g = 1 - exp(-N T), discrete = follower_convergence_gain", choices=FOLLOWER_LAWS),
+    ParamSpec("follower_convergence_gain", 1.0, "team_model consensus with follower_law discrete: the followers' "
+              "convergence_gain g", min=1e-6, max=1.0),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),
-    ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod + qrqp with the Gauss-Newton Hessian (exact for this "
-              "least-squares cost up to the dynamics' curvature), sqp_exact = the same with the exact Hessian, "
-              "fatrop, ipopt", choices=SOLVERS),
+    ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; "
+              "it leaves out the dynamics' curvature), sqp_exact = the same with the exact Hessian, fatrop, ipopt",
+              choices=SOLVERS),
+    ParamSpec("qp_solver", "hpipm", "QP solver of sqp / sqp_exact: hpipm (Riccati, exploits the stage "
+              "structure) or qrqp (sparse active set)", choices=QP_SOLVERS),
     ParamSpec("max_iter", 20, "solver iterations per solve; reaching it is a limited solve (falls back)", min=1),
     ParamSpec("tol_primal", 1e-6, "largest dynamics gap accepted (sqp*, fatrop: tol_pr; ipopt: constr_viol_tol)",
               "m, rad, m/s, rad/s", min=1e-12),
@@ -86,8 +97,11 @@ class LeaderConfig:
     r_m_diag: tuple[float, ...]
     q_nm_diag: tuple[float, ...]
     team_model: str
+    follower_law: str
+    follower_convergence_gain: float
     thrust_feedforward: bool
     solver: str
+    qp_solver: str
     max_iter: int
     tol_primal: float
     tol_dual: float
@@ -118,9 +132,17 @@ class LeaderConfig:
 
     @property
     def team_share(self) -> int:
-        """How many copies of the leader's wrench drive the structure in the NMPC's model."""
-        return self.robots if self.team_model == "team" else 1
+        """Copies of the leader's wrench that drive the structure at once in the NMPC's model, and
+        (feed-forward) the leader's share of the reference's steady wrench."""
+        return 1 if self.team_model == "leader_only" else self.robots
 
+    @property
+    def follower_pole(self) -> float:
+        """lambda of the followers' common mode, d_F[k+1] = lambda d_F[k] + (1 - lambda) B f[k]
+        (share update d_i += g (S_i / N - d_i) with S_i the wrench of the period just ended)."""
+        n = self.robots
+        g = 1.0 - math.exp(-n * self.period_s) if self.follower_law == "paper" else self.follower_convergence_gain
+        return 1.0 - g / n
 
 def _weights(values: Mapping[str, Any], name: str, size: int, positive: bool) -> tuple[float, ...]:
     items = values[name]

@@ -170,7 +170,8 @@ TOPICS: tuple[TopicSpec, ...] = (
     ),
     TopicSpec(
         "truth_thrust", "/sim/thrusters/applied", "sensor_msgs/msg/JointState", "sim", "state", "",
-        "control_rate_hz", "name = r<k>/<thruster>; effort [N] actually applied (limits, lag, noise)",
+        "control_rate_hz", "name = r<k>/<thruster>; effort [N]: mean over the period (limits and lag) plus the "
+        "actuation noise mapped to the thrusters, so B effort is the wrench applied; stamped at the period's start",
         "plant", ("recorder",),
         "What every thruster really produced (simulation only).",
     ),

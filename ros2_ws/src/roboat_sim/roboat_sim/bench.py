@@ -4,7 +4,8 @@ One period = saturation, actuation noise, Gauss-Legendre integration of the stru
 every module's IMU and odometry samples with noise (what the node then turns into messages).
 Measured for the 3-robot (series3) and the paper's 65-robot (canal65) structures at the default
 rates (10 Hz control, 50 Hz IMU, 10 Hz odometry, 10 ms internal step), with paper noise and
-varying commands. No ROS.
+varying commands. No ROS graph: ``plant.messages_ms_n65`` is the cost of turning one period's
+output into its messages (the node adds the publish calls).
 """
 
 from __future__ import annotations
@@ -44,7 +45,32 @@ def run(quick: bool = False) -> dict[str, float]:
         result[f"plant.core_realtime_factor_{tag}"] = round(100.0 / float(np.median(times)), 1)
     lagged = _step_times_ms("canal65", periods, lag_s=0.1)
     result["plant.step_ms_n65_lag"] = round(float(np.median(lagged)), 4)
+    result["plant.messages_ms_n65"] = round(_message_ms("canal65", 10 if quick else 50), 4)
     return result
+
+
+def _message_ms(layout: str, periods: int) -> float:
+    from roboat_sim.ros import plant_msgs as msgs  # message classes only; no rclpy
+
+    from roboat_sim.sensor_models import ImuSample
+
+    cfg = plant_config({"layout": layout, "noise_preset": "paper"})
+    core = PlantCore(cfg)
+    core.start(0)
+    sensors = msgs.SensorMessages(cfg.robots, cfg.noise)
+    names = msgs.applied_thrust_names(cfg.robots)
+    times = []
+    for k in range(periods):
+        out = core.step((k + 1) * cfg.control_period_ns, np.ones((cfg.robots, 4)))
+        started = time.perf_counter()
+        for sample in out.samples:
+            build = sensors.imu_msg if isinstance(sample, ImuSample) else sensors.odom_msg
+            for i in range(cfg.robots):
+                build(i, sample)
+        msgs.structure_odom(out.truth), msgs.structure_accel(out.truth), msgs.module_poses(out.truth)
+        msgs.applied_thrust(out.applied, names)
+        times.append((time.perf_counter() - started) * 1e3)
+    return float(np.median(times))
 
 
 if __name__ == "__main__":

@@ -147,7 +147,8 @@ def _load_layout(spec: str, rows: list[str]) -> Layout:
     try:
         return layout_from_text(rows) if rows else parse_layout(spec)
     except ConfigError as err:
-        problem = err.problem if err.field in ("layout", "layout.rows") else f"{err.field}: {err.problem}"
+        detail = err.field.removeprefix("layout").lstrip(".")  # e.g. "rows[2]" says which row is wrong
+        problem = f"{detail}: {err.problem}" if detail.startswith("rows[") else err.problem
         raise ConfigError(_field(field), problem) from None
 
 

@@ -6,11 +6,17 @@ lockstep mode and ``/diagnostics``; subscribes each robot's ``thrusters/command`
 
 Lockstep: the node steps from its callbacks (the last command of a period, or the wall-clock
 lockstep-timeout timer), so the executor keeps spinning. Stamps are simulated time from 0.
-Realtime: a wall-clock timer steps the core up to the node clock's now with the latest commands.
+A robot whose command watchdog has tripped is not waited for (roboat_sim.command_buffer); when no
+robot is live any more, the plant steps on its 20 ms wall-clock tick.
+Realtime: a wall-clock timer steps the core up to the node clock's now with the latest commands;
+a plant more than REALTIME_MAX_CATCH_UP_PERIODS behind (an overloaded machine) skips the excess
+time with the state frozen, and reports it as realtime_skipped_s, instead of falling further behind.
 
-Autostart (lockstep): the plant starts once every robot's command topic has a matched publisher
-and its odometry topic a matched subscriber, so a team started by hand loses no t0 sample. The
-orchestrator sets autostart false and calls /sim/start itself. Realtime autostarts at once.
+Starting: /sim/start refuses (success false, the message lists what is missing) until every
+robot's imu and lidar/odom have a matched subscriber and its thrusters/command a matched
+publisher, so no t0 sample is lost; the orchestrator sets autostart false and retries the call.
+With autostart true a lockstep plant starts by itself under the same condition (a team started by
+hand); a realtime plant autostarts at once, as a real boat's driver would.
 """
 
 from __future__ import annotations
@@ -100,10 +106,14 @@ class PlantNode(ContractNode):
 
     # -- start ------------------------------------------------------------------------------------
     def _on_start_service(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        response.success = not self.core.started
-        response.message = "started" if response.success else "already started"
-        if response.success:
+        unmatched = [] if self.core.started else self._unmatched()
+        if self.core.started:
+            response.success, response.message = False, "already started"
+        elif unmatched:
+            response.success, response.message = False, "not started, waiting for " + ", ".join(unmatched)
+        else:
             self.start()
+            response.success, response.message = True, "started"
         return response
 
     def start(self) -> None:
@@ -114,10 +124,12 @@ class PlantNode(ContractNode):
         self._waiting_since = time.monotonic()
         self.get_logger().info(f"plant: started ({self.cfg.mode})")
 
-    def _graph_ready(self) -> bool:
-        return all(sub.get_publisher_count() > 0 for sub in self._command_subs) and all(
-            pub.get_subscription_count() > 0 for pub in self._odom_pubs
-        )
+    def _unmatched(self, limit: int = 4) -> list[str]:
+        """Robot topics without a matched peer yet (the first ``limit``): a start now would lose samples."""
+        gaps = [f"{p.topic_name} (no subscriber)" for p in self._imu_pubs + self._odom_pubs
+                if p.get_subscription_count() == 0]
+        gaps += [f"{s.topic_name} (no publisher)" for s in self._command_subs if s.get_publisher_count() == 0]
+        return gaps[:limit] + ([f"{len(gaps) - limit} more"] if len(gaps) > limit else [])
 
     # -- commands ---------------------------------------------------------------------------------
     def _on_command(self, robot: int, msg: JointState) -> None:
@@ -147,7 +159,7 @@ class PlantNode(ContractNode):
 
     def _on_tick(self) -> None:
         if not self.core.started:
-            if self.cfg.autostart and (self.cfg.mode == "realtime" or self._graph_ready()):
+            if self.cfg.autostart and (self.cfg.mode == "realtime" or not self._unmatched()):
                 self.start()
         elif not self._can_step():
             return

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -24,22 +25,28 @@ _ARRAY_TYPES = {
 }
 
 
-def descriptor(spec: ParamSpec, read_only: bool = True) -> ParameterDescriptor:
+def descriptor(spec: ParamSpec, read_only: bool = True, ranges: bool = True) -> ParameterDescriptor:
+    # An empty-list default carries no type, so rclpy needs the array type declared (and static);
+    # everything else is dynamically typed: we type-check ourselves, so `rate_hz: 10` is accepted
+    # for a double.
+    empty_list = spec.kind is list and not spec.default
     desc = ParameterDescriptor(
         name=spec.name,
         description=spec.describe(),
         read_only=read_only,  # read once at start: a node is restarted, not reconfigured
-        dynamic_typing=True,  # we type-check ourselves, so `rate_hz: 10` is accepted for a double
+        dynamic_typing=not empty_list,
     )
     if spec.kind in _TYPES:
         desc.type = _TYPES[spec.kind]
-    if spec.kind is float and (spec.min is not None or spec.max is not None):
+    if empty_list:
+        desc.type = _ARRAY_TYPES[spec.item or str].value
+    if ranges and spec.kind is float and (spec.min is not None or spec.max is not None):
         desc.floating_point_range = [FloatingPointRange(
             from_value=float(spec.min if spec.min is not None else -1e300),
             to_value=float(spec.max if spec.max is not None else 1e300),
             step=0.0,
         )]
-    if spec.kind is int and (spec.min is not None or spec.max is not None):
+    if ranges and spec.kind is int and (spec.min is not None or spec.max is not None):
         desc.integer_range = [IntegerRange(
             from_value=int(spec.min if spec.min is not None else -(2**62)),
             to_value=int(spec.max if spec.max is not None else 2**62),
@@ -66,10 +73,16 @@ def declare_parameters(node: Node, specs: Sequence[ParamSpec], owner: str) -> di
     """
     values: dict[str, Any] = {}
     for spec in specs:
-        param = node.declare_parameter(spec.name, _default(spec), descriptor(spec, read_only=False))
-        value = param.value if param.value is not None else []
-        value = coerce(spec, value, owner)
-        if spec.kind is float and not isinstance(param.value, float):
+        param = node.declare_parameter(spec.name, _default(spec), descriptor(spec, read_only=False, ranges=False))
+        try:
+            raw = param.value
+        except ParameterUninitializedException:
+            raw = None
+        if raw is None and spec.kind is list:  # an empty-list default and no override
+            raw = []
+            node.set_parameters([Parameter(spec.name, _ARRAY_TYPES[spec.item or str], [])])
+        value = coerce(spec, raw, owner)
+        if spec.kind is float and not isinstance(raw, float):
             node.set_parameters([Parameter(spec.name, Parameter.Type.DOUBLE, value)])
         node.set_descriptor(spec.name, descriptor(spec, read_only=True))
         values[spec.name] = value

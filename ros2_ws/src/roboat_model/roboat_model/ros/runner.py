@@ -9,13 +9,10 @@
 
 from __future__ import annotations
 
-import json
-import os
 import signal
 import sys
 import threading
 import traceback
-from pathlib import Path
 from typing import Callable, Sequence
 
 import rclpy
@@ -24,10 +21,9 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from roboat_model.errors import ConfigError
+from roboat_model.run_stats import write_stats
 
 EXECUTORS = ("single", "events")
-# Where a process writes what its nodes published (the orchestrator compares with the recorder).
-STATS_DIR_ENV = "ROBOAT_STATS_DIR"
 
 NodeBuilder = Callable[[], Node]
 
@@ -92,21 +88,10 @@ def run_nodes(
 
 
 def write_publish_counts(nodes: Sequence[Node], process_name: str) -> None:
-    """``$ROBOAT_STATS_DIR/<process>.published.json``: {topic: messages published} over the
-    process's nodes (ContractNode counts every contract publisher)."""
-    directory = os.environ.get(STATS_DIR_ENV)
-    if not directory:
-        return
+    """``<stats dir>/<process>.published.json``: {topic: messages published} over the process's
+    nodes (ContractNode counts every contract publisher); the recorder's count is compared to it."""
     totals: dict[str, int] = {}
     for node in nodes:
         for topic_name, count in getattr(node, "published", {}).items():
             totals[topic_name] = totals.get(topic_name, 0) + int(count)
-    path = Path(directory) / f"{process_name}.published.json"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(totals, indent=1, sort_keys=True))
-    tmp.replace(path)
-
-
-def main_single(builder: NodeBuilder, process_name: str, executor: str = "single") -> None:
-    sys.exit(run_nodes([builder], process_name, executor=executor))
+    write_stats(f"{process_name}.published", totals)

@@ -1,6 +1,6 @@
 """One process hosting several nodes on one executor (one DDS participant).
 
-    python -m roboat_bringup.host --name robots-2 --executor events \\
+    python -m roboat_bringup.ros.host --name robots-2 --executor events \\
         --node ekf@r2=run/params/ekf.yaml --node follower@r2=run/params/follower.yaml ...
 
 Why: Fast DDS in LOCALHOST mode discovers only ~32 participants, so a 65-robot team cannot be 130

@@ -1,0 +1,85 @@
+"""The EKF node of one robot: its own IMU and LiDAR odometry in, its estimate out, at the control rate.
+
+Runs in the robot's namespace (``r<k>``) and subscribes only to that robot's ``imu`` and
+``lidar/odom`` (plus ``/clock`` with use_sim_time, and parameter events). Publishes ``ekf/odom``
+and ``ekf/accel`` stamped exactly at the period boundaries, once every live sensor has reached
+them (``roboat_estimation.fusion``), and ``/diagnostics`` at ``diagnostics_rate_hz``.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+
+from roboat_model.rejects import RejectCounter
+from roboat_model.ros.node import ContractNode
+from roboat_model.ros.runner import main_single
+from roboat_estimation.ekf_config import PARAM_SPECS, ekf_config
+from roboat_estimation.fusion import EkfFusion, Estimate
+from roboat_estimation.health import statuses
+from roboat_estimation.measurements import IMU, ODOMETRY, InvalidMeasurement
+from roboat_estimation.ros.messages import (
+    accel_msg, diagnostics_msg, imu_from_msg, odometry_from_msg, odometry_msg,
+)
+
+
+class EkfNode(ContractNode):
+    def __init__(self, namespace: str = "r1", **kwargs: Any) -> None:
+        super().__init__("ekf", namespace=namespace, **kwargs)
+        self.config = ekf_config(self.declare_specs(PARAM_SPECS))
+        self.fusion = EkfFusion(self.config)
+        self._rejects = RejectCounter()
+        self._odom_pub = self.contract_publisher("ekf_odom")
+        self._accel_pub = self.contract_publisher("ekf_accel")
+        self._diag_pub = self.contract_publisher("diagnostics")
+        qos = self.config.sensor_qos
+        self.contract_subscription("imu", lambda msg: self._on_sensor(IMU, imu_from_msg, msg), reliability=qos)
+        self.contract_subscription(
+            "lidar_odom", lambda msg: self._on_sensor(ODOMETRY, odometry_from_msg, msg), reliability=qos
+        )
+        # The grace is wall time by definition (a lost sample); this timer runs only while a
+        # boundary waits, so an idle team costs nothing.
+        self._grace_timer = self.create_timer(
+            max(self.config.sync_grace_s / 4.0, 0.005), self._on_grace_timer,
+            clock=Clock(clock_type=ClockType.STEADY_TIME), autostart=False,
+        )
+        self.create_timer(1.0 / self.config.diagnostics_rate_hz, self._on_diagnostics)
+
+    def _on_sensor(self, sensor: str, convert: Any, msg: Any) -> None:
+        try:
+            measurement = convert(msg, self.config)
+        except InvalidMeasurement as err:
+            self.fusion.reject(sensor, str(err))
+            estimates: list[Estimate] = []
+        else:
+            estimates = self.fusion.add(measurement, time.monotonic())
+        self._publish(estimates)
+
+    def _on_grace_timer(self) -> None:
+        self._publish(self.fusion.poll(time.monotonic()))
+
+    def _publish(self, estimates: list[Estimate]) -> None:
+        for est in estimates:
+            self._odom_pub.publish(odometry_msg(est, self.robot_frame))
+            self._accel_pub.publish(accel_msg(est, self.robot_frame))
+        for source, reason in self.fusion.drain_events():
+            line = self._rejects.reject(source, reason)
+            if line is not None:
+                self.get_logger().warning(line)
+        if self.fusion.waiting and self._grace_timer.is_canceled():
+            self._grace_timer.reset()
+        elif not self.fusion.waiting and not self._grace_timer.is_canceled():
+            self._grace_timer.cancel()
+
+    def _on_diagnostics(self) -> None:
+        now = self.get_clock().now()
+        report = statuses(self.fusion, now.nanoseconds)
+        self._diag_pub.publish(diagnostics_msg(
+            report, self.get_fully_qualified_name(), self.get_namespace().strip("/"), now.to_msg(),
+        ))
+
+
+def main() -> None:
+    main_single(EkfNode, "ekf")

@@ -1,0 +1,130 @@
+"""The follower node: robot r<k>'s consensus law on its own estimate (no robot-to-robot topics).
+
+Subscribes (relative, in its namespace) ``ekf/odom`` and ``ekf/accel``; when it holds both with the
+same new stamp t_k it publishes ``thrusters/command`` and ``wrench`` stamped t_k: exactly one
+command per estimate stamp, which the plant's lockstep waits for. A NaN, malformed or stale
+estimate still gets its command: the wrench decays to zero. If estimates stop altogether, a
+watchdog on the node clock keeps commanding the decay once the last one is older than
+estimate_timeout_s. Baseline 'oracle' (off by default, outside the communication-free system) also
+subscribes /baseline/leader_wrench and applies it.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+
+from roboat_model.params import load_module_params
+from roboat_model.rejects import RejectCounter
+from roboat_model.ros.node import ContractNode
+from roboat_model.ros.runner import main_single
+
+from roboat_follower.controller import Command, FollowerController
+from roboat_follower.follower_config import PARAM_SPECS, follower_config
+from roboat_follower.health import estimate_concern, law_concern
+from roboat_follower.ros.messages import (
+    Reading, accel_rate, diagnostic_array, odom_velocity, status, thrust_command, wrench_stamped, wrench_value,
+)
+from roboat_follower.stamp_sync import Match, StampMatcher
+
+ESTIMATE_KEYS = ("odom", "accel")
+
+
+class FollowerNode(ContractNode):
+    def __init__(self, namespace: str = "r2", **kwargs: Any) -> None:
+        super().__init__("follower", namespace=namespace, **kwargs)
+        self.config = follower_config(self.declare_specs(PARAM_SPECS))
+        self.controller = FollowerController(self.config, load_module_params(self.config.module_params_file or None))
+        oracle = self.config.baseline == "oracle"
+        keys = ESTIMATE_KEYS + (("oracle",) if oracle else ())
+        self.matcher = StampMatcher(keys, required=ESTIMATE_KEYS, grace_s=self.config.oracle_grace_s)
+        self.rejects = RejectCounter()
+        self.last_reject = ""
+        self.last_estimate_ns: int | None = None  # newest estimate stamp commanded (valid or not)
+        self.last_valid_ns: int | None = None  # newest valid estimate stamp
+        self._command_pub = self.contract_publisher("thrust_command")
+        self._wrench_pub = self.contract_publisher("wrench")
+        self._diagnostics_pub = self.contract_publisher("diagnostics")
+        self.contract_subscription("ekf_odom", lambda msg: self._offer("odom", odom_velocity(msg, self.robot_frame)))
+        self.contract_subscription("ekf_accel", lambda msg: self._offer("accel", accel_rate(msg, self.robot_frame)))
+        if oracle:
+            self.contract_subscription("oracle_wrench", lambda msg: self._offer("oracle", wrench_value(msg)))
+            self.create_timer(0.05, self._expire, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(self.config.period_s, self._watchdog)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self._announce()
+
+    # -- callbacks ------------------------------------------------------------------------------
+    def _offer(self, key: str, reading: Reading) -> None:
+        if reading.value is None:
+            self._reject(key, reading.reason)
+        for match in self.matcher.offer(key, reading.stamp_ns, reading.value, time.monotonic()):
+            self._command(match)
+
+    def _expire(self) -> None:
+        """Baseline oracle: the leader's wrench for a stamp is overdue; command without it."""
+        for match in self.matcher.expire(time.monotonic()):
+            self._command(match)
+
+    def _command(self, match: Match) -> None:
+        if self.controller.last_stamp_ns is not None and match.stamp_ns <= self.controller.last_stamp_ns:
+            self._reject("estimate", "stamp not after the last command (the watchdog already decayed it)")
+            return
+        nu, rate = match.values.get("odom"), match.values.get("accel")
+        stale = self._now_ns() - match.stamp_ns > self.config.estimate_timeout_s * 1e9
+        if stale:
+            self._reject("estimate", f"stale: stamp {match.stamp_ns * 1e-9:.3f} s")
+        self.last_estimate_ns = match.stamp_ns
+        if nu is not None and rate is not None and not stale:
+            self.last_valid_ns = match.stamp_ns
+        self._publish(self.controller.command(match.stamp_ns, nu, rate, stale, match.values.get("oracle")))
+
+    def _watchdog(self) -> None:
+        """Estimates stopped: keep commanding the decay, stamped with the node clock."""
+        now = self._now_ns()
+        newest = self.last_estimate_ns
+        if newest is None or now - newest <= self.config.estimate_timeout_s * 1e9:
+            return
+        if now > (self.controller.last_stamp_ns or 0):
+            self._publish(self.controller.decay(now, "no estimate"))
+
+    def _publish_diagnostics(self) -> None:
+        now = self._now_ns()
+        age = None if self.last_valid_ns is None else (now - self.last_valid_ns) * 1e-9
+        concerns = [
+            law_concern(self.controller),
+            estimate_concern(self.controller, age, self.rejects.counts, self.matcher.counts, self.last_reject),
+        ]
+        name, hw = self.get_fully_qualified_name(), self.get_namespace().strip("/")
+        statuses = [status(f"{name}: {c.name}", hw, c.level, c.message, c.values) for c in concerns]
+        self._diagnostics_pub.publish(diagnostic_array(now, statuses))
+
+    # -- helpers --------------------------------------------------------------------------------
+    def _publish(self, cmd: Command) -> None:
+        self._command_pub.publish(thrust_command(cmd.stamp_ns, self.robot_frame, cmd.thrusts_n))
+        self._wrench_pub.publish(wrench_stamped(cmd.stamp_ns, self.robot_frame, cmd.wrench))
+
+    def _reject(self, source: str, reason: str) -> None:
+        self.last_reject = f"{source}: {reason}"
+        line = self.rejects.reject(source, reason)
+        if line:
+            self.get_logger().warning(line)
+
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _announce(self) -> None:
+        cfg, log = self.config, self.get_logger()
+        if cfg.baseline != "none":
+            log.warning(f"baseline '{cfg.baseline}': an experiment baseline outside the communication-free system")
+        if not cfg.model_stable:
+            log.warning(f"model_scale {cfg.model_scale:g} >= N/(N-1) = {cfg.robots / (cfg.robots - 1):.4g}: "
+                        "the consensus law diverges (sensitivity study?)")
+        log.info(f"{cfg.law} law, N = {cfg.robots}, convergence {self.controller.law.convergence_time_s():.1f} s "
+                 f"(5 %, ideal estimate)")
+
+
+def main() -> None:
+    main_single(FollowerNode, "follower")

@@ -1,0 +1,109 @@
+"""Follower messages <-> arrays: estimates in, thruster command / wrench / diagnostics out.
+
+Stamps stay integer nanoseconds end to end, so a command carries exactly its estimate's stamp.
+A message that breaks the contract (wrong frame, non-finite numbers) becomes a :class:`Reading`
+with ``value=None`` and a reason: the node counts it and the controller decays for that stamp.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from roboat_model.contract import THRUSTER_NAMES
+
+NS_PER_S = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class Reading:
+    stamp_ns: int
+    value: np.ndarray | None  # None: rejected, see reason
+    reason: str = ""
+
+
+def stamp_ns(stamp: Time) -> int:
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def to_time(ns: int) -> Time:
+    return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
+
+
+def _checked(ns: int, value: np.ndarray, frame: str, expected_frame: str, what: str) -> Reading:
+    if expected_frame and frame != expected_frame:
+        return Reading(ns, None, f"{what} frame {frame!r}, expected {expected_frame!r}")
+    if not np.isfinite(value).all():
+        return Reading(ns, None, f"{what} not finite")
+    return Reading(ns, value)
+
+
+def odom_velocity(msg: Odometry, expected_frame: str) -> Reading:
+    """nu_i = [u, v, r] of ekf/odom's twist (body frame ``child_frame_id``)."""
+    t = msg.twist.twist
+    nu = np.array([t.linear.x, t.linear.y, t.angular.z], dtype=float)
+    return _checked(stamp_ns(msg.header.stamp), nu, msg.child_frame_id, expected_frame, "ekf/odom twist")
+
+
+def accel_rate(msg: AccelWithCovarianceStamped, expected_frame: str) -> Reading:
+    """nu_dot_i = [u_dot, v_dot, r_dot] of ekf/accel (rates of the body velocity components)."""
+    a = msg.accel.accel
+    rate = np.array([a.linear.x, a.linear.y, a.angular.z], dtype=float)
+    return _checked(stamp_ns(msg.header.stamp), rate, msg.header.frame_id, expected_frame, "ekf/accel")
+
+
+def wrench_value(msg: WrenchStamped) -> Reading:
+    w = msg.wrench
+    value = np.array([w.force.x, w.force.y, w.torque.z], dtype=float)
+    return _checked(stamp_ns(msg.header.stamp), value, "", "", "leader wrench")
+
+
+def thrust_command(ns: int, frame: str, thrusts_n: Iterable[float]) -> JointState:
+    msg = JointState()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = frame
+    msg.name = list(THRUSTER_NAMES)
+    msg.effort = [float(f) for f in thrusts_n]
+    return msg
+
+
+def wrench_stamped(ns: int, frame: str, wrench: Iterable[float]) -> WrenchStamped:
+    x, y, n = (float(v) for v in wrench)
+    msg = WrenchStamped()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = frame
+    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z = x, y, n
+    return msg
+
+
+LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}
+
+
+def status(name: str, hardware_id: str, level: str, message: str, values: dict[str, object]) -> DiagnosticStatus:
+    """One DiagnosticStatus; ``level`` is "ok", "warn" or "error"."""
+    return DiagnosticStatus(
+        level=LEVELS[level], name=name, message=message, hardware_id=hardware_id,
+        values=[KeyValue(key=k, value=_fmt(v)) for k, v in values.items()],
+    )
+
+
+def diagnostic_array(ns: int, statuses: list[DiagnosticStatus]) -> DiagnosticArray:
+    msg = DiagnosticArray()
+    msg.header.stamp = to_time(ns)
+    msg.status = statuses
+    return msg
+
+
+def _fmt(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, np.ndarray):
+        return "[" + ", ".join(f"{v:.6g}" for v in value) + "]"
+    return str(value)

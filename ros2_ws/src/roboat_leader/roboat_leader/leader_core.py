@@ -1,0 +1,156 @@
+"""The leader's controller without ROS: estimate in, thrust command out, once per control period.
+
+Estimate -> state of the centre of mass. The paper's NMPC tracks "the leader's state q_1"; our
+reference describes the structure's centre of mass, and the leader module sits at a known offset
+r_1 from it (``leader_offset_*``; 0 for the 3-module presets, whose leader is the middle module).
+The leader therefore refers its own estimate (pose eta_1 and body twist nu_1 of its module) to the
+centre of mass with ``roboat_model.kinematics`` before it solves:
+
+    eta = structure_pose_from_module(eta_1, r_1),   nu = structure_velocity_from_local(nu_1, r_1)
+
+which is the paper's formulation exactly when r_1 = 0.
+
+Holds (zero thrust, reported): a non-finite estimate, an estimate whose stamp is further than
+``estimate_timeout_s`` from the node clock, no reference yet. The NMPC's own failures fall back as
+described in ``roboat_leader.nmpc``. Every command is finite and within the thrust limits.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from roboat_leader.feedforward import FeedForwardTable
+from roboat_leader.leader_config import LeaderConfig
+from roboat_leader.nmpc import HOLD, Nmpc, NmpcResult
+from roboat_leader.ocp import OcpSpec
+from roboat_leader.reference_window import ReferenceWindow
+from roboat_model.allocation import ThrustAllocator
+from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
+from roboat_model.layout import StructureDims
+from roboat_model.params import ModuleParams
+from roboat_model.structure import paper_structure_model
+from roboat_model.trajectory import Trajectory
+from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
+
+NAN_ESTIMATE, STALE_ESTIMATE, NO_REFERENCE = "nan_estimate", "stale_estimate", "no_reference"
+
+
+@dataclass(frozen=True)
+class LeaderCommand:
+    stamp_ns: int  # t_k: the estimate's stamp, which the command carries
+    thrusts_n: np.ndarray  # f1..f4 [N]
+    wrench: np.ndarray  # B f [N, N, N m]: the leader module's own wrench d_1
+    outcome: str  # "solved" | "fallback_plan" | "hold"
+    hold_reason: str  # "" | NAN_ESTIMATE | STALE_ESTIMATE | NO_REFERENCE | "solver" (NMPC fell back to hold)
+    path: np.ndarray  # predicted centre-of-mass poses (x, y, psi), one per period from t_k (0 x 3 on hold)
+    nmpc: NmpcResult | None
+    at_limit_fraction: float  # fraction of the plan's thrusts at +-thrust_max (saturation over the horizon)
+    ff_unreachable_fraction: float  # fraction of the horizon whose feed-forward is out of the thrusters' reach
+
+
+@dataclass
+class LeaderStats:
+    commands: int = 0
+    holds: Counter[str] = field(default_factory=Counter)
+    ignored_old_stamps: int = 0
+    last_age_s: float = float("nan")
+
+
+class LeaderController:
+    def __init__(self, cfg: LeaderConfig, module: ModuleParams) -> None:
+        self.cfg = cfg
+        self.module = module
+        dims = StructureDims(cfg.robots, cfg.structure_length_m, cfg.structure_width_m)
+        self.model: Dof3Model = paper_structure_model(module, dims)
+        self.B = thrust_matrix(module)
+        self.allocator = ThrustAllocator(module)
+        n = cfg.robots
+        spec = OcpSpec(
+            steps=cfg.horizon_steps, dt=cfg.period_s,
+            q_diag=tuple(n * q for q in cfg.q_m_diag), r_diag=cfg.r_m_diag,
+            qn_diag=tuple(n * q for q in cfg.q_nm_diag), robots=n, share=n if cfg.team_model == "team" else 1,
+            thrust_max_n=module.thrust_max_n, solver=cfg.solver, qpsol=cfg.qp_solver, max_iter=cfg.max_iter,
+            tol_primal=cfg.tol_primal, tol_dual=cfg.tol_dual, rk4_substeps=cfg.rk4_substeps,
+            followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
+        )
+        self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
+        self.reference: ReferenceWindow | None = None
+        self.stats = LeaderStats()
+        self._last_stamp_ns: int | None = None
+        self._psi_prev: float | None = None
+        # team model "consensus": the followers' common wrench d_F, observed without communication
+        # by running their law's common mode on the leader's own commands (from rest at start).
+        self.follower_wrench = np.zeros(3)
+
+    # -- reference -----------------------------------------------------------------------------
+    def set_reference(self, traj: Trajectory, start_s: float) -> None:
+        ff = None
+        if self.cfg.thrust_feedforward:
+            ff = FeedForwardTable.build(traj, self.model, self.allocator, self.cfg.team_share, self.cfg.period_s)
+        self.reference = ReferenceWindow(traj, start_s, self.cfg.period_s, self.cfg.horizon_steps, ff)
+        self.nmpc.reset()  # the old plan tracked another reference
+
+    # -- one period ----------------------------------------------------------------------------
+    def is_new(self, stamp_ns: int) -> bool:
+        return self._last_stamp_ns is None or stamp_ns > self._last_stamp_ns
+
+    def structure_state(self, eta_1: np.ndarray, nu_1: np.ndarray) -> np.ndarray:
+        """q of the centre of mass from the leader module's pose and body twist."""
+        eta = structure_pose_from_module(np.asarray(eta_1, dtype=float), self.cfg.leader_offset)
+        nu = structure_velocity_from_local(np.asarray(nu_1, dtype=float), self.cfg.leader_offset)
+        return np.concatenate([eta, nu])
+
+    def step(self, stamp_ns: int, eta_1: np.ndarray, nu_1: np.ndarray, now_s: float) -> LeaderCommand | None:
+        """The command for the period starting at ``stamp_ns``; None if that period was already
+        commanded (a repeated or older stamp: ignored and counted)."""
+        if not self.is_new(stamp_ns):
+            self.stats.ignored_old_stamps += 1
+            return None
+        self._last_stamp_ns = stamp_ns
+        self.stats.commands += 1
+        t_s = stamp_ns * 1e-9
+        age = float(now_s) - t_s
+        self.stats.last_age_s = age
+        if not (np.all(np.isfinite(eta_1)) and np.all(np.isfinite(nu_1))):
+            return self._hold(stamp_ns, NAN_ESTIMATE)
+        if not abs(age) <= self.cfg.estimate_timeout_s:
+            return self._hold(stamp_ns, STALE_ESTIMATE)
+        if self.reference is None:
+            return self._hold(stamp_ns, NO_REFERENCE)
+        q0 = self.structure_state(eta_1, nu_1)
+        q0[2] = self._continuous_heading(float(q0[2]))
+        window = self.reference.at(t_s, float(q0[2]))
+        x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.followers else q0
+        result = self.nmpc.solve(x0, window.q_ref, window.f_ref)
+        f = result.thrusts_n
+        self._observe_followers(f)
+        plan = result.thrusts_plan_n
+        at_limit = float(np.mean(np.abs(plan) >= self.module.thrust_max_n * (1.0 - 1e-3))) if plan.size else 0.0
+        ff_out = float(np.mean(window.ff_unreachable)) if window.ff_unreachable.size else 0.0
+        if result.outcome == HOLD:
+            self.stats.holds["solver"] += 1
+        return LeaderCommand(stamp_ns, f, self.B @ f, result.outcome, "solver" if result.outcome == HOLD else "",
+                             result.states[:, :3].copy(), result, at_limit, ff_out)
+
+    def _hold(self, stamp_ns: int, reason: str) -> LeaderCommand:
+        self.stats.holds[reason] += 1
+        self.nmpc.reset()
+        self._psi_prev = None
+        zero = np.zeros(4)
+        self._observe_followers(zero)
+        return LeaderCommand(stamp_ns, zero, np.zeros(3), HOLD, reason, np.zeros((0, 3)), None, 0.0, 0.0)
+
+    def _continuous_heading(self, psi: float) -> float:
+        """The estimate's heading (in (-pi, pi]) on the branch of the previous one, so the warm
+        start, the prediction and the reference window never see a 2 pi jump."""
+        if self._psi_prev is not None:
+            psi = self._psi_prev + float(wrap_angle(psi - self._psi_prev))
+        self._psi_prev = psi
+        return psi
+
+    def _observe_followers(self, thrusts_n: np.ndarray) -> None:
+        lam = self.cfg.follower_pole
+        self.follower_wrench = lam * self.follower_wrench + (1.0 - lam) * (self.B @ thrusts_n)

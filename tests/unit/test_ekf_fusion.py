@@ -1,0 +1,126 @@
+"""The publishing rule of the EKF (lockstep determinism), late and out-of-order measurements."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from roboat_estimation.ekf_config import ekf_config
+from roboat_estimation.fusion import EkfFusion
+from roboat_estimation.health import statuses
+from roboat_estimation.simdata import ImuSample, OdomSample, SimSpec, arrivals, feed, simulate, to_measurement
+
+T = 100_000_000  # ns
+SEC = 1_000_000_000
+
+
+@pytest.fixture(scope="module")
+def data():
+    return simulate(SimSpec(duration_s=6.0, seed=31))
+
+
+def lockstep(data, rng=None):
+    return [s for group in arrivals(data, T, rng) for s in group]
+
+
+def test_boundaries_are_stamped_k_T_and_wait_for_both_sensors(data):
+    fusion = EkfFusion(ekf_config({}))
+    newest = {"imu": -1, "odometry": -1}
+    stamps = []
+    for sample in lockstep(data):
+        newest["imu" if isinstance(sample, ImuSample) else "odometry"] = sample.stamp_ns
+        for est in fusion.add(to_measurement(sample, fusion.config), 0.0):
+            assert min(newest.values()) >= est.stamp_ns  # both sensors had reached the boundary
+            stamps.append(est.stamp_ns)
+    assert stamps == [k * T for k in range(len(stamps))]
+    assert len(stamps) == 61  # 0 .. 6 s
+    assert fusion.stats.late_publishes == 0 and fusion.buffered == 0
+
+
+def test_arrival_order_within_a_period_does_not_change_a_bit(data):
+    reference = feed(EkfFusion(ekf_config({})), lockstep(data))
+    shuffled = feed(EkfFusion(ekf_config({})), lockstep(data, np.random.default_rng(5)))
+    assert [e.stamp_ns for e in shuffled] == [e.stamp_ns for e in reference]
+    for a, b in zip(reference, shuffled):
+        assert np.array_equal(a.x, b.x) and np.array_equal(a.P, b.P)
+
+
+def test_grace_closes_a_boundary_then_the_late_sample_is_reprocessed(data):
+    samples = lockstep(data)
+    late = next(s for s in samples if isinstance(s, OdomSample) and s.stamp_ns == 3 * SEC)
+    held_back = [s for s in samples if s is not late]
+    in_time = feed(EkfFusion(ekf_config({})), samples)
+
+    fusion = EkfFusion(ekf_config({"sync_grace_s": 0.25}))
+    out = []
+    for sample in held_back:
+        if sample.stamp_ns > 3 * SEC + 20_000_000:  # the plant would not go on; a lost-then-found sample
+            break
+        out += fusion.add(to_measurement(sample, fusion.config), wall_now_s=10.0)
+    assert out[-1].stamp_ns == 3 * SEC - T  # boundary 3 s waits for the live odometry
+    assert fusion.poll(wall_now_s=10.2) == []  # ... within the grace
+    closed = fusion.poll(wall_now_s=10.3)
+    assert [e.stamp_ns for e in closed] == [3 * SEC]
+    assert fusion.stats.late_publishes == 1 and fusion.stats.late_publishes_by_sensor["odometry"] == 1
+    assert not np.array_equal(closed[0].x, in_time[30].x)  # published without the odometry sample
+
+    out = feed(fusion, [late], wall_now_s=10.3)  # it turns up after all: re-processed
+    assert fusion.sensors["odometry"].reprocessed == 1
+    rest = [s for s in held_back if s.stamp_ns > 3 * SEC + 20_000_000]
+    out += feed(fusion, rest, wall_now_s=10.3)
+    by_stamp = {e.stamp_ns: e for e in in_time}
+    assert [e.stamp_ns for e in out] == [k * T for k in range(31, 61)]
+    for est in out:  # identical to the run where the sample came in time
+        assert np.array_equal(est.x, by_stamp[est.stamp_ns].x)
+        assert np.array_equal(est.P, by_stamp[est.stamp_ns].P)
+
+
+def test_a_timed_out_sensor_is_not_waited_for(data):
+    samples = [s for s in lockstep(data) if not (isinstance(s, ImuSample) and s.stamp_ns > 2 * SEC)]
+    fusion = EkfFusion(ekf_config({}))
+    stamps = [e.stamp_ns for e in feed(fusion, samples)]
+    assert stamps == [k * T for k in range(61)]  # every boundary, the IMU's stamp timeout decides
+    assert fusion.stats.late_publishes == 0
+    report = {s.concern: s for s in statuses(fusion, 6 * SEC)}
+    assert not report["imu"].healthy and report["odometry"].healthy
+
+
+def test_too_old_and_duplicate_measurements_are_rejected_and_counted(data):
+    samples = lockstep(data)
+    fusion = EkfFusion(ekf_config({"history_s": 1.0}))
+    feed(fusion, [s for s in samples if s.stamp_ns <= 4 * SEC])
+    before = fusion.ekf.x
+    old = next(s for s in data.odom if s.stamp_ns == 2 * SEC)
+    fusion.add(to_measurement(replace(old, stamp_ns=2 * SEC + 50_000_000), fusion.config), 0.0)
+    dup = next(s for s in data.imu if s.stamp_ns == 4 * SEC)
+    fusion.add(to_measurement(dup, fusion.config), 0.0)
+    assert fusion.sensors["odometry"].too_old == 1
+    assert fusion.sensors["imu"].duplicate == 1
+    assert np.array_equal(fusion.ekf.x, before)
+    report = {s.concern: s for s in statuses(fusion, 4 * SEC)}
+    assert report["odometry"].value("rejected_too_old_count") == "1"
+    assert report["imu"].value("rejected_duplicate_count") == "1"
+    assert [reason for _, reason in fusion.drain_events()][0].startswith("stamp 2.050 s is older")
+
+
+def test_nothing_is_published_before_the_first_odometry_fix(data):
+    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and s.stamp_ns < 1 * SEC)]
+    fusion = EkfFusion(ekf_config({}))
+    early = feed(fusion, [s for s in samples if s.stamp_ns < SEC])
+    assert early == []
+    assert {s.concern: s for s in statuses(fusion, SEC)}["filter"].message == "waiting for the first odometry fix"
+    rest = feed(fusion, [s for s in samples if s.stamp_ns >= SEC])
+    assert rest[0].stamp_ns >= SEC and fusion.initialised
+    assert fusion.reinitialisations == 0
+
+
+def test_a_stall_skips_to_the_newest_boundaries():
+    data = simulate(SimSpec(duration_s=12.0, seed=3))
+    samples = [s for s in lockstep(data) if s.stamp_ns <= SEC or s.stamp_ns > 10 * SEC]
+    fusion = EkfFusion(ekf_config({}))
+    out = feed(fusion, samples)
+    stamps = [e.stamp_ns for e in out]
+    assert stamps[:11] == [k * T for k in range(11)]
+    assert fusion.stats.skipped_boundaries > 0
+    assert stamps[-1] == 12 * SEC
+    assert len(stamps) < 11 + 25  # not 90 stale estimates in a burst

@@ -1,0 +1,115 @@
+"""Thrust command checks, the per-period command buffer and its watchdog, and the diagnostics report."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from roboat_sim.command_buffer import CommandBuffer
+from roboat_sim.plant_diagnostics import ClockStats, clock_report, robot_reports
+from roboat_sim.thrust_command import BadCommand, parse_thrusts, stamp_ns
+
+T = 100_000_000
+TIMEOUT = 500_000_000
+NAMES = ["left", "right", "anterior", "rear"]
+
+
+def test_names_in_any_order_map_to_left_right_anterior_rear():
+    f = parse_thrusts(["rear", "left", "anterior", "right"], [4.0, 1.0, 3.0, 2.0])
+    assert f.tolist() == [1.0, 2.0, 3.0, 4.0]
+    assert stamp_ns(3, 5) == 3_000_000_005
+
+
+@pytest.mark.parametrize("names, efforts, reason", [
+    (NAMES, [math.nan, 0.0, 0.0, 0.0], "not finite"),
+    (NAMES, [0.0, math.inf, 0.0, 0.0], "not finite"),
+    (NAMES, [0.0, 0.0, -math.inf, 0.0], "not finite"),
+    (["left", "right", "anterior", "bow"], [0.0] * 4, "unknown thruster name 'bow'"),
+    (["left", "right", "anterior"], [0.0] * 3, "expected 4 names"),
+    (NAMES + ["rear"], [0.0] * 5, "expected 4 names"),
+    (["left", "left", "anterior", "rear"], [0.0] * 4, "named twice"),
+    (NAMES, [0.0, 0.0], "effort has 2 values for 4 names"),
+    (NAMES, [], "effort has 0 values"),
+])
+def test_malformed_commands_are_rejected_with_a_reason(names, efforts, reason):
+    with pytest.raises(BadCommand, match=reason):
+        parse_thrusts(names, efforts)
+
+
+def cmd(v: float) -> np.ndarray:
+    return np.full(4, v)
+
+
+def test_lockstep_uses_the_command_stamped_exactly_at_the_period_start():
+    buf = CommandBuffer(2, TIMEOUT)
+    buf.start(0)
+    assert buf.missing(0) == [0, 1]
+    buf.offer_stamped(0, 0, cmd(1.0))
+    buf.offer_stamped(0, T, cmd(9.0))  # early, for the next period: kept for later
+    assert buf.missing(0) == [1]
+    buf.offer_stamped(1, 0, cmd(2.0))
+    assert buf.missing(0) == []
+    assert buf.take_period(0)[:, 0].tolist() == [1.0, 2.0]
+    assert buf.has_command(0, T) and buf.missing(T) == [1]
+    # A command for a period already run is stale: counted, not used.
+    assert not buf.offer_stamped(1, 0, cmd(5.0))
+    assert buf.stats[1].stale == 1
+    assert buf.take_period(T)[:, 0].tolist() == [9.0, 2.0]
+    assert buf.stats[1].held == 1 and buf.stats[0].held == 0
+
+
+def test_the_watchdog_holds_the_last_command_until_it_is_older_than_the_timeout():
+    buf = CommandBuffer(1, TIMEOUT)
+    buf.start(0)
+    buf.offer_stamped(0, 0, cmd(3.0))
+    held = [buf.take_period(k * T)[0, 0] for k in range(8)]
+    # age 0 .. 0.5 s holds (not older than 0.5 s); 0.6 s is older: zero
+    assert held == [3.0, 3.0, 3.0, 3.0, 3.0, 3.0, 0.0, 0.0]
+    assert buf.stats[0].zeroed and buf.stats[0].watchdog_trips == 1
+    assert not buf.live(0, 6 * T) and buf.missing(6 * T) == [], "a tripped robot is not waited for"
+    buf.offer_stamped(0, 8 * T, cmd(1.0))
+    assert buf.take_period(8 * T)[0, 0] == 1.0 and not buf.stats[0].zeroed
+    assert buf.age_s(0, 9 * T) == pytest.approx(0.1)
+
+
+def test_a_robot_that_never_commanded_is_waited_for_until_the_timeout_from_the_start():
+    buf = CommandBuffer(2, TIMEOUT)
+    buf.start(10 * T)
+    assert buf.missing(10 * T) == [0, 1]
+    assert buf.missing(15 * T) == [0, 1]
+    assert buf.missing(16 * T) == []
+    assert buf.take_period(16 * T).tolist() == [[0.0] * 4, [0.0] * 4]
+    assert not buf.stats[0].zeroed, "never commanded is not a watchdog trip"
+
+
+def test_realtime_keeps_the_latest_command_and_zeroes_it_after_the_timeout():
+    buf = CommandBuffer(1, TIMEOUT)
+    buf.start(0)
+    buf.offer_latest(0, 1_000_000_000, cmd(1.0))
+    buf.offer_latest(0, 1_050_000_000, cmd(2.0))
+    assert buf.take_latest(1_500_000_000)[0, 0] == 2.0
+    assert buf.take_latest(1_550_000_000)[0, 0] == 2.0
+    assert buf.take_latest(1_550_000_001)[0, 0] == 0.0
+    assert buf.stats[0].watchdog_trips == 1 and buf.stats[0].accepted == 2
+
+
+def test_reports_name_each_concern_with_units_in_the_keys():
+    buf = CommandBuffer(2, TIMEOUT)
+    buf.start(0)
+    buf.offer_stamped(0, 0, cmd(1.0))
+    buf.take_period(0)
+    for k in range(1, 8):
+        buf.take_period(k * T)
+    reports = robot_reports(buf, {"r2": 4}, [0, 3], 7 * T)
+    assert [r.concern for r in reports] == ["r1 commands", "r2 commands"]
+    assert [r.hardware_id for r in reports] == ["r1", "r2"]
+    r1, r2 = reports
+    assert r1.level == "warn" and r1.values["watchdog_zeroed"] is True
+    assert r1.values["command_age_s"] == pytest.approx(0.7)
+    assert r2.values["rejected_count"] == 4 and r2.values["saturated_count"] == 3 and r2.level == "ok"
+    clock = clock_report(ClockStats("lockstep", started=True, finished=True, lockstep_timeouts=2))
+    assert clock.message == "finished" and clock.level == "warn" and clock.values["lockstep_timeouts_count"] == 2
+    quiet = clock_report(ClockStats("lockstep", started=True, lockstep_timeouts=2, lockstep_timeouts_reported=2))
+    assert quiet.level == "ok" and quiet.message == "running"
