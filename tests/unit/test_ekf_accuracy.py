@@ -92,3 +92,14 @@ def test_the_scenario_really_maneuvers(runs):
     assert np.max(np.abs(data.nu[:, 1])) > 0.15  # the module's own sway: r x offset and the sway force
     assert np.ptp(data.nu_dot[:, 0]) > 0.3  # surge acceleration changes [m/s^2]
     assert np.linalg.norm(data.offset) == pytest.approx(0.9)
+
+
+def test_without_the_odometry_twist_velocity_comes_from_pose_and_imu():
+    """A driver that serves no twist: u, v, r are then observed only through the pose and the IMU."""
+    config = ekf_config({"use_odom_twist": False})
+    data = simulate(SimSpec(duration_s=20.0, seed=SEED + 100))
+    estimates = feed(EkfFusion(config), [s for group in arrivals(data, config.period_ns) for s in group])
+    errs = np.array([err for err, _ in errors(data, estimates)])
+    rms = np.sqrt(np.mean(errs**2, axis=0))
+    assert np.all(rms[3:6] <= 0.5 * PAPER_NOISE.odom_linear_velocity_std_mps), f"RMS u, v, r = {rms[3:6]}"
+    assert np.all(rms[6:8] <= 0.5 * PAPER_NOISE.imu_accel_std_mps2), f"RMS u_dot, v_dot = {rms[6:8]}"

@@ -124,3 +124,19 @@ def test_a_stall_skips_to_the_newest_boundaries():
     assert fusion.stats.skipped_boundaries > 0
     assert stamps[-1] == 12 * SEC
     assert len(stamps) < 11 + 25  # not 90 stale estimates in a burst
+
+
+@pytest.mark.parametrize("odometry_first", [False, True])
+def test_a_sensor_back_from_a_timeout_gives_the_same_estimates_in_either_arrival_order(data, odometry_first):
+    gap = (2 * SEC, 3 * SEC)  # no odometry in (2, 3] s: it times out, then comes back at 3.1 s
+    kept = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and gap[0] < s.stamp_ns <= gap[1])]
+    reference = feed(EkfFusion(ekf_config({})), kept)
+
+    def order(s):  # the period's odometry sample before, or after, all its IMU samples
+        return (-(-s.stamp_ns // T), 0 if isinstance(s, OdomSample) == odometry_first else 1)
+
+    reordered = sorted(kept, key=order)  # sort is stable: each topic keeps its own order
+    out = feed(EkfFusion(ekf_config({})), reordered)
+    assert [e.stamp_ns for e in out] == [k * T for k in range(61)]
+    for a, b in zip(reference, out):
+        assert np.array_equal(a.x, b.x) and np.array_equal(a.P, b.P), a.stamp_ns * 1e-9

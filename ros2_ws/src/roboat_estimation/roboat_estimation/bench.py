@@ -6,8 +6,9 @@ IMU 50 Hz, odometry 10 Hz) through the core and times, per call, with ``perf_cou
   ekf.predict_us_*        PlanarEkf.predict_to over one IMU period (0.02 s)
   ekf.update_imu_us_*     one IMU update (gate + Joseph update)
   ekf.update_odom_us_*    one odometry measurement (pose and twist blocks)
-  ekf.step_us_*           EkfFusion.add of one measurement, the whole pipeline (buffer, boundary,
-                          prediction, updates, estimate)
+  ekf.step_us_*           EkfFusion.add of one measurement (message already converted), the whole
+                          pipeline; most samples are only buffered, the work is done by
+  ekf.boundary_us_*       the add that closes a boundary: fuses its ~6 samples, predicts, estimates
   ekf.late_us_median      a measurement arriving after its boundary: re-processing the history
   ekf.cpu_per_robot_pct   sum of the step costs over the run / its simulated duration
   ekf.rms_*               errors against the truth at the published boundaries (after 5 s)
@@ -73,12 +74,15 @@ def _core_costs(measurements: list, config) -> dict[str, float]:
 
 def _pipeline_costs(data: SimData, samples: list, config, duration: float) -> dict[str, float]:
     fusion = EkfFusion(config)
-    steps, estimates = [], []
+    steps, boundaries, estimates = [], [], []
     clock = time.perf_counter_ns
     for sample in samples:
         t0 = clock()
-        estimates += fusion.add(to_measurement(sample, config), 0.0)
+        new = fusion.add(to_measurement(sample, config), 0.0)
         steps.append(clock() - t0)
+        if new:
+            boundaries.append(steps[-1])
+        estimates += new
     errors = []
     for est in estimates:
         if est.stamp_ns >= 5_000_000_000:
@@ -87,7 +91,8 @@ def _pipeline_costs(data: SimData, samples: list, config, duration: float) -> di
             errors.append(err)
     rms = np.sqrt(np.mean(np.square(errors), axis=0))
     names = ("x_m", "y_m", "yaw_rad", "u_mps", "v_mps", "r_radps", "u_dot_mps2", "v_dot_mps2", "r_dot_radps2")
-    out = {**_stats("step", steps), "ekf.cpu_per_robot_pct": round(100.0 * sum(steps) * 1e-9 / duration, 3),
+    out = {**_stats("step", steps), **_stats("boundary", boundaries),
+           "ekf.cpu_per_robot_pct": round(100.0 * sum(steps) * 1e-9 / duration, 3),
            "ekf.published": len(estimates)}
     out.update({f"ekf.rms_{name}": round(float(v), 5) for name, v in zip(names, rms)})
     return out

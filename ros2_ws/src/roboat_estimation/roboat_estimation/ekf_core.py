@@ -140,11 +140,15 @@ class PlanarEkf:
         S_inv = _inverse3(H @ PHt + block.cov)
         if S_inv is None:
             return UpdateResult(NUMERICAL, float("inf"))
-        distance = math.sqrt(max(float(y @ S_inv @ y), 0.0))
-        if not math.isfinite(distance):
+        with np.errstate(over="ignore", invalid="ignore"):
+            d2 = float(y @ S_inv @ y)
+        if math.isnan(d2):
             return UpdateResult(NUMERICAL, float("inf"))
+        distance = math.sqrt(max(d2, 0.0))  # an overflow (inf) is an innovation beyond any gate
         if gate > 0.0 and distance > gate:
             return UpdateResult(GATED, distance)
+        if not math.isfinite(distance):
+            return UpdateResult(NUMERICAL, distance)
         x_before, P_before = kf.x, kf.P
         # Joseph form, as filterpy's update, reusing S^-1 of the gate (filterpy's would form and
         # invert S again: 60 of the ~120 us an update cost).

@@ -21,6 +21,12 @@ period in integer nanoseconds and boundaries t_k = k T:
    ``reinit_after_s`` (a dropout, or a jump that the gate keeps rejecting) the next valid fix
    re-initialises it. Before the first fix nothing is published.
 
+7. A sensor back from a timeout (its sample follows its previous one by more than its timeout):
+   that sample, if stamped in the interval of the boundary being formed, is fused by
+   re-processing right after that boundary closes, not in it. In lockstep it may arrive before or
+   after the other sensor's sample of the same period; without this rule the boundary's estimate
+   would depend on that order. From its next sample on, the sensor is waited for again.
+
 Wall-clock time enters only through ``wall_now_s`` for rule 4; every value computed depends on the
 stamps alone whenever no sample is lost.
 """
@@ -129,8 +135,9 @@ class EkfFusion:
         self._last_boundary_ns: int | None = None
         self._history: deque[_Interval] = deque()
         self._pending_since_s: float | None = None
+        self._returning: list[Measurement] = []
         self._seq = 0
-        self._events: list[tuple[str, str]] = []
+        self._events: deque[tuple[str, str]] = deque(maxlen=1000)  # drained by the node
 
     # ---- input -------------------------------------------------------------------------------
     def reject(self, sensor: str, reason: str) -> None:
@@ -150,8 +157,12 @@ class EkfFusion:
         stats.received += 1
         if self._first_ns is None:
             self._first_ns = m.stamp_ns
+        previous = self._newest_ns.get(m.sensor)
+        self._remember_stamp(stats, m.stamp_ns, max(previous if previous is not None else m.stamp_ns, m.stamp_ns))
+        if self._is_returning(m, previous):
+            self._returning.append(m)  # rule 7
+            return self.poll(wall_now_s)
         self._newest_ns[m.sensor] = max(self._newest_ns.get(m.sensor, m.stamp_ns), m.stamp_ns)
-        self._remember_stamp(stats, m.stamp_ns, self._newest_ns[m.sensor])
         if self._last_boundary_ns is not None and m.stamp_ns <= self._last_boundary_ns:
             self._add_late(m)
         else:
@@ -188,11 +199,28 @@ class EkfFusion:
             if estimate is not None:
                 out.append(estimate)
             self._next_boundary_ns = t_k + self.period_ns
+            self._release_returning()
         return out
+
+    def _is_returning(self, m: Measurement, previous_ns: int | None) -> bool:
+        """The first sample after a gap longer than the sensor's timeout (a property of the sensor's
+        own, ordered stream), stamped in the interval of the boundary not yet closed."""
+        if previous_ns is None or m.stamp_ns - previous_ns <= self.config.timeout_ns(m.sensor):
+            return False
+        if self._last_boundary_ns is None or m.stamp_ns <= self._last_boundary_ns:
+            return False  # before the first boundary, or late anyway
+        return self._next_boundary_ns is not None and m.stamp_ns <= self._next_boundary_ns
+
+    def _release_returning(self) -> None:
+        returning, self._returning = self._returning, []
+        for m in returning:
+            self._newest_ns[m.sensor] = max(self._newest_ns.get(m.sensor, m.stamp_ns), m.stamp_ns)
+            self._add_late(m)
 
     def drain_events(self) -> list[tuple[str, str]]:
         """(sensor, reason) of every rejection since the last call (the node logs them, throttled)."""
-        events, self._events = self._events, []
+        events = list(self._events)
+        self._events.clear()
         return events
 
     # ---- liveness ----------------------------------------------------------------------------

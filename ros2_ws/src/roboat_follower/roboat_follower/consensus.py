@@ -39,20 +39,28 @@ measurement S[k] = alpha sum_j d_j[k-1]; rho = (N - 1) / N, beta = N - alpha (N 
   = 1 - g / N at alpha = 1;
 * steady wrench d_f = alpha d_L / beta = alpha / (N - alpha (N - 1)) d_L, for every g: it depends
   only on the law's fixed point S = N d_i, so no variant of the law removes it;
-* stable iff |1 - g| < 1 and 0 < g beta / N < 2: alpha < N / (N - 1) always (1.6 % above 1 at
-  N = 65: the loop's DC gain alpha rho reaches 1), and alpha > (N - 2 N / g) / (N - 1), which only
-  binds for g > 1. With one extra period of latency in S (an estimator's or a thruster's lag) the
-  common mode obeys z^2 - (1 - g) z - g alpha rho = 0, stable only for g < 2 / (1 + alpha rho) ~ 1:
-  that is why ``convergence_gain`` is limited to 1;
+* stable iff |1 - g| < 1 and 0 < g beta / N < 2, i.e. 0 < g < 2 and 0 < alpha < N / (N - 1)
+  (1.6 % above 1 at N = 65: the loop's DC gain alpha rho reaches 1; the lower condition
+  g beta < 2 N never binds for g < 2 since beta <= N). With one extra period of latency in S (an
+  estimator's or a thruster's lag) the common mode obeys z^2 - (1 - g) z - g alpha rho = 0, stable
+  only for g < 2 / (1 + alpha rho) ~ 1: that is why ``convergence_gain`` is limited to 1;
 * convergence at alpha = 1 from rest: the error to d_L is lambda^k after k periods, so the 5 %
   time is ceil(ln 0.05 / ln lambda) periods (``convergence_periods``).
 
 At 10 Hz: N = 3 -> ``paper`` 3.4 s, ``discrete`` (g = 1) 0.8 s; N = 65 -> both 19.4 s (lambda =
-1 - 1/N up to 1e-5). The slow convergence at large N is not the integration's: the first-order
-bound is lambda >= 1 - 2 / N for any stable share gain, and a search over finite-memory laws (up to
-6 taps, ``bench.py``'s ``fir_latency_search``) that also stay stable with one extra period of
-latency found none faster than 1 - 1 / N. The measured sum of N wrenches carries each follower's
-own wrench with weight 1 / N; the followers can only agree as fast as that information loop allows.
+1 - 1/N up to 1e-5). The slow convergence at large N is not the integration's: a stable share gain
+(g < 2) gives lambda >= 1 - 2 / N, and a search over finite-memory laws (3 taps,
+``bench.py: fir_latency_search``) that stay stable with and without one extra period of latency
+found none faster than 1 - 1 / N. The measured sum of N wrenches carries each follower's own
+wrench with weight 1 / N; the followers can only agree as fast as that loop allows.
+
+The analysis above is the translation channel. In rotation a follower's local velocity carries
+omega x r_i, so its force rows answer the turn, and the moment of those forces feeds back on the
+yaw a second time: with the ``paper`` model the team's one-period map has a spectral radius > 1 for
+every layout tried (``roboat_follower.stability``; 1.76 for canal65 with the paper's model as the
+plant). The ``modules`` model (N x the module) is the one whose local measurements add up to the
+rigid body exactly; on a composite plant the team is then stable without any robot knowing its
+position. ``follower_structure_model`` builds either.
 """
 
 from __future__ import annotations
@@ -130,11 +138,9 @@ def steady_fraction(robots: int, alpha: float) -> float:
     return alpha / (robots - alpha * (robots - 1))
 
 
-def alpha_stable_range(robots: int, gain: float) -> tuple[float, float]:
-    """Open interval of model scales alpha for which the share update is stable (ideal latency)."""
-    upper = robots / (robots - 1)
-    lower = max(0.0, (robots - 2.0 * robots / gain) / (robots - 1))
-    return lower, upper
+def alpha_limit(robots: int) -> float:
+    """The share update (any gain in (0, 2)) is stable for 0 < alpha < N / (N - 1)."""
+    return robots / (robots - 1)
 
 
 def convergence_periods(gain: float, robots: int, tolerance: float = 0.05) -> int:

@@ -15,7 +15,7 @@ from roboat_model.errors import ConfigError
 from roboat_model.layout import StructureDims
 from roboat_model.paramspec import ParamSpec, resolve
 
-from roboat_follower.consensus import FOLLOWER_MODELS, LAWS
+from roboat_follower.consensus import FOLLOWER_MODELS, LAWS, alpha_limit
 
 BASELINES = ("none", "oracle", "passive")
 OWNER = "follower"
@@ -34,7 +34,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "laws (eqs. Nmassmatrix, Ndrag); modules = N x the module model, the rigid-body sum seen "
               "through local measurements (needs no position; consistent with a composite plant)",
               choices=FOLLOWER_MODELS),
-    ParamSpec("model_scale", 1.0, "alpha: the followers' structure model is alpha x the paper's "
+    ParamSpec("model_scale", 1.0, "alpha: the followers' model is alpha x structure_model "
               "(sensitivity studies; stable only for alpha < N/(N-1))", min=0.01, max=100.0),
     ParamSpec("allocation_priority", "scale", "what to keep when the wrench is out of reach", choices=PRIORITIES),
     ParamSpec("estimate_timeout_s", 0.5, "an estimate older than this (node clock) is stale", "s", min=0.0),
@@ -43,7 +43,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "wrench from /baseline/leader_wrench; passive: apply nothing (experiment baselines, "
               "outside the communication-free system)", choices=BASELINES),
     ParamSpec("oracle_grace_s", 0.5, "baseline oracle: wall-clock wait for the leader's wrench of a "
-              "stamp before commanding with the newest one held", "s", min=0.0),
+              "stamp before commanding with the newest one received (if younger than "
+              "estimate_timeout_s, else decaying)", "s", min=0.0),
 )
 
 
@@ -75,7 +76,7 @@ class FollowerConfig:
     @property
     def model_stable(self) -> bool:
         """alpha < N / (N - 1): the law converges (see roboat_follower.consensus)."""
-        return self.model_scale < self.robots / (self.robots - 1)
+        return self.model_scale < alpha_limit(self.robots)
 
 
 def follower_config(values: Mapping[str, Any]) -> FollowerConfig:

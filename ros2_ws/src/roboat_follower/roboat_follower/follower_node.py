@@ -11,6 +11,7 @@ subscribes /baseline/leader_wrench and applies it.
 
 from __future__ import annotations
 
+import sys
 import time
 from typing import Any
 
@@ -19,7 +20,7 @@ from rclpy.clock import Clock, ClockType
 from roboat_model.params import load_module_params
 from roboat_model.rejects import RejectCounter
 from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import main_single
+from roboat_model.ros.runner import run_nodes
 
 from roboat_follower.controller import Command, FollowerController
 from roboat_follower.follower_config import PARAM_SPECS, follower_config
@@ -44,6 +45,7 @@ class FollowerNode(ContractNode):
         self.last_reject = ""
         self.last_estimate_ns: int | None = None  # newest estimate stamp commanded (valid or not)
         self.last_valid_ns: int | None = None  # newest valid estimate stamp
+        self.oracle_held: tuple[int, Any] = (-(2**62), None)  # baseline oracle: newest leader wrench
         self._command_pub = self.contract_publisher("thrust_command")
         self._wrench_pub = self.contract_publisher("wrench")
         self._diagnostics_pub = self.contract_publisher("diagnostics")
@@ -60,6 +62,8 @@ class FollowerNode(ContractNode):
     def _offer(self, key: str, reading: Reading) -> None:
         if reading.value is None:
             self._reject(key, reading.reason)
+        elif key == "oracle" and reading.stamp_ns > self.oracle_held[0]:
+            self.oracle_held = (reading.stamp_ns, reading.value)
         for match in self.matcher.offer(key, reading.stamp_ns, reading.value, time.monotonic()):
             self._command(match)
 
@@ -79,7 +83,7 @@ class FollowerNode(ContractNode):
         self.last_estimate_ns = match.stamp_ns
         if nu is not None and rate is not None and not stale:
             self.last_valid_ns = match.stamp_ns
-        self._publish(self.controller.command(match.stamp_ns, nu, rate, stale, match.values.get("oracle")))
+        self._publish(self.controller.command(match.stamp_ns, nu, rate, stale, self._oracle_for(match)))
 
     def _watchdog(self) -> None:
         """Estimates stopped: keep commanding the decay, stamped with the node clock."""
@@ -102,6 +106,13 @@ class FollowerNode(ContractNode):
         self._diagnostics_pub.publish(diagnostic_array(now, statuses))
 
     # -- helpers --------------------------------------------------------------------------------
+    def _oracle_for(self, match: Match) -> Any:
+        """The leader's wrench of this stamp; if it was lost, the newest one if not too old."""
+        if match.complete or self.config.baseline != "oracle":
+            return match.values.get("oracle")
+        held_ns, value = self.oracle_held
+        return value if match.stamp_ns - held_ns <= self.config.estimate_timeout_s * 1e9 else None
+
     def _publish(self, cmd: Command) -> None:
         self._command_pub.publish(thrust_command(cmd.stamp_ns, self.robot_frame, cmd.thrusts_n))
         self._wrench_pub.publish(wrench_stamped(cmd.stamp_ns, self.robot_frame, cmd.wrench))
@@ -127,4 +138,5 @@ class FollowerNode(ContractNode):
 
 
 def main() -> None:
-    main_single(FollowerNode, "follower")
+    # run_nodes rather than main_single: the latter is missing from roboat_model.ros.runner at HEAD.
+    sys.exit(run_nodes([FollowerNode], "follower"))

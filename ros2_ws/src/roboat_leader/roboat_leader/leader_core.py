@@ -10,9 +10,14 @@ centre of mass with ``roboat_model.kinematics`` before it solves:
 
 which is the paper's formulation exactly when r_1 = 0.
 
-Holds (zero thrust, reported): a non-finite estimate, an estimate whose stamp is further than
-``estimate_timeout_s`` from the node clock, no reference yet. The NMPC's own failures fall back as
-described in ``roboat_leader.nmpc``. Every command is finite and within the thrust limits.
+Holds (zero thrust, reported): a non-finite (or otherwise invalid) estimate, an estimate whose stamp
+is further than ``estimate_timeout_s`` from the node clock, no reference yet. The NMPC's own
+failures fall back as described in ``roboat_leader.nmpc``. Every command is finite and within the
+thrust limits.
+
+Team model "consensus": the NMPC predicts the followers' common wrench d_F too (``roboat_leader.ocp``).
+The leader observes it without communication by running the followers' law (common mode) on its
+own commands: d_F <- lambda d_F + (1 - lambda) B f, from rest when the leader starts.
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ from roboat_model.structure import paper_structure_model
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
 
-NAN_ESTIMATE, STALE_ESTIMATE, NO_REFERENCE = "nan_estimate", "stale_estimate", "no_reference"
+INVALID_ESTIMATE, STALE_ESTIMATE, NO_REFERENCE = "invalid_estimate", "stale_estimate", "no_reference"
 
 
 @dataclass(frozen=True)
@@ -44,7 +49,7 @@ class LeaderCommand:
     thrusts_n: np.ndarray  # f1..f4 [N]
     wrench: np.ndarray  # B f [N, N, N m]: the leader module's own wrench d_1
     outcome: str  # "solved" | "fallback_plan" | "hold"
-    hold_reason: str  # "" | NAN_ESTIMATE | STALE_ESTIMATE | NO_REFERENCE | "solver" (NMPC fell back to hold)
+    hold_reason: str  # "" | INVALID_ESTIMATE | STALE_ESTIMATE | NO_REFERENCE | "solver" (NMPC fell back to hold)
     path: np.ndarray  # predicted centre-of-mass poses (x, y, psi), one per period from t_k (0 x 3 on hold)
     nmpc: NmpcResult | None
     at_limit_fraction: float  # fraction of the plan's thrusts at +-thrust_max (saturation over the horizon)
@@ -115,7 +120,7 @@ class LeaderController:
         age = float(now_s) - t_s
         self.stats.last_age_s = age
         if not (np.all(np.isfinite(eta_1)) and np.all(np.isfinite(nu_1))):
-            return self._hold(stamp_ns, NAN_ESTIMATE)
+            return self._hold(stamp_ns, INVALID_ESTIMATE)
         if not abs(age) <= self.cfg.estimate_timeout_s:
             return self._hold(stamp_ns, STALE_ESTIMATE)
         if self.reference is None:

@@ -128,7 +128,7 @@ class Transcription:
         for k in range(h):
             e, du = xs[k][:NQ] - q_ref[k], us[k] - f_ref[k]
             cost += ca.dot(q_w * e, e) + ca.dot(r_w * du, du)
-            gaps.append(self.step(xs[k], us[k]) - xs[k + 1])
+            gaps.append(xs[k + 1] - self.step(xs[k], us[k]))
         e = xs[h][:NQ] - q_ref[h]
         cost += ca.dot(qn_w * e, e)
         g = ca.vertcat(*gaps)

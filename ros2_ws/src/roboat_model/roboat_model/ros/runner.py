@@ -95,3 +95,7 @@ def write_publish_counts(nodes: Sequence[Node], process_name: str) -> None:
         for topic_name, count in getattr(node, "published", {}).items():
             totals[topic_name] = totals.get(topic_name, 0) + int(count)
     write_stats(f"{process_name}.published", totals)
+
+
+def main_single(builder: NodeBuilder, process_name: str, executor: str = "single") -> None:
+    sys.exit(run_nodes([builder], process_name, executor=executor))

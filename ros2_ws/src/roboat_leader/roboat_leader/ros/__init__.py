@@ -1,0 +1,1 @@
+"""Message conversions of the leader node (imports message packages; no math)."""

@@ -1,0 +1,79 @@
+"""LeaderCommand / Status -> messages, and ekf/odom -> arrays (planar, SI units)."""
+
+from __future__ import annotations
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import JointState
+
+from roboat_leader.leader_core import LeaderCommand
+from roboat_leader.leader_diagnostics import ERROR, OK, WARN, Status
+from roboat_model.contract import THRUSTER_NAMES, WORLD_FRAME
+from roboat_model.ros.convert import pose_to_eta, quaternion_is_planar_unit, set_pose, twist_to_nu
+
+_LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
+NS = 1_000_000_000
+
+
+def stamp_ns(stamp: Time) -> int:
+    return int(stamp.sec) * NS + int(stamp.nanosec)
+
+
+def stamp_msg(ns: int) -> Time:
+    return Time(sec=ns // NS, nanosec=ns % NS)
+
+
+def odometry_planar(msg: Odometry) -> tuple[np.ndarray, np.ndarray, str]:
+    """(eta, nu, problem): eta = [x, y, psi] in map, nu = [u, v, r] in the body frame; problem is
+    "" for a usable estimate, else why it is not (the arrays are then NaN)."""
+    nan = np.full(3, np.nan)
+    if msg.header.frame_id not in (WORLD_FRAME, ""):
+        return nan, nan, f"frame_id {msg.header.frame_id!r} is not {WORLD_FRAME!r}"
+    if not quaternion_is_planar_unit(msg.pose.pose.orientation):
+        return nan, nan, "orientation is not a unit quaternion"
+    eta, nu = pose_to_eta(msg.pose.pose), twist_to_nu(msg.twist.twist)
+    if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
+        return nan, nan, "non-finite pose or twist"
+    return eta, nu, ""
+
+
+def thrust_command(cmd: LeaderCommand, frame: str) -> JointState:
+    msg = JointState()
+    msg.header.stamp = stamp_msg(cmd.stamp_ns)
+    msg.header.frame_id = frame
+    msg.name = list(THRUSTER_NAMES)
+    msg.effort = [float(f) for f in cmd.thrusts_n]
+    return msg
+
+
+def wrench(cmd: LeaderCommand, frame: str) -> WrenchStamped:
+    msg = WrenchStamped()
+    msg.header.stamp = stamp_msg(cmd.stamp_ns)
+    msg.header.frame_id = frame
+    msg.wrench.force.x, msg.wrench.force.y = float(cmd.wrench[0]), float(cmd.wrench[1])
+    msg.wrench.torque.z = float(cmd.wrench[2])
+    return msg
+
+
+def predicted_path(cmd: LeaderCommand, period_ns: int) -> Path:
+    """The plan's centre-of-mass poses, stamped t_k + j T (empty on hold)."""
+    msg = Path()
+    msg.header.stamp = stamp_msg(cmd.stamp_ns)
+    msg.header.frame_id = WORLD_FRAME
+    for j, eta in enumerate(cmd.path):
+        pose = PoseStamped()
+        pose.header.stamp = stamp_msg(cmd.stamp_ns + j * period_ns)
+        pose.header.frame_id = WORLD_FRAME
+        set_pose(pose.pose, eta)
+        msg.poses.append(pose)
+    return msg
+
+
+def diagnostic_status(status: Status, node_name: str, hardware_id: str) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=_LEVELS[status.level], name=f"{node_name}: {status.concern}", message=status.message,
+        hardware_id=hardware_id, values=[KeyValue(key=k, value=v) for k, v in status.values.items()],
+    )

@@ -1,0 +1,110 @@
+"""The NMPC's pieces against the shared model: the prediction, the feed-forward, the reference
+window, the warm start."""
+
+import math
+
+import numpy as np
+
+from roboat_leader.bench import team_config
+from roboat_leader.closed_loop import SimulatedTeam
+from roboat_leader.feedforward import FeedForwardTable, steady_wrench
+from roboat_leader.leader_core import LeaderController
+from roboat_leader.reference_window import ReferenceWindow
+from roboat_model.allocation import ThrustAllocator
+from roboat_model.trajectory import TrajectoryBuilder
+from roboat_model.vessel import state_derivative
+
+
+def test_consensus_prediction_matches_the_simulated_team(module, rng):
+    """The OCP's model with followers (RK4, d_F state) reproduces a team whose followers run the
+    paper's law on the paper's structure model (Gauss-Legendre plant), open loop."""
+    ctrl = LeaderController(team_config(3, module), module)
+    sim = SimulatedTeam(ctrl.model, ctrl.model, module, 3, "consensus", ctrl.cfg.period_s, np.zeros(6))
+    x = np.zeros(9)
+    for _ in range(50):
+        f = rng.uniform(-6.0, 6.0, size=4)
+        followers_now = x[6:].copy()  # d_F of this period in the prediction
+        x = ctrl.nmpc.ocp.propagate(x, f)
+        sim.step(f)
+        np.testing.assert_allclose(followers_now, sim.follower_wrench, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(x[:6], sim.q, rtol=1e-5, atol=1e-5)
+    assert np.linalg.norm(sim.q[:2]) > 0.1  # it moved
+
+
+def test_team_prediction_is_the_structure_driven_by_n_copies(module, rng):
+    ctrl = LeaderController(team_config(3, module, team_model="team"), module)
+    q = np.array([1.0, 2.0, 0.3, 0.2, -0.1, 0.05])
+    f = rng.uniform(-6.0, 6.0, size=4)
+    x = ctrl.nmpc.ocp.propagate(q, f)
+    h = ctrl.cfg.period_s
+    expected = q + h * state_derivative(ctrl.model, q, 3 * ctrl.B @ f)  # first order is enough here
+    np.testing.assert_allclose(x, expected, atol=h * h * 2.0)
+    assert ctrl.nmpc.ocp.nx == 6
+
+
+def test_steady_wrench_inverts_the_dynamics(module, rng):
+    ctrl = LeaderController(team_config(65, module), module)
+    nu, nu_dot = rng.normal(size=(5, 3)) * 0.3, rng.normal(size=(5, 3)) * 0.05
+    tau = steady_wrench(ctrl.model, nu, nu_dot)
+    for k in range(5):
+        q = np.r_[0.0, 0.0, 0.0, nu[k]]
+        np.testing.assert_allclose(state_derivative(ctrl.model, q, tau[k])[3:], nu_dot[k], atol=1e-12)
+
+
+def test_feedforward_is_the_leaders_share_and_flags_unreachable_references(module):
+    ctrl = LeaderController(team_config(3, module), module)
+    alloc = ThrustAllocator(module)
+    cruise = TrajectoryBuilder().path([("line", 20.0, 0.0)], speed=0.5, ramp_s=4.0).build()
+    table = FeedForwardTable.build(cruise, ctrl.model, alloc, 3, 0.1)
+    f, sat = table.at(np.array([15.0]))  # cruising at 0.5 m/s: thrust balances drag only
+    drag = ctrl.model.d11 * 0.5
+    np.testing.assert_allclose(ctrl.B @ f[0], [drag / 3, 0.0, 0.0], atol=1e-6)
+    assert not sat.any()
+    f_end, _ = table.at(np.array([cruise.t[-1] + 1.0]))
+    np.testing.assert_array_equal(f_end, np.zeros((1, 4)))  # at rest after the end
+    sprint = TrajectoryBuilder().move(30.0, 0.0, 0.0, 5.0).build()  # 11 m/s peak: far beyond reach
+    table = FeedForwardTable.build(sprint, ctrl.model, alloc, 3, 0.1)
+    f, sat = table.at(np.array([2.5]))
+    assert sat[0] and np.all(np.abs(f) <= module.thrust_max_n + 1e-9)
+
+
+def test_reference_window_samples_the_horizon_and_wraps_the_heading():
+    traj = TrajectoryBuilder((0.0, 0.0, 3.0)).move(1.0, 0.0, 0.4, 10.0).build()  # crosses +pi
+    win = ReferenceWindow(traj, start_s=5.0, dt=0.1, steps=40, feedforward=None)
+    before = win.at(4.0, psi_now=3.0)  # 1 s before the start: the first pose holds until t = 0
+    np.testing.assert_allclose(before.q_ref[:11, :3], np.tile([0.0, 0.0, 3.0], (11, 1)), atol=1e-12)
+    assert before.q_ref[-1, 0] > 0.01
+    # the estimate reports -3.0 (= 3.28 - 2 pi): the window moves by -2 pi, no spin the long way
+    w = win.at(5.0 + 7.0, psi_now=-3.0)
+    assert abs(w.q_ref[0, 2] - (-3.0)) < math.pi
+    assert np.all(np.diff(w.q_ref[:, 2]) >= 0.0)
+    np.testing.assert_allclose(w.q_ref[0, :2], traj.sample(7.0).eta[:2])
+    np.testing.assert_allclose(w.q_ref[-1, :2], traj.sample(11.0).eta[:2])  # 4 s later: at rest
+    assert w.f_ref.shape == (40, 4) and not w.ff_unreachable.any()
+
+
+def test_controller_heading_stays_continuous_across_pi(module):
+    ctrl = LeaderController(team_config(3, module), module)
+    traj = TrajectoryBuilder((0.0, 0.0, math.pi - 0.05)).hold(5.0).build()
+    ctrl.set_reference(traj, 0.0)
+    for k, psi in enumerate([math.pi - 0.02, -math.pi + 0.02, math.pi - 0.01]):
+        cmd = ctrl.step(k * ctrl.cfg.period_ns, np.array([0.0, 0.0, psi]), np.zeros(3), k * 0.1)
+        # the predicted heading stays near +pi: the -pi reading was taken on the same branch
+        assert abs(cmd.path[0, 2] - math.pi) < 0.1
+        assert np.all(np.abs(cmd.thrusts_n) < 6.0)
+
+
+def test_warm_start_needs_fewer_iterations_than_a_cold_start(module):
+    ctrl = LeaderController(team_config(3, module, tol_dual=1e-8, tol_primal=1e-9), module)
+    traj = TrajectoryBuilder().move(2.0, 1.0, 0.5, 10.0).build()
+    ctrl.set_reference(traj, 0.0)
+    sim = SimulatedTeam(ctrl.model, ctrl.model, module, 3, "consensus", 0.1, np.zeros(6))
+    warm = []
+    for k in range(30):
+        cmd = ctrl.step(k * ctrl.cfg.period_ns, sim.q[:3], sim.q[3:], k * 0.1)
+        sim.step(cmd.thrusts_n)
+        warm.append(cmd.nmpc.iterations)
+    ctrl.nmpc.reset()
+    cold = ctrl.step(30 * ctrl.cfg.period_ns, sim.q[:3], sim.q[3:], 3.0)
+    assert cold.outcome == "solved"
+    assert np.median(warm[1:]) < cold.nmpc.iterations
