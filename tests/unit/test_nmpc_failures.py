@@ -109,3 +109,18 @@ def test_nan_estimate_in_closed_loop_holds_one_period_then_recovers(module):
     assert set(res.outcomes[32:]) == {SOLVED}
     assert np.all(np.isfinite(res.thrusts_n))
     assert res.position_errors.max() < 0.1
+
+
+def test_a_solver_that_throws_is_a_failed_solve(module):
+    ctrl = _controller(module)
+    q = np.zeros(6)
+    assert ctrl.step(0, q[:3], q[3:], 0.0).outcome == SOLVED
+
+    def throws(**_kwargs):
+        raise RuntimeError("Error in Function::call\n.../nlpsol.cpp: An exception was raised in the solver.")
+
+    ctrl.nmpc.ocp.solver = throws
+    cmd = ctrl.step(ctrl.cfg.period_ns, q[:3], q[3:], 0.1)
+    assert cmd.outcome == FALLBACK and np.all(np.isfinite(cmd.thrusts_n))
+    assert ctrl.nmpc.counters.statuses["solver_exception"] == 1
+    assert "exception was raised" in ctrl.nmpc.last_exception

@@ -11,7 +11,6 @@ subscribes /baseline/leader_wrench and applies it.
 
 from __future__ import annotations
 
-import sys
 import time
 from typing import Any
 
@@ -20,7 +19,7 @@ from rclpy.clock import Clock, ClockType
 from roboat_model.params import load_module_params
 from roboat_model.rejects import RejectCounter
 from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import run_nodes
+from roboat_model.ros.runner import main_single
 
 from roboat_follower.controller import Command, FollowerController
 from roboat_follower.follower_config import PARAM_SPECS, follower_config
@@ -138,5 +137,4 @@ class FollowerNode(ContractNode):
 
 
 def main() -> None:
-    # run_nodes rather than main_single: the latter is missing from roboat_model.ros.runner at HEAD.
-    sys.exit(run_nodes([FollowerNode], "follower"))
+    main_single(FollowerNode, "follower")

@@ -79,6 +79,8 @@ def _timing(prefix: str, res: ClosedLoopResult) -> dict[str, Any]:
 
 
 def _tracking(prefix: str, res: ClosedLoopResult) -> dict[str, Any]:
+    if math.isfinite(res.diverged_at_s):
+        return {f"{prefix}.diverged_at_s": round(res.diverged_at_s, 1)}
     return {
         f"{prefix}.position_rms_m": round(res.position_rms_m, 4),
         f"{prefix}.position_max_m": round(float(res.position_errors.max()), 4),

@@ -30,13 +30,18 @@ import numpy as np
 from roboat_leader.feedforward import steady_wrench
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.leader_core import LeaderCommand, LeaderController
-from roboat_model.integrators import gauss_legendre2_step, linear_decay_step
+from roboat_model.integrators import ConvergenceError, gauss_legendre2_step, linear_decay_step
 from roboat_model.kinematics import local_velocity, module_pose
 from roboat_model.params import ModuleParams
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, state_derivative, thrust_matrix, wrap_angle
 
 TEAMS = ("ideal", "consensus", "leader_only")
+DIVERGED_SPEED = 50.0  # [m/s, rad/s] a structure this fast has left the physics behind
+
+
+class TeamDiverged(RuntimeError):
+    """The simulated structure blew up (e.g. followers whose model error breaks the consensus)."""
 
 
 class SimulatedTeam:
@@ -78,6 +83,8 @@ class SimulatedTeam:
         h = self.period_s / self.substeps
         for _ in range(self.substeps):
             self.q = gauss_legendre2_step(lambda _t, s: state_derivative(self.plant_model, s, tau), 0.0, self.q, h)
+        if not np.all(np.isfinite(self.q)) or np.max(np.abs(self.q[3:])) > DIVERGED_SPEED:
+            raise TeamDiverged(f"the simulated team diverged: q = {self.q}")
         self._last_tau = tau
         return tau
 
@@ -95,6 +102,7 @@ class ClosedLoopResult:
     ff_unreachable_fraction: np.ndarray
     shadow_solve_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
     shadow_max_thrust_diff_n: float = float("nan")
+    diverged_at_s: float = float("nan")  # the simulation stopped here: the team became unstable
 
     @property
     def position_errors(self) -> np.ndarray:
@@ -137,7 +145,8 @@ def run_closed_loop(
 ) -> ClosedLoopResult:
     """Simulate ``duration_s`` (default: the reference plus 5 s). ``shadow``: a second controller
     (e.g. IPOPT) solving the very same problems each period, for timing side by side; it never
-    drives the plant. ``corrupt``: {period index: "nan"} replaces that period's estimate by NaN."""
+    drives the plant. ``corrupt``: {period index: "nan"} replaces that period's estimate by NaN.
+    A team that blows up ends the run early (``diverged_at_s``)."""
     leader = LeaderController(cfg, module)
     leader.set_reference(traj, cfg.reference_start_s)
     twin = None
@@ -152,6 +161,7 @@ def run_closed_loop(
     offset = cfg.leader_offset
     rows: dict[str, list] = {k: [] for k in ("t", "q", "q_ref", "f", "outcome", "ms", "it", "lim", "ff", "sms")}
     max_diff = 0.0
+    diverged_at = float("nan")
     for k in range(steps):
         stamp_ns = k * cfg.period_ns
         t_s = stamp_ns * 1e-9
@@ -163,7 +173,11 @@ def run_closed_loop(
             other = twin.step(stamp_ns, eta_1, nu_1, t_s)
             rows["sms"].append(other.nmpc.solve_ms if other.nmpc else np.nan)
             max_diff = max(max_diff, float(np.max(np.abs(other.thrusts_n - cmd.thrusts_n))))
-        sim.step(cmd.thrusts_n)
+        try:
+            sim.step(cmd.thrusts_n)
+        except (TeamDiverged, ConvergenceError):
+            diverged_at = t_s
+            break
         t_next = (k + 1) * cfg.period_ns * 1e-9
         ref = traj.sample(t_next - cfg.reference_start_s)
         rows["t"].append(t_next)
@@ -178,5 +192,5 @@ def run_closed_loop(
     return ClosedLoopResult(
         np.array(rows["t"]), np.array(rows["q"]), np.array(rows["q_ref"]), np.array(rows["f"]), rows["outcome"],
         np.array(rows["ms"]), np.array(rows["it"]), np.array(rows["lim"]), np.array(rows["ff"]),
-        np.array(rows["sms"]), max_diff if twin is not None else float("nan"),
+        np.array(rows["sms"]), max_diff if twin is not None else float("nan"), diverged_at,
     )

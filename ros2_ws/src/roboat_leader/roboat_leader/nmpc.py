@@ -71,6 +71,7 @@ class Nmpc:
         self.ocp = Transcription(model, thrust_matrix, spec)
         self.max_fallback_steps = min(int(max_fallback_steps), spec.steps - 1)
         self.counters = NmpcCounters()
+        self.last_exception = ""
         self._plan: _Plan | None = None
 
     def reset(self) -> None:
@@ -89,7 +90,11 @@ class Nmpc:
         p = self.ocp.params(x0, q_ref, f_ref)
         started = time.perf_counter()
         lbx, ubx = self.ocp.bounds(x0)
-        sol = self.ocp.solver(x0=w0, p=p, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, lam_x0=lam_x0, lam_g0=lam_g0)
+        try:
+            sol = self.ocp.solver(x0=w0, p=p, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, lam_x0=lam_x0, lam_g0=lam_g0)
+        except RuntimeError as err:  # a solver that throws (e.g. a factorisation breaking down) is a failed solve
+            self.last_exception = str(err).strip().splitlines()[-1][:200]
+            return self._fail("solver_exception", 0, (time.perf_counter() - started) * 1e3)
         solve_ms = (time.perf_counter() - started) * 1e3
         stats = self.ocp.solver.stats()
         status = str(stats.get("return_status", "unknown"))

@@ -20,8 +20,9 @@ the H grid points, without a dt factor. The solver sees the cost divided by N (s
 stationarity tolerance means the same thing for every team size.
 
 Multiple shooting, variables interleaved stage by stage w = [q_0, f_0, q_1, f_1, ..., q_H], the
-constraints F(q_k, f_k) - q_{k+1} = 0 in the same order and q_0 fixed by its bounds: the layout that
-FATROP's structure detection and HPIPM's stage-wise QPs need; the other solvers do not mind.
+constraints q_{k+1} - F(q_k, f_k) = 0 in the same order and q_0 fixed by its bounds: the layout that
+FATROP's structure detection (it rejects the opposite sign) and HPIPM's stage-wise QPs need; the
+other solvers do not mind.
 Parameters p = [q(t_k), q_r (row per stage), f_ref (row per stage)], so the reference varies over
 the whole horizon.
 """
