@@ -6,9 +6,10 @@ import math
 import numpy as np
 
 from roboat_leader.bench import team_config
-from roboat_leader.closed_loop import SimulatedTeam
+from roboat_leader.closed_loop import SimulatedTeam, run_closed_loop
 from roboat_leader.feedforward import FeedForwardTable, steady_wrench
 from roboat_leader.leader_core import LeaderController
+from roboat_leader.leader_diagnostics import ERROR, WARN, leader_statuses
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.trajectory import TrajectoryBuilder
@@ -108,3 +109,29 @@ def test_warm_start_needs_fewer_iterations_than_a_cold_start(module):
     cold = ctrl.step(30 * ctrl.cfg.period_ns, sim.q[:3], sim.q[3:], 3.0)
     assert cold.outcome == "solved"
     assert np.median(warm[1:]) < cold.nmpc.iterations
+
+
+def test_closed_loop_is_bit_identical_run_to_run(module):
+    """Lockstep reproducibility: nothing but the inputs (no wall clock, no hidden state) decides a
+    command, so two runs agree bit for bit."""
+    cfg = team_config(3, module)
+    traj = TrajectoryBuilder().move(1.0, 0.5, 0.3, 4.0).build()
+    first = run_closed_loop(cfg, module, traj, 4.0, team="consensus")
+    second = run_closed_loop(cfg, module, traj, 4.0, team="consensus")
+    assert np.array_equal(first.thrusts_n, second.thrusts_n) and np.array_equal(first.q, second.q)
+    assert np.any(first.thrusts_n != 0.0)
+
+
+def test_diagnostics_report_holds_failures_and_unreachable_references(module):
+    ctrl = LeaderController(team_config(3, module, max_iter=1, tol_dual=1e-12, tol_primal=1e-12), module)
+    ctrl.set_reference(TrajectoryBuilder().move(30.0, 0.0, 0.0, 5.0).build(), 0.0)  # far beyond reach
+    cmd = ctrl.step(0, np.zeros(3), np.zeros(3), 0.0)
+    statuses = {s.concern: s for s in leader_statuses(ctrl, cmd, [2.0, 3.0], {"reference": 2}, "topic")}
+    assert statuses["nmpc"].level == ERROR and statuses["nmpc"].values["safe_holds"] == "1"
+    assert statuses["nmpc"].values["solve_ms_median"] == "2.5"
+    assert statuses["reference"].values["rejected_count"] == "2"
+    assert statuses["actuation"].level == WARN and float(statuses["actuation"].values["ff_unreachable_fraction"]) > 0
+    assert all(k.endswith(("_s", "_ms", "_n", "_count", "_fraction", "_holds", "_stamps")) or k in (
+        "solver", "team_model", "iterations", "status", "outcome", "cost", "solves", "failures",
+        "consecutive_failures", "fallback_plan_steps", "failure_statuses", "commands", "source",
+        "solve_ms_median", "solve_ms_max") for s in statuses.values() for k in s.values)

@@ -9,7 +9,8 @@ solve of each (cold start, lazy initialisation) is excluded.
 Tracking: position / heading RMS of the centre of mass against the reference for each team model
 the NMPC can assume (``team``, ``consensus``, ``leader_only``) and with / without the thrust
 feed-forward, on the same simulated consensus team, so the effect of each choice is measured. The
-full run adds the other solvers' timings, a plant with the composite (rigid-body sum) model and
+full run adds the other solvers' timings, a plant with the composite (rigid-body sum) model (the
+followers keep the paper's: at N = 65 that team diverges, reported as ``diverged_at_s``) and
 followers on the deadbeat discrete law while the leader assumes the paper's.
 """
 

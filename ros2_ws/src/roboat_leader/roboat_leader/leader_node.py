@@ -11,7 +11,6 @@ reference is loaded at start and published latched on ``reference`` so the run r
 
 from __future__ import annotations
 
-import sys
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -28,7 +27,7 @@ from roboat_model.params import load_module_params
 from roboat_model.rejects import RejectCounter
 from roboat_model.run_stats import write_stats
 from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import run_nodes
+from roboat_model.ros.runner import main_single
 from roboat_model.ros.trajectory_msg import trajectory_from_msg, trajectory_to_msg
 from roboat_model.trajectory_io import load_csv
 
@@ -113,5 +112,4 @@ class LeaderNode(ContractNode):
 
 
 def main() -> None:
-    # run_nodes, not main_single: main_single is missing from roboat_model.ros.runner at HEAD.
-    sys.exit(run_nodes([LeaderNode], "leader"))
+    main_single(LeaderNode, "leader")

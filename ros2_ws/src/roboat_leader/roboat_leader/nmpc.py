@@ -102,7 +102,7 @@ class Nmpc:
         w = np.asarray(sol["x"], dtype=float).ravel()
         lam_x = np.asarray(sol["lam_x"], dtype=float).ravel()
         lam_g = np.asarray(sol["lam_g"], dtype=float).ravel()
-        _, thrusts = self.ocp.unpack(w)
+        states, thrusts = self.ocp.unpack(w)
         finite = bool(np.all(np.isfinite(w)) and np.all(np.isfinite(lam_x)) and np.all(np.isfinite(lam_g)))
         within = finite and bool(np.all(np.abs(thrusts) <= self.spec.thrust_max_n * (1.0 + 1e-6)))
         if not (bool(stats.get("success", False)) and within):
@@ -110,7 +110,6 @@ class Nmpc:
         self._plan = _Plan(w, lam_x, lam_g)
         self.counters.solved += 1
         self.counters.consecutive_failures = 0
-        states, thrusts = self.ocp.unpack(w)
         thrusts = np.clip(thrusts, -self.spec.thrust_max_n, self.spec.thrust_max_n)
         cost = float(np.asarray(sol["f"]).ravel()[0]) * self.spec.robots
         return NmpcResult(thrusts[0].copy(), SOLVED, status, iterations, solve_ms, cost, states, thrusts)
