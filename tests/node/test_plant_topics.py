@@ -81,7 +81,7 @@ def test_with_autostart_false_the_plant_waits_for_the_start_service_and_a_matche
     plant = ros.make(PlantNode, namespace="sim", params={"layout": "single", "autostart": False})
     client = ros.node("client")
     early = call_start(ros, client)
-    assert not early.success and "/r1/imu (no subscriber)" in early.message
+    assert not early.success and "/r1/imu (0/1 subscribers)" in early.message
     assert "/r1/thrusters/command (no publisher)" in early.message
     recorder = Recorder(ros, robots=1)
     responder = LockstepResponder(ros, 1, lambda k, t, odom: [0.0] * 4)

@@ -69,3 +69,37 @@ def test_dims_validation():
         StructureDims(0, 1.0, 1.0)
     with pytest.raises(Exception, match="team.width_m"):
         StructureDims(3, 1.0, -1.0)
+
+
+def test_second_moments_from_assumption_1_match_rectangular_layouts(module):
+    from roboat_model.structure import layout_second_moments
+
+    for spec in ("series3", "parallel3", "4x3", "1x1"):
+        lay = parse_layout(spec)
+        r = lay.offsets(module)
+        sx2, sy2 = layout_second_moments(module, lay.dims(module))
+        assert sx2 == pytest.approx(float(np.sum(r[:, 0] ** 2)), abs=1e-12)
+        assert sy2 == pytest.approx(float(np.sum(r[:, 1] ** 2)), abs=1e-12)
+
+
+def test_moment_correction_subtracts_the_moment_of_rotation_induced_forces(module):
+    """The moment of the followers' answers to a rotation, summed exactly over a layout, is what
+    the corrected yaw row removes."""
+    from roboat_model.structure import moment_corrected_model
+
+    lay = parse_layout("3x3")
+    dims = lay.dims(module)
+    model = paper_structure_model(module, dims)
+    corrected = moment_corrected_model(model, module, dims)
+    r_rate, r_dot = 0.2, 0.05
+    moment = 0.0
+    for rx, ry in lay.offsets(module):
+        # the force a follower adds because it senses omega x r_i instead of the centre's velocity
+        dfx = (model.m11 * (-r_dot * ry) + model.d11 * (-r_rate * ry)) / lay.robots
+        dfy = (model.m22 * (r_dot * rx) + model.d22 * (r_rate * rx)) / lay.robots
+        moment += rx * dfy - ry * dfx
+    removed = (model.m33 - corrected.m33) * r_dot + (model.d33 - corrected.d33) * r_rate
+    assert removed == pytest.approx(moment, rel=1e-12)
+    assert (corrected.m11, corrected.d22) == (model.m11, model.d22)
+    single = paper_structure_model(module, parse_layout("single").dims(module))
+    assert moment_corrected_model(single, module, parse_layout("single").dims(module)) == single

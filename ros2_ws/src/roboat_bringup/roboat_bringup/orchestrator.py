@@ -214,6 +214,7 @@ class Team:
 
     def stop(self) -> dict[str, int]:
         """Stop every process: plant, robots, recorder (SIGINT -> SIGTERM -> SIGKILL). Safe twice."""
+        self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             codes.update(stop_all([p for p in self.processes if self._group(p.name) == group]))
@@ -266,6 +267,7 @@ class Team:
             "wall_s": wall,
             "sim_s_seen": sim_t,
             "peak_rss_mb": round(self.rss.peak_total_mb, 1),
+            "cpu_s_by_process": {p.name: round(self.rss.cpu_s_by_pid.get(p.pid, 0.0), 2) for p in self.processes},
             "exit_codes": codes,
             "messages_dropped": dropped,
             "drops_by_topic": detail,

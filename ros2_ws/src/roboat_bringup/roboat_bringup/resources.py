@@ -9,13 +9,15 @@ import psutil
 
 
 class RssSampler:
-    """Samples the summed RSS of the given pids (plus this process) every ``period_s``."""
+    """Samples the summed RSS of the given pids (plus this process) every ``period_s``, and the
+    CPU time each one used (user + system, seconds; the last sample before it ended)."""
 
     def __init__(self, pids: Callable[[], list[int]], period_s: float = 0.5) -> None:
         self._pids = pids
         self._period = period_s
         self.peak_total_mb = 0.0
         self.peak_by_pid_mb: dict[int, float] = {}
+        self.cpu_s_by_pid: dict[int, float] = {}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="rss", daemon=True)
 
@@ -27,7 +29,10 @@ class RssSampler:
         total = 0.0
         for pid in [psutil.Process().pid, *self._pids()]:
             try:
-                mb = psutil.Process(pid).memory_info().rss / 2**20
+                proc = psutil.Process(pid)
+                mb = proc.memory_info().rss / 2**20
+                cpu = proc.cpu_times()
+                self.cpu_s_by_pid[pid] = cpu.user + cpu.system
             except (psutil.NoSuchProcess, psutil.AccessDenied):
                 continue
             total += mb

@@ -129,6 +129,7 @@ def implied_params(plan: RunPlan, run_dir: Path) -> dict[str, dict[str, Any]]:
         "plant": common | layout_value | {
             "mode": o.mode, "noise_preset": o.noise, "seed": o.seed,
             "initial_pose": plan.scenario.start_pose, "duration_s": plan.duration_s, "autostart": False,
+            "start_min_subscribers": 2 if o.record else 1,  # the EKF, and the recorder
         },
         "ekf": dict(common),
         "leader": common | team | {
@@ -166,7 +167,10 @@ def build_plan(options: RunOptions, run_dir: Path) -> RunPlan:
     for entry in options.sets:
         kind, key, value = parse_set(entry)
         sets.setdefault(kind, {})[key] = value
-    for kind, node_type in NODE_TYPES.items():
+    for kind in ("plant", "ekf", "follower", "leader", "recorder"):
+        node_type = NODE_TYPES[kind]
+        if kind == "leader":
+            implied["leader"].update(leader_view_of_followers(plan.params["follower"]))
         known = {s.name for s in node_type.param_specs()} | {"use_sim_time"}
         # a run implies shared values (robots, use_sim_time, ...) a node type may not declare;
         # those are dropped, but an unknown key in a package YAML, a scenario or --set fails
@@ -174,6 +178,19 @@ def build_plan(options: RunOptions, run_dir: Path) -> RunPlan:
         merged = package_defaults(kind) | implied_known | scenario.params.get(kind, {}) | sets.get(kind, {})
         plan.params[kind] = validate_node_params(kind, merged)
     return plan
+
+
+def leader_view_of_followers(follower: dict[str, Any]) -> dict[str, Any]:
+    """What the leader's NMPC must assume of the followers, from how they are configured: their
+    law and gain (the ``consensus`` team model), or the baseline they run."""
+    baseline = follower.get("baseline", "none")
+    return {
+        "team_model": {"oracle": "team", "passive": "leader_only"}.get(baseline, "consensus"),
+        "follower_law": follower["law"],
+        "follower_convergence_gain": follower["convergence_gain"],
+        "follower_moment_correction": follower["structure_model"] == "paper" and follower["moment_correction"],
+        "publish_oracle_wrench": baseline == "oracle",
+    }
 
 
 def validate_node_params(kind: str, values: dict[str, Any]) -> dict[str, Any]:

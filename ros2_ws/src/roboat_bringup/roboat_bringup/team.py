@@ -11,6 +11,11 @@ from roboat_model import contract
 from roboat_model.layout import robot_namespace
 
 
+# rclpy's EventsExecutor: ~3x less CPU per message than the SingleThreadedExecutor, which rebuilds
+# its wait set for every callback (../shared/notes/measured-facts.md; our runs: see README).
+EXECUTOR = "events"
+
+
 @dataclass(frozen=True)
 class ProcessSpec:
     name: str
@@ -24,16 +29,16 @@ def process_specs(plan: RunPlan, params_dir: Path) -> list[ProcessSpec]:
 
     specs = []
     if plan.options.record:
-        specs.append(ProcessSpec("recorder", (node("recorder", ""),), "events"))
+        specs.append(ProcessSpec("recorder", (node("recorder", ""),), EXECUTOR))
     for group in plan.robot_groups:
         nodes = []
         for k in group:
             ns = robot_namespace(k)
             nodes += [node("ekf", ns), node("leader" if k == 1 else "follower", ns)]
         name = robot_namespace(group[0]) if len(group) == 1 else f"robots-{group[0]}-{group[-1]}"
-        specs.append(ProcessSpec(name, tuple(nodes), "single" if len(group) == 1 else "events"))
+        specs.append(ProcessSpec(name, tuple(nodes), EXECUTOR))
     if plan.with_plant:
-        specs.append(ProcessSpec("plant", (node("plant", "sim"),), "single"))
+        specs.append(ProcessSpec("plant", (node("plant", "sim"),), EXECUTOR))
     return specs
 
 

@@ -10,6 +10,7 @@
     law: "paper"                    # [-] paper: exact solution of the paper's law over each period; discrete: share update with convergence_gain
     convergence_gain: 1.0           # [-] law discrete: fraction of the way to S/N per period, in (0, 1]; 1 = deadbeat agreement
     structure_model: "paper"        # [-] followers' structure model: paper (eqs. Nmassmatrix, Ndrag) or modules (N x the module; exact with a composite plant)
+    moment_correction: true         # [bool] structure_model paper: subtract the moment of the followers' answers to a rotation (false = the paper's law verbatim: unstable yaw)
     model_scale: 1.0                # [-] alpha: followers' model = alpha x structure_model (sensitivity studies; diverges for alpha >= N/(N-1))
     allocation_priority: "scale"    # [-] out-of-reach wrench: scale (keep direction), torque or force first
     estimate_timeout_s: 0.5         # [s] an estimate older than this on the node clock is stale: decay to zero

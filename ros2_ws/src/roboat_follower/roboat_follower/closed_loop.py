@@ -59,6 +59,7 @@ class Scenario:
     law: str = "paper"
     convergence_gain: float = 1.0
     structure_model: str = "paper"  # the followers' model: "paper" | "modules"
+    moment_correction: bool = False  # False: the paper's law verbatim (the node's default is True)
     model_scale: float = 1.0  # alpha: followers' model / plant's model
     plant_model: str = "paper"  # "paper" | "composite"
     yaw_locked: bool = False  # hold r = r_dot = 0 (translation only)
@@ -110,7 +111,8 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
     config = follower_config({
         "robots": layout.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
         "law": scenario.law, "convergence_gain": scenario.convergence_gain,
-        "structure_model": scenario.structure_model, "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
+        "structure_model": scenario.structure_model, "moment_correction": scenario.moment_correction,
+        "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
     })
     followers = [FollowerController(config, module) for _ in range(layout.robots - 1)]
     leader_alloc = ThrustAllocator(module)

@@ -73,7 +73,7 @@ import numpy as np
 from roboat_model.integrators import linear_decay_step
 from roboat_model.layout import StructureDims
 from roboat_model.params import ModuleParams
-from roboat_model.structure import paper_structure_model
+from roboat_model.structure import moment_corrected_model, paper_structure_model
 from roboat_model.vessel import Dof3Model, coriolis_matrix, damping_matrix, mass_matrix, module_model
 
 LAWS = ("paper", "discrete")
@@ -81,16 +81,20 @@ FOLLOWER_MODELS = ("paper", "modules")
 
 
 def follower_structure_model(module: ModuleParams, dims: StructureDims, kind: str = "paper",
-                             alpha: float = 1.0) -> Dof3Model:
+                             alpha: float = 1.0, moment_correction: bool = False) -> Dof3Model:
     """The M_g, C_g, D_g a follower believes: from Assumption 1 only, times ``alpha``.
 
-    * ``paper``: ``paper_structure_model`` (eqs. Nmassmatrix, NCoriolis, Ndrag).
+    * ``paper``: ``paper_structure_model`` (eqs. Nmassmatrix, NCoriolis, Ndrag); with
+      ``moment_correction`` its yaw row less the moment of the followers' own answers to a rotation
+      (``roboat_model.structure.moment_corrected_model``), which makes the team's yaw stable.
     * ``modules``: N x the module model. With local measurements nu_i = H_i nu this is the exact
       rigid-body sum: (1/N) sum_i H_i^T (N M_1 H_i nu_dot + N D_1 H_i nu) = M nu_dot + D nu of
       ``composite_structure_model``, whatever the layout, so the followers need no position.
     """
     if kind == "paper":
         model = paper_structure_model(module, dims)
+        if moment_correction:
+            model = moment_corrected_model(model, module, dims)
     elif kind == "modules":
         model = module_model(module).scaled(float(dims.robots))
     else:

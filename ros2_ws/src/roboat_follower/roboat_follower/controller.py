@@ -47,7 +47,8 @@ class Command:
 class FollowerController:
     def __init__(self, config: FollowerConfig, module: ModuleParams) -> None:
         self.config = config
-        model = follower_structure_model(module, config.dims, config.structure_model, config.model_scale)
+        model = follower_structure_model(module, config.dims, config.structure_model, config.model_scale,
+                                         config.moment_correction)
         self.law = ConsensusLaw(model, config.robots, config.law, config.period_s, config.convergence_gain)
         self.allocator = ThrustAllocator(module, config.allocation_priority)
         self.state = np.zeros(3)  # d_i: the achieved wrench of the last command

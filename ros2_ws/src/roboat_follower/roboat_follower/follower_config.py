@@ -34,6 +34,9 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "laws (eqs. Nmassmatrix, Ndrag); modules = N x the module model, the rigid-body sum seen "
               "through local measurements (needs no position; consistent with a composite plant)",
               choices=FOLLOWER_MODELS),
+    ParamSpec("moment_correction", True, "structure_model paper: correct the law's yaw row for the moment "
+              "of the followers' answers to a rotation (roboat_model.structure.moment_corrected_model; "
+              "from Assumption 1 only). false = the paper's law verbatim, whose team yaw is unstable"),
     ParamSpec("model_scale", 1.0, "alpha: the followers' model is alpha x structure_model "
               "(sensitivity studies; stable only for alpha < N/(N-1))", min=0.01, max=100.0),
     ParamSpec("allocation_priority", "scale", "what to keep when the wrench is out of reach", choices=PRIORITIES),
@@ -58,6 +61,7 @@ class FollowerConfig:
     law: str
     convergence_gain: float
     structure_model: str
+    moment_correction: bool
     model_scale: float
     allocation_priority: str
     estimate_timeout_s: float

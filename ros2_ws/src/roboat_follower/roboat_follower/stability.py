@@ -57,11 +57,12 @@ def closed_loop_map(
     convergence_gain: float = 1.0,
     alpha: float = 1.0,
     period_s: float = 0.1,
+    moment_correction: bool = False,
 ) -> np.ndarray:
     """The linear one-period map x[k] -> x[k+1] described in the module docstring."""
     n = layout.robots
     plant = plant_structure_model(module, layout, plant_model)
-    follower = follower_structure_model(module, layout.dims(module), follower_model, alpha)
+    follower = follower_structure_model(module, layout.dims(module), follower_model, alpha, moment_correction)
     g = share_gain(law, n, period_s, period_s, convergence_gain)
     m_p, d_p = mass_matrix(plant), damping_matrix(plant)
     m_inv = np.linalg.inv(m_p)

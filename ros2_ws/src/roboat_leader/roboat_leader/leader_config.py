@@ -53,6 +53,9 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "= share gain g = 1 - exp(-N T), discrete = follower_convergence_gain", choices=FOLLOWER_LAWS),
     ParamSpec("follower_convergence_gain", 1.0, "team_model consensus with follower_law discrete: the followers' "
               "convergence_gain g", min=1e-6, max=1.0),
+    ParamSpec("follower_moment_correction", True, "team_model consensus: the followers correct their yaw row for "
+              "the moment of their answers to a rotation (their 'moment_correction'); the NMPC's model then "
+              "has the team's corrected yaw dynamics (roboat_model.structure.moment_corrected_model)"),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),
     ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; "
@@ -99,6 +102,7 @@ class LeaderConfig:
     team_model: str
     follower_law: str
     follower_convergence_gain: float
+    follower_moment_correction: bool
     thrust_feedforward: bool
     solver: str
     qp_solver: str

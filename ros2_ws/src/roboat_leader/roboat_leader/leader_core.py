@@ -36,7 +36,7 @@ from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
 from roboat_model.layout import StructureDims
 from roboat_model.params import ModuleParams
-from roboat_model.structure import paper_structure_model
+from roboat_model.structure import moment_corrected_model, paper_structure_model
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
 
@@ -70,6 +70,9 @@ class LeaderController:
         self.module = module
         dims = StructureDims(cfg.robots, cfg.structure_length_m, cfg.structure_width_m)
         self.model: Dof3Model = paper_structure_model(module, dims)
+        if cfg.team_model == "consensus" and cfg.follower_moment_correction:
+            # the yaw dynamics of a team whose followers sense omega x r_i and correct for its moment
+            self.model = moment_corrected_model(self.model, module, dims)
         self.B = thrust_matrix(module)
         self.allocator = ThrustAllocator(module)
         n = cfg.robots

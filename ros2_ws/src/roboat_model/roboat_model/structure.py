@@ -94,3 +94,41 @@ def structure_wrench(offsets: np.ndarray, module_wrenches: np.ndarray) -> np.nda
     total = w.sum(axis=0)
     total[2] += float(np.sum(offsets[:, 0] * w[:, 1] - offsets[:, 1] * w[:, 0]))
     return total
+
+
+# Smallest yaw inertia / damping the correction below may leave, as a fraction of the original: a
+# layout far from a full rectangle could otherwise drive the corrected terms through zero.
+MOMENT_CORRECTION_FLOOR = 0.02
+
+
+def layout_second_moments(module: ModuleParams, dims: StructureDims) -> tuple[float, float]:
+    """(sum rx^2, sum ry^2) of a full l x w rectangle of modules, from Assumption 1 alone:
+    N (L^2 - a^2) / 12 and N (W^2 - b^2) / 12 (the variance of l equally spaced cells)."""
+    n = float(dims.robots)
+    a, b = module.length_a_m, module.width_b_m
+    return n * max(dims.length_m**2 - a * a, 0.0) / 12.0, n * max(dims.width_m**2 - b * b, 0.0) / 12.0
+
+
+def moment_corrected_model(model: Dof3Model, module: ModuleParams, dims: StructureDims) -> Dof3Model:
+    """The structure model with its yaw row corrected for what local sensing adds to it.
+
+    A follower at r_i senses nu_i = nu + omega x r_i (eq. DistributedControlLawWithLocalMeasurement),
+    so its force rows answer a rotation with dF_i = (M_g (r_dot x r_i) + D_g (r x r_i)) / N. Under
+    Assumption 2 these cancel in the sum of forces, as the paper's analysis shows, but not in their
+    moment: sum_i r_i x dF_i = kappa_m r_dot + kappa_d r, with
+        kappa_m = (M_g11 sum ry^2 + M_g22 sum rx^2) / N,  kappa_d = (D_g11 sum ry^2 + D_g22 sum rx^2) / N.
+    That moment is a yaw feedback the paper leaves out; the followers' torque rows then read it as
+    the team's torque and amplify it, and the team's yaw is unstable for every layout (see
+    roboat_follower.stability). Subtracting it - M_g33 -> M_g33 - kappa_m, D_g33 -> D_g33 - kappa_d -
+    gives the followers the team's true torque again, and the leader the yaw dynamics the team
+    then has. The second moments come from Assumption 1 (``layout_second_moments``): no robot
+    needs its position.
+    """
+    sx2, sy2 = layout_second_moments(module, dims)
+    n = float(dims.robots)
+    kappa_m = (model.m11 * sy2 + model.m22 * sx2) / n
+    kappa_d = (model.d11 * sy2 + model.d22 * sx2) / n
+    return Dof3Model(
+        model.m11, model.m22, max(model.m33 - kappa_m, MOMENT_CORRECTION_FLOOR * model.m33),
+        model.d11, model.d22, max(model.d33 - kappa_d, MOMENT_CORRECTION_FLOOR * model.d33),
+    )

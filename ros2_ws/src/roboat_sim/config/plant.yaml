@@ -34,3 +34,4 @@
     initial_pose: [0.0, 0.0, 0.0]     # [m, m, rad] initial x, y, psi of the structure's centre of mass in map
     duration_s: 0.0                   # [s] simulated time after which the plant stops and reports finished; 0 = unlimited
     autostart: true                   # [-] start by itself once the robots are connected; false = wait for /sim/start
+    start_min_subscribers: 1          # [-] matched subscribers every imu and lidar/odom publisher needs before starting (2 with a recorder)

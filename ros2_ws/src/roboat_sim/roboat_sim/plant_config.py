@@ -73,6 +73,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("duration_s", 0.0, "simulated time after which the plant stops stepping and reports finished "
               "(0 = unlimited)", "s", min=0.0),
     ParamSpec("autostart", True, "start integrating at once; false = wait for the /sim/start service"),
+    ParamSpec("start_min_subscribers", 1, "matched subscriptions every imu and lidar/odom publisher needs before "
+              "the plant starts (2 with a recorder: the EKF and the recorder), so no robot misses t0", min=1),
 )
 
 
@@ -115,6 +117,7 @@ class PlantConfig:
     initial_pose: tuple[float, float, float]
     duration_ns: int  # 0 = unlimited
     autostart: bool
+    start_min_subscribers: int
 
     @property
     def robots(self) -> int:
@@ -218,4 +221,5 @@ def plant_config(values: Mapping[str, Any]) -> PlantConfig:
         initial_pose=tuple(float(p) for p in pose),  # type: ignore[arg-type]
         duration_ns=_seconds_to_ns(v["duration_s"]),
         autostart=v["autostart"],
+        start_min_subscribers=v["start_min_subscribers"],
     )

@@ -126,8 +126,9 @@ class PlantNode(ContractNode):
 
     def _unmatched(self, limit: int = 4) -> list[str]:
         """Robot topics without a matched peer yet (the first ``limit``): a start now would lose samples."""
-        gaps = [f"{p.topic_name} (no subscriber)" for p in self._imu_pubs + self._odom_pubs
-                if p.get_subscription_count() == 0]
+        need = self.cfg.start_min_subscribers
+        gaps = [f"{p.topic_name} ({p.get_subscription_count()}/{need} subscribers)"
+                for p in self._imu_pubs + self._odom_pubs if p.get_subscription_count() < need]
         gaps += [f"{s.topic_name} (no publisher)" for s in self._command_subs if s.get_publisher_count() == 0]
         return gaps[:limit] + ([f"{len(gaps) - limit} more"] if len(gaps) > limit else [])
 

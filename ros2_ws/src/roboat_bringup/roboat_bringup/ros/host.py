@@ -12,6 +12,7 @@ see each other's keys.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Callable
 
@@ -47,6 +48,14 @@ def main(argv: list[str] | None = None) -> None:
     args, ros_args = parser.parse_known_args(argv)
     nodes = [parse_node(s) for s in args.node]
     builders = [builder(kind, ns, files) for kind, ns, files in nodes]
+    profile_dir = os.environ.get("ROBOAT_PROFILE_DIR")
+    if profile_dir:  # developers: cProfile every process of a run (pstats files per process)
+        import cProfile
+
+        profiler = cProfile.Profile()
+        code = profiler.runcall(run_nodes, builders, args.name, args=["host", *ros_args], executor=args.executor)
+        profiler.dump_stats(os.path.join(profile_dir, f"{args.name}.pstats"))
+        sys.exit(code)
     sys.exit(run_nodes(builders, args.name, args=["host", *ros_args], executor=args.executor))
 
 
