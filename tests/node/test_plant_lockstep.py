@@ -126,7 +126,7 @@ def test_a_module_off_centre_measures_omega_cross_r_within_the_paper_noise(ros):
             pose_res.append(d)
     res = np.array(residuals)
     n = len(res)
-    std = math.sqrt(0.1)
+    std = 0.1  # the paper preset's velocity noise (standard deviation)
     assert np.all(np.abs(res.mean(axis=0)) < 4 * std / math.sqrt(n))
     assert np.all(np.abs(res.std(axis=0) / std - 1.0) < 0.25)
     pose_std = np.array(pose_res).std(axis=0)

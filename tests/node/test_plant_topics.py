@@ -56,13 +56,14 @@ def test_sensor_messages_carry_the_contracts_frames_and_the_presets_covariances(
     pose_cov = np.array(odom.pose.covariance).reshape(6, 6)
     twist_cov = np.array(odom.twist.covariance).reshape(6, 6)
     assert np.diag(pose_cov)[[0, 1, 5]] == pytest.approx([0.02**2, 0.02**2, 0.01**2])
-    assert np.diag(twist_cov)[[0, 1, 5]] == pytest.approx([0.1, 0.1, 0.1])
+    assert np.diag(twist_cov)[[0, 1, 5]] == pytest.approx([0.1**2] * 3)  # std 0.1: the paper preset
     assert np.diag(pose_cov)[[2, 3, 4]] == pytest.approx([1e6] * 3)
     imu = run.recorder.msgs["imu3"][-1]
     assert imu.header.frame_id == "r3/base_link"
     assert imu.orientation_covariance[0] == -1.0
-    assert imu.angular_velocity_covariance[8] == pytest.approx(0.1)
-    assert (imu.linear_acceleration_covariance[0], imu.linear_acceleration_covariance[4]) == pytest.approx((0.03, 0.03))
+    assert imu.angular_velocity_covariance[8] == pytest.approx(0.01)
+    assert (imu.linear_acceleration_covariance[0], imu.linear_acceleration_covariance[4]) == pytest.approx(
+        (0.03**2, 0.03**2))
     assert imu.linear_acceleration.z == 9.80665
     truth = run.recorder.msgs["truth_structure"][-1]
     assert (truth.header.frame_id, truth.child_frame_id) == ("map", "structure")

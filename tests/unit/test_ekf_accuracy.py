@@ -77,8 +77,8 @@ def test_time_averaged_nees_is_within_the_95_percent_chi_square_bounds(runs):
 def test_rms_errors_of_velocity_and_acceleration_are_at_most_half_the_raw_noise(runs):
     errs = np.array([err for data, estimates in runs for err, _ in errors(data, estimates)])
     rms = np.sqrt(np.mean(errs**2, axis=0))
-    velocity_noise = PAPER_NOISE.odom_linear_velocity_std_mps  # 0.316, also the gyro's
-    accel_noise = PAPER_NOISE.imu_accel_std_mps2  # 0.173
+    velocity_noise = PAPER_NOISE.odom_linear_velocity_std_mps  # 0.1, also the gyro's
+    accel_noise = PAPER_NOISE.imu_accel_std_mps2  # 0.03
     assert np.all(rms[3:6] <= 0.5 * velocity_noise), f"RMS u, v, r = {rms[3:6]}"
     assert np.all(rms[6:8] <= 0.5 * accel_noise), f"RMS u_dot, v_dot = {rms[6:8]}"
     # The pose is the NDT's, filtered: not worse than the raw 0.02 m / 0.01 rad.

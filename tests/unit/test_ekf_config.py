@@ -18,10 +18,10 @@ YAML = Path(__file__).resolve().parents[2] / "ros2_ws/src/roboat_estimation/conf
 def test_defaults_are_the_paper_noise_preset():
     cfg = ekf_config({})
     # The paper's N(0, 0.1 I3) and N(0, 0.03 I3) read as covariances.
-    assert cfg.odom_linear_velocity_std_mps**2 == pytest.approx(0.1)
-    assert cfg.odom_yaw_rate_std_radps**2 == pytest.approx(0.1)
-    assert cfg.imu_yaw_rate_std_radps**2 == pytest.approx(0.1)
-    assert cfg.imu_accel_std_mps2**2 == pytest.approx(0.03)
+    assert cfg.odom_linear_velocity_std_mps == pytest.approx(0.1)
+    assert cfg.odom_yaw_rate_std_radps == pytest.approx(0.1)
+    assert cfg.imu_yaw_rate_std_radps == pytest.approx(0.1)
+    assert cfg.imu_accel_std_mps2 == pytest.approx(0.03)
     assert (cfg.odom_position_std_m, cfg.odom_yaw_std_rad) == (0.02, 0.01)
     assert cfg.period_ns == 100_000_000
     assert cfg.covariance_source == "message" and cfg.sensor_qos == "reliable"

@@ -12,7 +12,9 @@ from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.health import statuses
 from roboat_estimation.measurements import InvalidMeasurement
 from roboat_estimation.process_model import wrap
-from roboat_estimation.simdata import ImuSample, OdomSample, SimSpec, arrivals, simulate, to_measurement
+from roboat_estimation.simdata import (
+    PAPER_COVARIANCE_NOISE, ImuSample, OdomSample, SimSpec, arrivals, simulate, to_measurement,
+)
 
 SEC = 1_000_000_000
 T = 100_000_000
@@ -20,7 +22,8 @@ T = 100_000_000
 
 @pytest.fixture(scope="module")
 def data():
-    return simulate(SimSpec(duration_s=20.0, seed=41))
+    # the harsher reading of the paper's noise: a dropout then visibly drifts on the IMU alone
+    return simulate(SimSpec(duration_s=20.0, seed=41, noise=PAPER_COVARIANCE_NOISE))
 
 
 def lockstep(data):

@@ -15,7 +15,7 @@ YAML = "ros2_ws/src/roboat_sim/config/plant.yaml"
 
 def test_defaults_give_exact_integer_nanosecond_periods_and_sample_times():
     cfg = plant_config({})
-    assert cfg.control_period_ns == 100_000_000 and cfg.integration_dt_ns == 10_000_000
+    assert cfg.control_period_ns == 100_000_000 and cfg.integration_dt_ns == 20_000_000
     assert [cfg.imu.time_ns(0, n) for n in range(6)] == [0, 20_000_000, 40_000_000, 60_000_000, 80_000_000, 100_000_000]
     assert [cfg.odom.time_ns(0, n) for n in range(3)] == [0, 100_000_000, 200_000_000]
     assert cfg.layout.name == "parallel3" and cfg.robots == 3
@@ -68,7 +68,7 @@ def test_layout_rows_override_the_layout_and_custom_noise_is_used():
     assert cfg.robots == 2 and cfg.layout.cells[0] == (0, 0)
     assert cfg.noise.imu_accel_std_mps2 == 0.5
     assert plant_config({"noise_preset": "paper", "noise_imu_accel_std_mps2": 0.5}).noise.imu_accel_std_mps2 == (
-        pytest.approx(0.03**0.5)), "custom values apply only with the custom preset"
+        pytest.approx(0.03)), "custom values apply only with the custom preset"
 
 
 def test_the_yaml_declares_only_known_keys_with_their_defaults_and_units(repo):

@@ -147,7 +147,7 @@ def test_noise_statistics_match_the_paper_preset():
     odom_res = np.vstack(odom_res)
     imu_res = np.vstack(imu_res)
     act_res = np.vstack(act_res)
-    s01, s003 = math.sqrt(0.1), math.sqrt(0.03)
+    s01, s003 = 0.1, 0.03  # the paper preset: the paper's N(0, 0.1 I3), N(0, 0.03 I3) as standard deviations
     n = len(odom_res)  # 2600 samples: the std estimate is good to ~1.4 % (1 sigma)
     assert odom_res.std(axis=0) == pytest.approx([0.02, 0.02, 0.01, s01, s01, s01], rel=0.06)
     assert imu_res.std(axis=0) == pytest.approx([s01, s003, s003], rel=0.06)

@@ -14,20 +14,21 @@ from roboat_sim import noise
 from roboat_sim.noise import NOISE_PRESETS, noise_spec
 
 
-def test_the_paper_preset_reads_the_second_argument_as_a_covariance():
-    paper = NOISE_PRESETS["paper"]
-    assert paper.odom_linear_velocity_std_mps**2 == pytest.approx(0.1)
-    assert paper.odom_yaw_rate_std_radps**2 == pytest.approx(0.1)
-    assert paper.imu_yaw_rate_std_radps**2 == pytest.approx(0.1)
-    assert paper.imu_accel_std_mps2**2 == pytest.approx(0.03)
-    assert paper.actuation_force_std_n**2 == pytest.approx(0.1)
-    assert paper.actuation_torque_std_nm**2 == pytest.approx(0.1)
+@pytest.mark.parametrize("preset, to_sigma", [("paper", lambda s: s), ("paper_covariance", math.sqrt)])
+def test_the_paper_presets_read_the_second_argument_as_sigma_or_covariance(preset, to_sigma):
+    paper = NOISE_PRESETS[preset]
+    assert paper.odom_linear_velocity_std_mps == pytest.approx(to_sigma(0.1))
+    assert paper.odom_yaw_rate_std_radps == pytest.approx(to_sigma(0.1))
+    assert paper.imu_yaw_rate_std_radps == pytest.approx(to_sigma(0.1))
+    assert paper.imu_accel_std_mps2 == pytest.approx(to_sigma(0.03))
+    assert paper.actuation_force_std_n == pytest.approx(to_sigma(0.1))
+    assert paper.actuation_torque_std_nm == pytest.approx(to_sigma(0.1))
     assert (paper.odom_position_std_m, paper.odom_yaw_std_rad) == (0.02, 0.01)
-    assert "COVARIANCE" in noise.__doc__
+    assert "STANDARD DEVIATION" in noise.__doc__ and "COVARIANCE" in noise.__doc__
 
 
 def test_covariances_carry_the_variances_used_and_unobserved_axes_1e6():
-    paper = NOISE_PRESETS["paper"]
+    paper = NOISE_PRESETS["paper_covariance"]  # variances 0.1 and 0.03: easy to read below
     pose = np.array(noise.odom_pose_covariance(paper)).reshape(6, 6)
     twist = np.array(noise.odom_twist_covariance(paper)).reshape(6, 6)
     assert np.diag(pose).tolist() == pytest.approx([4e-4, 4e-4, 1e6, 1e6, 1e6, 1e-4])
@@ -55,4 +56,4 @@ def test_custom_overrides_fields_and_rejects_bad_ones():
         noise_spec("custom", {"imu_accel_std_mps2": -1.0})
     with pytest.raises(ConfigError, match=r"^noise\.gps_std_m: unknown"):
         noise_spec("custom", {"gps_std_m": 1.0})
-    assert math.isclose(noise_spec("paper").imu_std[1], math.sqrt(0.03))
+    assert math.isclose(noise_spec("paper").imu_std[1], 0.03)

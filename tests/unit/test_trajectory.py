@@ -21,16 +21,18 @@ def test_move_velocities_are_the_derivatives_of_the_poses():
 
 
 def test_path_follows_lines_and_arcs_with_tangent_heading():
-    traj = TrajectoryBuilder((0.0, 0.0, 0.0)).path(
-        [("line", 10.0, 0.0), ("arc", 5.0, math.pi / 2), ("line", 6.0, 0.0)], speed=0.5, ramp_s=4.0
-    ).build()
-    np.testing.assert_allclose(traj.eta[-1], [15.0, 11.0, math.pi / 2], atol=1e-6)
-    # the yaw rate steps where a line meets an arc (curvature is piecewise constant): compare
-    # away from those two junctions
-    smooth = np.abs(np.gradient(traj.nu[:, 2], traj.t)) < 1.0
-    smooth &= np.convolve(smooth, np.ones(5), "same") == 5
-    assert np.count_nonzero(~smooth) < 20
-    np.testing.assert_allclose(_body_velocity_by_differences(traj)[smooth], traj.nu[smooth], atol=2e-4)
+    pieces = [("line", 10.0, 0.0), ("arc", 5.0, math.pi / 2), ("line", 6.0, 0.0)]
+    sharp = TrajectoryBuilder((0.0, 0.0, 0.0)).path(pieces, speed=0.5, ramp_s=4.0, blend_m=0.0).build()
+    np.testing.assert_allclose(sharp.eta[-1], [15.0, 11.0, math.pi / 2], atol=2e-3)
+    traj = TrajectoryBuilder((0.0, 0.0, 0.0)).path(pieces, speed=0.5, ramp_s=4.0).build()
+    # the blended junctions cut the corners by millimetres and keep the total turn exact
+    np.testing.assert_allclose(traj.eta[-1], [15.0, 11.0, math.pi / 2], atol=1e-2)
+    assert traj.eta[-1][2] == pytest.approx(math.pi / 2, abs=1e-6)
+    # with blended curvature the yaw rate has no step: the velocities are the poses' derivatives
+    # everywhere, and the yaw acceleration stays bounded: 1.875 speed^2 / (R blend) = 0.094 rad/s^2
+    np.testing.assert_allclose(_body_velocity_by_differences(traj)[5:-5], traj.nu[5:-5], atol=2e-4)
+    assert np.max(np.abs(np.gradient(traj.nu[:, 2], traj.t))) < 0.1
+    assert np.max(np.abs(np.gradient(sharp.nu[:, 2], sharp.t))) > 5.0  # the unblended step
     cruise = traj.nu[np.argmin(np.abs(traj.t - traj.duration_s / 2))]
     assert cruise[0] == pytest.approx(0.5) and abs(cruise[1]) < 1e-9
 

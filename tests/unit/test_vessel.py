@@ -77,3 +77,14 @@ def test_wrap_angle_lands_in_minus_pi_pi():
     assert wrap_angle(3 * np.pi) == pytest.approx(np.pi)
     assert wrap_angle(-np.pi) == pytest.approx(np.pi)
     assert wrap_angle(-3 * np.pi / 2) == pytest.approx(np.pi / 2)
+
+
+def test_analytic_jacobian_matches_finite_differences(module, rng):
+    from roboat_model.integrators import numerical_jacobian
+    from roboat_model.vessel import state_jacobian
+
+    model = module_model(module)
+    for _ in range(10):
+        q, tau = rng.normal(size=6), rng.normal(size=3)
+        num = numerical_jacobian(lambda _t, y: state_derivative(model, y, tau), 0.0, q, eps=1e-7)
+        np.testing.assert_allclose(state_jacobian(model, q), num, atol=1e-5)

@@ -160,7 +160,11 @@ class Team:
             self._check_children()
             missing = self.monitor.missing(expectations)
             if not missing:
-                time.sleep(0.5)  # let the last participants' own discovery settle
+                if self.options.record:
+                    ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
+                    if not ok:
+                        raise TeamError(f"the recorder did not match every publisher: {message}")
+                time.sleep(0.5)  # let the other participants' own matching settle
                 return
             if self._stop.is_set():
                 raise TeamError("stopped while waiting for the graph")

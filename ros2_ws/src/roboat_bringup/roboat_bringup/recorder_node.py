@@ -16,6 +16,7 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Infinite
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
 
 from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag.writer import BagWriter
@@ -37,6 +38,16 @@ class RecorderNode(ContractNode):
             self._subscribe(name, msg_type, self._contract_qos(name))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.config.discovery_period_s, self._discover, clock=steady)
+        self.create_service(Trigger, "~/ready", self._on_ready)
+
+    def _on_ready(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """Success once every expected topic's subscription has matched a publisher, so nothing
+        published after the start is lost (the orchestrator asks before starting the plant)."""
+        waiting = [name for name, _ in self.config.topics
+                   if name in self._subs and self._subs[name].get_publisher_count() == 0]
+        response.success = not waiting
+        response.message = "ready" if not waiting else f"{len(waiting)} unmatched, e.g. {', '.join(waiting[:3])}"
+        return response
 
     # -- subscriptions ----------------------------------------------------------------------
     def _contract_qos(self, name: str) -> QoSProfile:

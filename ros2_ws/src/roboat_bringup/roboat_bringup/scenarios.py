@@ -47,17 +47,18 @@ POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 
 @lru_cache(maxsize=None)
 def pool_trajectory() -> Trajectory:
+    """About 90 s in the 12 x 6 m pool, like the paper's experiments: translations (along the pool
+    at 0.4 m/s, a sideways step, back along the pool - the modules are holonomic) and one rotation
+    segment (a quarter turn while translating diagonally), then a last sideways run."""
     return (
-        TrajectoryBuilder((2.5, 1.8, 0.0))
+        TrajectoryBuilder((2.0, 1.5, 0.0))
+        .hold(2.0)
+        .path((("line", 6.0, 0.0),), speed=0.4, ramp_s=4.0)  # along the pool
+        .move(0.0, 2.4, 0.0, 12.0)  # a sideways step
+        .move(-6.0, 0.0, 0.0, 18.0)  # back along the pool, astern
+        .move(2.5, -1.2, math.pi / 2, 22.0)  # the rotation segment, while translating
+        .move(3.0, 0.0, 0.0, 12.0)  # sideways for the structure, now heading north
         .hold(3.0)
-        .move(6.0, 0.0, 0.0, 24.0)  # surge along the pool
-        .hold(2.0)
-        .move(0.0, 0.0, math.pi / 2, 18.0)  # rotation in place
-        .hold(2.0)
-        .move(0.0, 2.4, 0.0, 14.0)  # surge again, now along the pool's width
-        .hold(2.0)
-        .move(-6.0, 0.0, -math.pi / 2, 30.0)  # back along the pool while turning back
-        .hold(5.0)
         .build()
     )
 

@@ -1,7 +1,7 @@
 # EKF node (roboat_estimation/ekf_node.py), one per robot, in its namespace r<k>.
 # Every key is a declared parameter: roboat_estimation/ekf_config.py (PARAM_SPECS) holds the
 # ranges and longer descriptions. Noise defaults are the plant's 'paper' preset: the paper's
-# N(0, 0.1 I3) and N(0, 0.03 I3) read as covariances (std 0.316 and 0.173); NDT pose 0.02 m, 0.01 rad.
+# N(0, 0.1 I3) and N(0, 0.03 I3) read as standard deviations (0.1 and 0.03); NDT pose 0.02 m, 0.01 rad.
 /**:
   ros__parameters:
     control_rate_hz: 10.0                 # [Hz] ekf/odom and ekf/accel are stamped at k / control_rate_hz
@@ -12,10 +12,10 @@
     # Measurement noise, 1 sigma (used with covariance_source: config)
     odom_position_std_m: 0.02             # [m] odometry x, y
     odom_yaw_std_rad: 0.01                # [rad] odometry heading
-    odom_linear_velocity_std_mps: 0.316228  # [m/s] odometry twist u, v
-    odom_yaw_rate_std_radps: 0.316228     # [rad/s] odometry twist r
-    imu_yaw_rate_std_radps: 0.316228      # [rad/s] gyro z
-    imu_accel_std_mps2: 0.173205          # [m/s^2] accelerometer x, y
+    odom_linear_velocity_std_mps: 0.1       # [m/s] odometry twist u, v
+    odom_yaw_rate_std_radps: 0.1          # [rad/s] odometry twist r
+    imu_yaw_rate_std_radps: 0.1           # [rad/s] gyro z
+    imu_accel_std_mps2: 0.03              # [m/s^2] accelerometer x, y
 
     # Process model: constant body acceleration driven by white jerk of this power spectral density,
     # about (change of the acceleration per control period)^2 / T

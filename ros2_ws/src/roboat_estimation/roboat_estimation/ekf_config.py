@@ -1,8 +1,9 @@
 """Parameters of the EKF node, as data, and the frozen configuration the core is built from.
 
 Noise defaults are the plant's ``paper`` preset (``roboat_sim.noise``): the paper's N(0, 0.1 I3)
-and N(0, 0.03 I3) read as covariances, so velocity-like measurements have std sqrt(0.1) = 0.316
-and accelerations std sqrt(0.03) = 0.173; the NDT pose has std 0.02 m and 0.01 rad. The names of
+and N(0, 0.03 I3) read as standard deviations, so velocity-like measurements have std 0.1 and
+accelerations std 0.03; the NDT pose has std 0.02 m and 0.01 rad. They are used only with
+``covariance_source: config``; by default the messages' covariances are used. The names of
 the noise parameters are the plant's ``NoiseSpec`` field names, so one value reads the same in both
 YAML files.
 """
@@ -20,8 +21,8 @@ OWNER = "ekf"
 COVARIANCE_SOURCES = ("message", "config")
 SENSOR_QOS = ("reliable", "best_effort")
 
-_VELOCITY_STD = math.sqrt(0.1)
-_ACCEL_STD = math.sqrt(0.03)
+_VELOCITY_STD = 0.1
+_ACCEL_STD = 0.03
 
 PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("control_rate_hz", 10.0, "rate of ekf/odom and ekf/accel; boundaries are k * 1/rate", "Hz",

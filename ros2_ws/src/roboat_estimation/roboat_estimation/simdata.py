@@ -44,13 +44,18 @@ class SensorNoise:
 
     odom_position_std_m: float = 0.02
     odom_yaw_std_rad: float = 0.01
-    odom_linear_velocity_std_mps: float = math.sqrt(0.1)
-    odom_yaw_rate_std_radps: float = math.sqrt(0.1)
-    imu_yaw_rate_std_radps: float = math.sqrt(0.1)
-    imu_accel_std_mps2: float = math.sqrt(0.03)
+    odom_linear_velocity_std_mps: float = 0.1
+    odom_yaw_rate_std_radps: float = 0.1
+    imu_yaw_rate_std_radps: float = 0.1
+    imu_accel_std_mps2: float = 0.03
 
 
-PAPER_NOISE = SensorNoise()
+PAPER_NOISE = SensorNoise()  # the paper's N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
+# ... read as covariances (the plant's "paper_covariance" preset)
+PAPER_COVARIANCE_NOISE = SensorNoise(
+    odom_linear_velocity_std_mps=math.sqrt(0.1), odom_yaw_rate_std_radps=math.sqrt(0.1),
+    imu_yaw_rate_std_radps=math.sqrt(0.1), imu_accel_std_mps2=math.sqrt(0.03),
+)
 
 
 @dataclass(frozen=True)
@@ -60,7 +65,8 @@ class Maneuver:
     mean: tuple[float, float, float] = (12.0, 0.0, 0.0)  # [N, N, N m]
     amplitude: tuple[float, float, float] = (8.0, 5.0, 9.0)
     period_s: tuple[float, float, float] = (17.0, 11.0, 13.0)
-    random_std: tuple[float, float, float] = (1.0, 1.0, 0.5)
+    # the plant's paper actuation noise on a 3-module structure: 0.1 N (N m) per module, sqrt(3) x 0.1 in all
+    random_std: tuple[float, float, float] = (0.17, 0.17, 0.17)
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,19 @@ def quintic(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return 10 * s**3 - 15 * s**4 + 6 * s**5, 30 * s**2 - 60 * s**3 + 30 * s**4
 
 
+def _soft_step(x: np.ndarray, width: float) -> np.ndarray:
+    """0 -> 1 across [-width/2, width/2] on a quintic (a hard step for width 0)."""
+    if width <= 0:
+        return (x >= 0).astype(float)
+    return quintic(x / width + 0.5)[0]
+
+
+def _cumtrapz(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    out = np.zeros_like(y)
+    out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(x))
+    return out
+
+
 @dataclass(frozen=True)
 class TrajectoryPoint:
     t: float
@@ -118,19 +131,25 @@ class TrajectoryBuilder:
         return self
 
     def path(
-        self, pieces: Sequence[tuple[str, float, float]], speed: float, ramp_s: float, heading_offset: float = 0.0
+        self, pieces: Sequence[tuple[str, float, float]], speed: float, ramp_s: float, heading_offset: float = 0.0,
+        blend_m: float = 1.0,
     ) -> "TrajectoryBuilder":
         """Travel along ``pieces`` (``("line", length, 0)`` or ``("arc", radius, angle)``, an arc
-        turning left for angle > 0) starting along the current heading minus ``heading_offset``.
-        Speed ramps smoothly from 0 to ``speed`` over ``ramp_s`` and back at the end."""
-        if speed <= 0 or ramp_s <= 0:
-            raise ConfigError("trajectory.path", "speed and ramp_s must be > 0")
-        lengths = []
+        turning left for angle > 0) starting along the current heading minus ``heading_offset``,
+        with the heading on the tangent plus ``heading_offset``. The curvature changes smoothly
+        over ``blend_m`` at every junction (a clothoid-like transition: a step in curvature would
+        be a step in yaw rate, an impulse of torque). Speed ramps smoothly from 0 to ``speed``
+        over ``ramp_s`` and back at the end."""
+        if speed <= 0 or ramp_s <= 0 or blend_m < 0:
+            raise ConfigError("trajectory.path", "speed and ramp_s must be > 0, blend_m >= 0")
+        lengths, curvatures = [], []
         for kind, a, b in pieces:
             if kind == "line" and a > 0:
-                lengths.append(a)
+                lengths.append(float(a))
+                curvatures.append(0.0)
             elif kind == "arc" and a > 0 and b != 0:
-                lengths.append(a * abs(b))
+                lengths.append(float(a * abs(b)))
+                curvatures.append(math.copysign(1.0 / a, b))
             else:
                 raise ConfigError("trajectory.path", f"bad piece {(kind, a, b)}")
         total = float(sum(lengths))
@@ -140,37 +159,17 @@ class TrajectoryBuilder:
         cruise_s = (total - 2 * ramp_len) / speed
         duration = 2 * ramp_s + cruise_s
         start = self._end.copy()
-        track0 = start[2] - heading_offset
-
-        # Geometry: position and tangent angle as functions of arc length along the pieces.
-        def geometry(dist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            xy = np.tile(start[:2], (dist.size, 1)).astype(float)
-            ang = np.full(dist.size, track0)
-            curv = np.zeros(dist.size)
-            base_xy, base_ang, travelled = start[:2].astype(float), track0, 0.0
-            for (kind, a, b), length in zip(pieces, lengths):
-                local = np.clip(dist - travelled, 0.0, length)
-                mask = dist >= travelled
-                if kind == "line":
-                    p = base_xy + np.outer(local, [math.cos(base_ang), math.sin(base_ang)])
-                    th = np.full(dist.size, base_ang)
-                    k = np.zeros(dist.size)
-                    end_xy, end_ang = base_xy + length * np.array([math.cos(base_ang), math.sin(base_ang)]), base_ang
-                else:
-                    radius, sign = a, math.copysign(1.0, b)
-                    centre = base_xy + radius * np.array([-math.sin(base_ang), math.cos(base_ang)]) * sign
-                    th = base_ang + sign * local / radius
-                    p = centre + radius * sign * np.stack([np.sin(th), -np.cos(th)], axis=1)
-                    k = np.where(local < length, sign / radius, 0.0)
-                    end_ang = base_ang + b
-                    end_xy = centre + radius * sign * np.array([math.sin(end_ang), -math.cos(end_ang)])
-                xy[mask], ang[mask], curv[mask] = p[mask], th[mask], k[mask]
-                base_xy, base_ang, travelled = end_xy, end_ang, travelled + length
-            return xy, ang, curv
+        # Geometry by integrating a smoothed curvature profile over arc length (1 mm steps).
+        s_grid = np.linspace(0.0, total, max(2, int(total / 1e-3) + 1))
+        kappa = np.zeros_like(s_grid)
+        edges = np.concatenate([[0.0], np.cumsum(lengths)])
+        for k, c in enumerate(curvatures):
+            kappa += c * (_soft_step(s_grid - edges[k], blend_m) - _soft_step(s_grid - edges[k + 1], blend_m))
+        theta = start[2] - heading_offset + _cumtrapz(kappa, s_grid)
+        xy = start[:2] + np.column_stack([_cumtrapz(np.cos(theta), s_grid), _cumtrapz(np.sin(theta), s_grid)])
 
         def distance(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            s_up, ds_up = quintic(tau / ramp_s)
-            # speed profile: quintic up, cruise, quintic down; distance = its integral
+            s_up, _ = quintic(tau / ramp_s)
             up_int = ramp_s * (2.5 * (tau / ramp_s) ** 4 - 3 * (tau / ramp_s) ** 5 + (tau / ramp_s) ** 6)
             spd = np.where(tau < ramp_s, speed * s_up, speed)
             dist = np.where(tau < ramp_s, speed * up_int, ramp_len + speed * (tau - ramp_s))
@@ -180,13 +179,15 @@ class TrajectoryBuilder:
             dn_int = ramp_s * (2.5 * (t_down / ramp_s) ** 4 - 3 * (t_down / ramp_s) ** 5 + (t_down / ramp_s) ** 6)
             spd = np.where(down, speed * (1 - s_dn), spd)
             dist = np.where(down, ramp_len + speed * cruise_s + speed * t_down - speed * dn_int, dist)
-            return dist, spd
+            return np.clip(dist, 0.0, total), spd
 
         def world(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             dist, spd = distance(tau)
-            xy, ang, curv = geometry(dist)
-            pose = np.column_stack([xy, ang + heading_offset])
-            vel = np.column_stack([spd * np.cos(ang), spd * np.sin(ang), spd * curv])
+            ang = np.interp(dist, s_grid, theta)
+            k = np.interp(dist, s_grid, kappa)
+            pose = np.column_stack([np.interp(dist, s_grid, xy[:, 0]), np.interp(dist, s_grid, xy[:, 1]),
+                                    ang + heading_offset])
+            vel = np.column_stack([spd * np.cos(ang), spd * np.sin(ang), spd * k])
             return pose, vel
 
         self._segments.append((duration, world))

@@ -129,6 +129,22 @@ def state_derivative(model: Dof3Model, q: Any, tau: Any, ops: Backend = NUMPY) -
     return ops.stack([d_eta[0], d_eta[1], d_eta[2], d_nu[0], d_nu[1], d_nu[2]])
 
 
+def state_jacobian(model: Dof3Model, q: np.ndarray) -> np.ndarray:
+    """d q_dot / d q of :func:`state_derivative` (the wrench held): the implicit integrator's
+    Newton matrix without finite differences."""
+    _, _, psi, u, v, r = q
+    c, s = np.cos(psi), np.sin(psi)
+    m11, m22, m33 = model.m11, model.m22, model.m33
+    jac = np.zeros((6, 6))
+    jac[0, 2], jac[0, 3], jac[0, 4] = -u * s - v * c, c, -s
+    jac[1, 2], jac[1, 3], jac[1, 4] = u * c - v * s, s, c
+    jac[2, 5] = 1.0
+    jac[3, 3:] = (-model.d11 / m11, m22 * r / m11, m22 * v / m11)
+    jac[4, 3:] = (-m11 * r / m22, -model.d22 / m22, -m11 * u / m22)
+    jac[5, 3:] = (-(m22 - m11) * v / m33, -(m22 - m11) * u / m33, -model.d33 / m33)
+    return jac
+
+
 def kinetic_energy(model: Dof3Model, nu: np.ndarray) -> float:
     return 0.5 * float(nu @ mass_matrix(model) @ nu)
 

@@ -2,10 +2,10 @@
 # (roboat_sim.plant_config.PARAM_SPECS); the values here are the defaults.
 #
 # Noise preset "paper": the paper's N(0, 0.1 I3) on measured velocities and actuation and
-# N(0, 0.03 I3) on accelerations are read as COVARIANCES (the standard meaning of N(mu, Sigma)),
-# i.e. standard deviations sqrt(0.1) = 0.316 and sqrt(0.03) = 0.173. The NDT pose noise is not in
-# the paper (0.02 m, 0.01 rad). The noise_* keys below are standard deviations (1 sigma), used only
-# with noise_preset: custom; their defaults equal the paper preset.
+# N(0, 0.03 I3) on accelerations, read as STANDARD DEVIATIONS 0.1 and 0.03 (why: roboat_sim/noise.py;
+# preset "paper_covariance" reads them as covariances, std 0.316 and 0.173). The NDT pose noise is
+# not in the paper (0.02 m, 0.01 rad). The noise_* keys below are standard deviations (1 sigma),
+# used only with noise_preset: custom; their defaults equal the paper preset.
 /**:
   ros__parameters:
     module_params_file: ""            # [path] module parameter YAML; "" = roboat_model's installed config/module.yaml
@@ -15,18 +15,18 @@
     structure_model: "paper"          # [-] paper (the controllers' model) | composite (rigid-body sum of the modules)
     mode: "lockstep"                  # [-] lockstep (publishes /clock, waits for every robot) | realtime (wall clock)
     control_rate_hz: 10.0             # [Hz] control rate: one lockstep step per period
-    integration_dt_s: 0.01            # [s] largest internal Gauss-Legendre step; must divide the control period
+    integration_dt_s: 0.02            # [s] largest internal Gauss-Legendre step (order 4: 0.02 s is ~1e-9 accurate here); must divide the control period
     imu_rate_hz: 50.0                 # [Hz] IMU rate; an integer multiple of control_rate_hz in lockstep
     odom_rate_hz: 10.0                # [Hz] LiDAR-NDT odometry rate; an integer multiple of control_rate_hz in lockstep
     noise_preset: "paper"             # [-] paper | none | custom (the noise_* keys)
     noise_odom_position_std_m: 0.02             # [m] NDT position noise (x, y), 1 sigma
     noise_odom_yaw_std_rad: 0.01                # [rad] NDT heading noise, 1 sigma
-    noise_odom_linear_velocity_std_mps: 0.31622776601683794  # [m/s] odometry u, v noise, 1 sigma
-    noise_odom_yaw_rate_std_radps: 0.31622776601683794       # [rad/s] odometry yaw-rate noise, 1 sigma
-    noise_imu_yaw_rate_std_radps: 0.31622776601683794        # [rad/s] IMU gyro z noise, 1 sigma
-    noise_imu_accel_std_mps2: 0.17320508075688773            # [m/s^2] IMU specific force x, y noise, 1 sigma
-    noise_actuation_force_std_n: 0.31622776601683794         # [N] each module's X, Y noise, 1 sigma, held over a period
-    noise_actuation_torque_std_nm: 0.31622776601683794       # [N m] each module's yaw torque noise, 1 sigma, held over a period
+    noise_odom_linear_velocity_std_mps: 0.1                  # [m/s] odometry u, v noise, 1 sigma
+    noise_odom_yaw_rate_std_radps: 0.1                       # [rad/s] odometry yaw-rate noise, 1 sigma
+    noise_imu_yaw_rate_std_radps: 0.1                        # [rad/s] IMU gyro z noise, 1 sigma
+    noise_imu_accel_std_mps2: 0.03                           # [m/s^2] IMU specific force x, y noise, 1 sigma
+    noise_actuation_force_std_n: 0.1                         # [N] each module's X, Y noise, 1 sigma, held over a period
+    noise_actuation_torque_std_nm: 0.1                       # [N m] each module's yaw torque noise, 1 sigma, held over a period
     thruster_time_constant_s: 0.0     # [s] first-order thruster lag; 0 = none
     command_timeout_s: 0.5            # [s] watchdog: zero a robot's thrusters when its newest valid command is older (sim time in lockstep)
     lockstep_timeout_s: 2.0           # [s] wall-clock wait for a period's commands before stepping without the missing ones

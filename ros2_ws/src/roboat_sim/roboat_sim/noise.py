@@ -1,21 +1,31 @@
 """Sensor and actuation noise of the plant: presets, and the covariances the messages carry.
 
 The paper ("Simulations") corrupts the measured velocities with N(0, 0.1 I3), the actuation with
-N(0, 0.1 I3) and the accelerations with N(0, 0.03 I3). We read the second argument as a
-COVARIANCE, the standard meaning of N(mu, Sigma), so the standard deviations are
-sqrt(0.1) = 0.316 and sqrt(0.03) = 0.173:
+N(0, 0.1 I3) and the accelerations with N(0, 0.03 I3). Two readings of the second argument:
 
-  LiDAR odometry twist (u, v, r)        std 0.316 m/s, 0.316 m/s, 0.316 rad/s  (measured velocities)
-  IMU yaw rate r                        std 0.316 rad/s                        (a measured velocity too)
-  IMU specific force (x, y)             std 0.173 m/s^2                        (the accelerations)
-  actuation, each module's (X, Y, N)    std 0.316 N, 0.316 N, 0.316 N m        (drawn once per control
-                                                                                period and held)
-  LiDAR-NDT pose (x, y, psi)            std 0.02 m, 0.02 m, 0.01 rad           (not in the paper: a
-                                                                                typical NDT accuracy)
+* ``paper`` (default) reads it as the STANDARD DEVIATION: 0.1 m/s, 0.1 rad/s, 0.1 N, 0.1 N m and
+  0.03 m/s^2. Why: the paper's Fig. 10 shows the followers' measured velocities "clearly
+  different" while the 65-robot structure rotates; those differences are omega x r_i, about
+  +-0.1 m/s across an 8 m structure turning at 0.03 rad/s. With a 0.316 m/s noise on every sample
+  they could not be seen; with 0.1 m/s they can. 0.1 m/s for LiDAR-NDT velocities, 0.03 m/s^2 for
+  a MEMS accelerometer and 0.1 N on a 6 N thruster are also what such sensors and thrusters give.
+* ``paper_covariance`` reads it as the COVARIANCE (N(mu, Sigma)): standard deviations
+  sqrt(0.1) = 0.316 and sqrt(0.03) = 0.173. It is kept for comparison: a run with it shows how the
+  team degrades with three times the noise.
+
+Either way the noise goes on:
+
+  LiDAR odometry twist (u, v, r)        the measured velocities
+  IMU yaw rate r                        a measured velocity too
+  IMU specific force (x, y)             the accelerations
+  actuation, each module's (X, Y, N)    drawn once per control period and held
+  LiDAR-NDT pose (x, y, psi)            std 0.02 m, 0.02 m, 0.01 rad (not in the paper: a typical
+                                        NDT accuracy)
 
 Preset ``none`` adds no noise; its covariances carry a small positive floor (``VARIANCE_FLOOR``)
 so a filter fed with them stays well-posed. Preset ``custom`` takes every standard deviation from
-the ``noise_*`` parameters. The EKF's defaults are these same values.
+the ``noise_*`` parameters. The EKF's configured defaults are the ``paper`` values (it reads the
+messages' covariances by default).
 
 Covariances follow docs/interfaces.md: the planar entries carry the variances actually used, the
 out-of-plane axes (z, roll, pitch; gyro x/y, accelerometer z) carry ``UNOBSERVED_VARIANCE``.
@@ -72,20 +82,22 @@ class NoiseSpec:
         return np.array([self.actuation_force_std_n, self.actuation_force_std_n, self.actuation_torque_std_nm])
 
 
-_VELOCITY_STD = math.sqrt(0.1)  # N(0, 0.1 I3), covariance
-_ACCEL_STD = math.sqrt(0.03)  # N(0, 0.03 I3), covariance
-
-NOISE_PRESETS: dict[str, NoiseSpec] = {
-    "paper": NoiseSpec(
+def _paper(velocity_std: float, accel_std: float) -> NoiseSpec:
+    return NoiseSpec(
         odom_position_std_m=0.02,
         odom_yaw_std_rad=0.01,
-        odom_linear_velocity_std_mps=_VELOCITY_STD,
-        odom_yaw_rate_std_radps=_VELOCITY_STD,
-        imu_yaw_rate_std_radps=_VELOCITY_STD,
-        imu_accel_std_mps2=_ACCEL_STD,
-        actuation_force_std_n=_VELOCITY_STD,
-        actuation_torque_std_nm=_VELOCITY_STD,
-    ),
+        odom_linear_velocity_std_mps=velocity_std,
+        odom_yaw_rate_std_radps=velocity_std,
+        imu_yaw_rate_std_radps=velocity_std,
+        imu_accel_std_mps2=accel_std,
+        actuation_force_std_n=velocity_std,
+        actuation_torque_std_nm=velocity_std,
+    )
+
+
+NOISE_PRESETS: dict[str, NoiseSpec] = {
+    "paper": _paper(0.1, 0.03),  # N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
+    "paper_covariance": _paper(math.sqrt(0.1), math.sqrt(0.03)),  # ... read as covariances
     "none": NoiseSpec(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
 }
 

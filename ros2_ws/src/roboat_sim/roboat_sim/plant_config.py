@@ -51,13 +51,14 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("mode", "lockstep", "lockstep: publish /clock and advance when every robot commanded the period; "
               "realtime: step on the wall clock with the latest commands", choices=MODES),
     ParamSpec("control_rate_hz", 10.0, "control rate (one period = one lockstep step)", "Hz", min=0.1, max=1000.0),
-    ParamSpec("integration_dt_s", 0.01, "largest internal integration step (must divide the control period)",
+    ParamSpec("integration_dt_s", 0.02, "largest internal integration step (must divide the control period)",
               "s", min=1e-5, max=1.0),
     ParamSpec("imu_rate_hz", 50.0, "IMU sample rate (an integer multiple of control_rate_hz in lockstep)", "Hz",
               min=0.1, max=2000.0),
     ParamSpec("odom_rate_hz", 10.0, "LiDAR-NDT odometry rate (an integer multiple of control_rate_hz in lockstep)",
               "Hz", min=0.1, max=2000.0),
-    ParamSpec("noise_preset", "paper", "sensor and actuation noise: paper (N(0, Sigma) read as covariances), "
+    ParamSpec("noise_preset", "paper", "sensor and actuation noise: paper (the paper's N(0, s I3) read as standard deviations), "
+              "paper_covariance (read as covariances), "
               "none, or custom (the noise_* parameters)", choices=tuple(NOISE_PRESETS) + ("custom",)),
     *(ParamSpec(name, float(getattr(_PAPER, field)), desc + " (noise_preset custom only)", unit, min=0.0, max=100.0)
       for name, field, unit, desc in _CUSTOM_NOISE),

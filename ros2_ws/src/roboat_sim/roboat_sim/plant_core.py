@@ -39,7 +39,7 @@ import numpy as np
 
 from roboat_model.integrators import gauss_legendre2_step, linear_decay_step
 from roboat_model.structure import composite_structure_model, paper_structure_model, structure_wrench
-from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, thrust_matrix
+from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, thrust_matrix, state_jacobian
 
 from roboat_sim.plant_config import NS_PER_S, PlantConfig
 from roboat_sim.sensor_models import ImuSample, OdomSample, imu_sample, module_poses, odom_sample
@@ -190,13 +190,16 @@ class PlantCore:
                 n += 1
         return sorted(times)
 
+    def _jacobian(self, _s: float, q: np.ndarray) -> np.ndarray:
+        return state_jacobian(self.model, q)  # the wrench does not depend on the state
+
     def _integrate(self, rhs, t_a: int, t_from: int, t_to: int) -> None:
         gap = t_to - t_from
         steps = -(-gap // self.cfg.integration_dt_ns)  # ceil
         h = gap / steps / NS_PER_S
         s = (t_from - t_a) / NS_PER_S
         for j in range(steps):
-            self.q = gauss_legendre2_step(rhs, s + j * h, self.q, h)
+            self.q = gauss_legendre2_step(rhs, s + j * h, self.q, h, jac=self._jacobian)
 
     def _emit_samples(self, out: PeriodOutput, t_ns: int, nu_dot_now: np.ndarray) -> None:
         """The samples due at exactly ``t_ns`` (IMU first), noise drawn in that order."""

@@ -34,6 +34,7 @@ class RunMonitor:
                 Odometry, contract.topic_name("truth_structure"), self._on_truth, qos_profile("state")
             )
         self._start = self.node.create_client(Trigger, "/sim/start")
+        self._recorder_ready = self.node.create_client(Trigger, "/recorder/ready")
         self._executor = SingleThreadedExecutor(context=self.context)
         self._executor.add_node(self.node)
         self._stop = threading.Event()
@@ -76,19 +77,26 @@ class RunMonitor:
 
     def start_plant(self, timeout_s: float) -> tuple[bool, str]:
         """Call /sim/start until it succeeds (the plant refuses while its publishers are unmatched)."""
+        return self._trigger_until(self._start, "/sim/start", timeout_s)
+
+    def recorder_ready(self, timeout_s: float) -> tuple[bool, str]:
+        """Ask the recorder until every one of its subscriptions has matched a publisher."""
+        return self._trigger_until(self._recorder_ready, "/recorder/ready", timeout_s)
+
+    def _trigger_until(self, client: object, name: str, timeout_s: float) -> tuple[bool, str]:
         end = time.monotonic() + timeout_s
-        message = "service /sim/start not available"
+        message = f"service {name} not available"
         while time.monotonic() < end:
-            if not self._start.wait_for_service(timeout_sec=0.5):
+            if not client.wait_for_service(timeout_sec=0.5):
                 continue
-            future = self._start.call_async(Trigger.Request())
+            future = client.call_async(Trigger.Request())
             while not future.done() and time.monotonic() < end:
                 time.sleep(0.02)
             if future.done() and future.result() is not None:
                 if future.result().success:
                     return True, future.result().message
                 message = future.result().message
-            time.sleep(0.2)
+            time.sleep(0.1)
         return False, message
 
     def close(self) -> None:
