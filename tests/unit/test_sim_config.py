@@ -21,7 +21,7 @@ def test_defaults_give_exact_integer_nanosecond_periods_and_sample_times():
     assert cfg.layout.name == "parallel3" and cfg.robots == 3
     assert cfg.mode == "lockstep" and cfg.structure_model == "paper" and cfg.autostart
     assert cfg.command_timeout_ns == 500_000_000 and cfg.duration_ns == 0
-    assert cfg.noise.odom_linear_velocity_std_mps == pytest.approx(0.1**0.5)
+    assert cfg.noise.odom_linear_velocity_std_mps == pytest.approx(0.1)
 
 
 def test_a_third_of_a_period_stays_exact_at_every_boundary():
