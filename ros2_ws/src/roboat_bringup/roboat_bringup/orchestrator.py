@@ -27,7 +27,7 @@ import yaml
 
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.manifest import write_manifest
-from roboat_bringup.process import ManagedProcess, describe_exit, python_argv, stop_all
+from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, python_argv, stop_all
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler
 from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
@@ -221,7 +221,9 @@ class Team:
         self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
-            codes.update(stop_all([p for p in self.processes if self._group(p.name) == group]))
+            # the recorder drains what is still queued before it closes the bag: give it longer
+            timeouts = (15.0, 5.0) if group == "recorder" else STOP_TIMEOUTS_S
+            codes.update(stop_all([p for p in self.processes if self._group(p.name) == group], timeouts))
         self.rss.stop()
         if self.monitor is not None:
             self.monitor.close()

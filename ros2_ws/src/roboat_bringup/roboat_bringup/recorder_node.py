@@ -51,6 +51,9 @@ class RecorderNode(ContractNode):
 
     # -- subscriptions ----------------------------------------------------------------------
     def _contract_qos(self, name: str) -> QoSProfile:
+        if name == "/rosout":  # rcl's rosout QoS is transient_local: get the log from before we matched
+            return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.config.queue_depth,
+                              reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         key = next((t.qos for t in contract.TOPICS if _matches(t, name)), "state")
         spec = contract.QOS[key]
         return QoSProfile(
@@ -92,6 +95,10 @@ class RecorderNode(ContractNode):
         now_ns = self.get_clock().now().nanoseconds
         self.bag.write(name, data, now_ns)
         self.received[name] += 1
+
+    def drain_progress(self) -> int:
+        """Messages written so far: the runner keeps spinning after a stop while this grows."""
+        return self.bag.message_count
 
     def on_shutdown(self) -> None:
         self.bag.close()

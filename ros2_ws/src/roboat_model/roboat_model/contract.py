@@ -42,11 +42,13 @@ class QosSpec:
 QOS = {
     # Sensor streams are reliable, not best-effort: a lockstep run is reproducible only if no sample
     # is lost. A driver that publishes best-effort is matched by the EKF's sensor_qos parameter.
-    "sensor": QosSpec("reliable", "volatile", 20),
-    "command": QosSpec("reliable", "volatile", 10),
-    "state": QosSpec("reliable", "volatile", 20),
+    # Depths: a reliable keep_last writer drops what a slow reader has not acknowledged once its
+    # history is full; 100 samples cover seconds of a 65-robot run on a loaded machine.
+    "sensor": QosSpec("reliable", "volatile", 100),
+    "command": QosSpec("reliable", "volatile", 50),
+    "state": QosSpec("reliable", "volatile", 100),
     "latched": QosSpec("reliable", "transient_local", 1),
-    "clock": QosSpec("reliable", "volatile", 10),
+    "clock": QosSpec("reliable", "volatile", 100),
     "diagnostics": QosSpec("reliable", "volatile", 100),
 }
 

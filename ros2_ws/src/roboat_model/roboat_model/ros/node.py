@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import time
 from collections import Counter
 from typing import Any, Callable, Sequence
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 
 from roboat_model.contract import topic
@@ -14,7 +16,9 @@ from roboat_model.ros.qos import message_class, qos_profile
 
 
 class CountedPublisher:
-    """A publisher that counts what it sent (the recorder compares these counts with what it got)."""
+    """A publisher that counts what it sent to at least one matched subscriber (the recorder
+    compares these counts with what it got; a message nobody could receive yet, e.g. diagnostics
+    before the recorder matched, is not one the recorder missed)."""
 
     def __init__(self, publisher: Any, counts: Counter[str]) -> None:
         self._pub = publisher
@@ -23,10 +27,14 @@ class CountedPublisher:
 
     def publish(self, msg: Any) -> None:
         self._pub.publish(msg)
-        self._counts[self.topic_name] += 1
+        if self._pub.get_subscription_count() > 0:
+            self._counts[self.topic_name] += 1
 
     def get_subscription_count(self) -> int:
         return self._pub.get_subscription_count()
+
+    def wait_for_all_acked(self, timeout_s: float) -> bool:
+        return self._pub.wait_for_all_acked(Duration(nanoseconds=int(timeout_s * 1e9)))
 
 
 class ContractNode(Node):
@@ -35,6 +43,7 @@ class ContractNode(Node):
     def __init__(self, node_name: str, namespace: str | None = None, **kwargs: Any) -> None:
         super().__init__(node_name, namespace=namespace or "", **kwargs)
         self.published: Counter[str] = Counter()
+        self._counted: list[CountedPublisher] = []
 
     def declare_specs(self, specs: Sequence[ParamSpec]) -> dict[str, Any]:
         return declare_parameters(self, specs, owner=self.get_name())
@@ -59,7 +68,18 @@ class ContractNode(Node):
         pub = self.create_publisher(
             message_class(spec.msg_type), self._topic_name(key, robot_index), qos_profile(spec.qos)
         )
-        return CountedPublisher(pub, self.published)
+        counted = CountedPublisher(pub, self.published)
+        self._counted.append(counted)
+        return counted
+
+    def flush_publishers(self, timeout_s: float = 1.0) -> bool:
+        """Wait until every reliable subscriber acknowledged what we sent (a process that exits
+        right after publishing would otherwise drop its last samples)."""
+        deadline = time.monotonic() + timeout_s
+        ok = True
+        for pub in self._counted:
+            ok &= pub.wait_for_all_acked(max(0.0, deadline - time.monotonic()))
+        return ok
 
     def contract_subscription(
         self,

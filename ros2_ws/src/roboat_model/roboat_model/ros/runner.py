@@ -12,6 +12,7 @@ from __future__ import annotations
 import signal
 import sys
 import threading
+import time
 import traceback
 from typing import Callable, Sequence
 
@@ -74,17 +75,47 @@ def run_nodes(
         finally:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if code == 0:
+            drain(ex, nodes)
     for node in nodes:
         try:
             getattr(node, "on_shutdown", lambda: None)()
         except Exception:  # noqa: BLE001
             traceback.print_exc()
             code = code or 1
+    for node in nodes:
+        if code == 0 and hasattr(node, "flush_publishers"):
+            node.flush_publishers(timeout_s=1.0)
     write_publish_counts(nodes, process_name)
     for node in nodes:
         node.destroy_node()
     rclpy.try_shutdown()
     return code
+
+
+DRAIN_IDLE_S = 0.5  # a node that wants draining is done when it got nothing for this long
+DRAIN_MAX_S = 10.0
+
+
+def drain(ex, nodes: Sequence[Node]) -> None:
+    """After a stop request, keep spinning while a node that asks for it (``drain_progress()``, a
+    counter of work done, e.g. the recorder's messages written) still receives: what was already
+    sent before the publishers stopped is not lost."""
+    counters = [n for n in nodes if hasattr(n, "drain_progress")]
+    if not counters:
+        return
+    deadline = time.monotonic() + DRAIN_MAX_S
+    last = [n.drain_progress() for n in counters]
+    idle_since = time.monotonic()
+    while time.monotonic() < deadline and time.monotonic() - idle_since < DRAIN_IDLE_S and rclpy.ok():
+        try:
+            ex.spin_once(timeout_sec=0.05)
+        except Exception:  # noqa: BLE001 - draining is best effort
+            traceback.print_exc()
+            return
+        now = [n.drain_progress() for n in counters]
+        if now != last:
+            last, idle_since = now, time.monotonic()
 
 
 def write_publish_counts(nodes: Sequence[Node], process_name: str) -> None:
