@@ -1,37 +1,29 @@
-"""Integration tier: whole teams started through the orchestrator's API, each in its own
-ROS_DOMAIN_ID (leased per team), checked over real topics, shut down with exit codes checked."""
+"""Integration tier: whole teams started through the orchestrator (its Python API, or the
+``./scripts/roboat`` command itself), each in its own leased ROS_DOMAIN_ID, checked over real
+topics and in the bag they leave, shut down with every exit code checked."""
 
 from __future__ import annotations
 
-import contextlib
+import sys
 from pathlib import Path
-from typing import Iterator
 
 import pytest
 
-from roboat_bringup.orchestrator import Summary, Team
-from roboat_bringup.run_config import RunOptions
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # teamkit, graph_probe, fake_boats
 
-
-@contextlib.contextmanager
-def running_team(run_dir: Path, **options: object) -> Iterator[Team]:
-    """Start a team, wait until the graph is ready and the plant runs; always stop it."""
-    team = Team(RunOptions(**options), run_dir=run_dir, echo=None)
-    try:
-        team.start()
-        team.wait_ready(timeout_s=90.0)
-        team.start_plant()
-        yield team
-    finally:
-        team.finish()
-
-
-def assert_clean_exit(summary: Summary) -> None:
-    assert summary.failures == [], summary.failures
-    bad = {name: code for name, code in summary.exit_codes.items() if code != 0}
-    assert not bad, f"processes ended badly: {bad}"
+from teamkit import FinishedRun, run_team  # noqa: E402
 
 
 @pytest.fixture
 def run_dir(tmp_path: Path) -> Path:
     return tmp_path / "run"
+
+
+@pytest.fixture(scope="session")
+def parallel3_run(tmp_path_factory: pytest.TempPathFactory) -> FinishedRun:
+    """The paper's parallel experiment, the default scenario, run once for the session through the
+    orchestrator's API; probes record the live ROS graph before the plant starts."""
+    from graph_probe import graph_snapshot
+
+    run_dir = tmp_path_factory.mktemp("parallel3") / "run"
+    return run_team(run_dir, probes={"graph": graph_snapshot}, scenario="parallel3", seed=1)

@@ -45,7 +45,8 @@ def trajectory(data: RunData, walls: list[np.ndarray], module_size: tuple[float,
     ax.set_xlabel("x [m] (map, east)")
     ax.set_ylabel("y [m] (map, north)")
     ax.set_title("Trajectory (thin lines: followers)")
-    ax.legend(loc="best", fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="best", fontsize=8)
     return _save(fig, path)
 
 
@@ -59,7 +60,8 @@ def orientation(data: RunData, path: Path) -> Path:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("heading [deg]")
     ax.set_title("Orientation")
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
     return _save(fig, path)
 
 

@@ -308,6 +308,7 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
               file=echo, flush=True)
         team.wait_ready()
         team.start_plant()
+        progress.restart()
         team.wait_done(progress=progress)
     except TeamError as err:
         team.failures.append(str(err))

@@ -16,6 +16,10 @@ class Progress:
         self._started = time.monotonic()
         self._last_print = 0.0
 
+    def restart(self) -> None:
+        """Count wall time from now (the plant's start), not from the team's spawning."""
+        self._started = time.monotonic()
+
     def line(self, sim_s: float | None, error_m: float | None) -> str:
         wall = time.monotonic() - self._started
         sim = sim_s or 0.0

@@ -135,6 +135,8 @@ def implied_params(plan: RunPlan, run_dir: Path) -> dict[str, dict[str, Any]]:
         "leader": common | team | {
             "leader_offset_x_m": float(offsets[0, 0]), "leader_offset_y_m": float(offsets[0, 1]),
             "reference_source": "file", "reference_file": str(run_dir / "reference.csv"),
+            # lockstep time starts at 0; real time (wall-clock stamps) starts at the first estimate
+            "reference_start_s": 0.0 if plan.lockstep else -1.0,
         },
         "follower": common | team,
         "recorder": {"use_sim_time": plan.lockstep, "output_dir": str(run_dir / "bag"), "topics": topics,

@@ -30,6 +30,6 @@
     estimate_timeout_s: 0.5         # [s] an estimate further than this from the node clock makes the leader hold
     reference_source: file          # [-] file (then published latched on /r1/reference) | topic (subscribe /r1/reference)
     reference_file: ""              # [path] CSV t,x,y,psi,u,v,r of the centre of mass (required with reference_source file)
-    reference_start_s: 0.0          # [s] ROS time of the file reference's t = 0 (topic mode: the message's header.stamp)
+    reference_start_s: 0.0          # [s] ROS time of the file reference's t = 0; negative = the first estimate's stamp (real-time runs)
     publish_oracle_wrench: false    # [bool] baseline only: also publish the wrench on /baseline/leader_wrench
     diagnostics_rate_hz: 1.0        # [Hz] diagnostics rate (node clock)

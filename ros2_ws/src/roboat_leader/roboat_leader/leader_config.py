@@ -77,7 +77,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "is recorded); topic = subscribe /r1/reference", choices=REFERENCE_SOURCES),
     ParamSpec("reference_file", "", "reference CSV t,x,y,psi,u,v,r of the centre of mass (reference_source file)"),
     ParamSpec("reference_start_s", 0.0, "ROS time of the file reference's t = 0 (topic mode: the message's "
-              "header.stamp)", "s", min=0.0),
+              "header.stamp); negative = the stamp of the first estimate (real-time runs, wall-clock stamps)", "s"),
     ParamSpec("publish_oracle_wrench", False, "baseline only: also publish the wrench on /baseline/leader_wrench "
               "(outside the communication-free system)"),
     ParamSpec("diagnostics_rate_hz", 1.0, "rate of the diagnostics (node clock)", "Hz", min=0.01, max=100.0),

@@ -46,11 +46,12 @@ class LeaderNode(ContractNode):
         self.pub_path = self.contract_publisher("nmpc_path")
         self.pub_diagnostics = self.contract_publisher("diagnostics")
         self.pub_oracle = self.contract_publisher("oracle_wrench") if self.cfg.publish_oracle_wrench else None
+        self._file_reference = None
         if self.cfg.reference_source == "file":
-            traj = load_csv(self.cfg.reference_file)
-            self.core.set_reference(traj, self.cfg.reference_start_s)
+            self._file_reference = load_csv(self.cfg.reference_file)
             self.pub_reference = self.contract_publisher("reference")
-            self.pub_reference.publish(trajectory_to_msg(traj, self.cfg.reference_start_s, dt=None))
+            if self.cfg.reference_start_s >= 0.0:
+                self._start_file_reference(self.cfg.reference_start_s)
         else:
             self.contract_subscription("reference", self.on_reference)
         self.contract_subscription("ekf_odom", self.on_estimate)
@@ -60,11 +61,18 @@ class LeaderNode(ContractNode):
             f"H = {self.cfg.horizon_steps} x {self.cfg.period_s:g} s, reference from {self.cfg.reference_source}"
         )
 
+    def _start_file_reference(self, start_s: float) -> None:
+        self.core.set_reference(self._file_reference, start_s)
+        self.pub_reference.publish(trajectory_to_msg(self._file_reference, start_s, dt=None))
+        self._file_reference = None
+
     def on_estimate(self, msg: Odometry) -> None:
         eta, nu, problem = msgs.odometry_planar(msg)
         if problem:
             self._reject("ekf/odom", problem)  # the core still holds and commands this period
         stamp = msgs.stamp_ns(msg.header.stamp)
+        if self._file_reference is not None:  # reference_start_s < 0: it starts now
+            self._start_file_reference(stamp * 1e-9)
         cmd = self.core.step(stamp, eta, nu, self.get_clock().now().nanoseconds * 1e-9)
         if cmd is None:
             self._reject("ekf/odom", f"stamp {stamp} ns is not newer than the last commanded period")

@@ -21,17 +21,25 @@ from roboat_model.ros.qos import qos_profile
 
 class RunMonitor:
     def __init__(self, domain_id: int, follow_truth: bool, follow_clock: bool) -> None:
+        """Run time is followed on /clock (lockstep), the ground truth (a simulated plant) or, with
+        neither (real boats in real time), the leader's estimate; it counts from the first stamp
+        seen, so wall-clock stamps work as well as simulated time."""
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = Node("orchestrator", context=self.context)
         self._lock = threading.Lock()
-        self.sim_time_s: float | None = None
-        self.truth: tuple[float, list[float]] | None = None  # (stamp, eta)
+        self._first_s: float | None = None
+        self.sim_time_s: float | None = None  # since the first stamp
+        self.truth: tuple[float, list[float]] | None = None  # (time since the first stamp, eta)
         if follow_clock:
             self.node.create_subscription(Clock, "/clock", self._on_clock, qos_profile("clock"))
         if follow_truth:
             self.node.create_subscription(
                 Odometry, contract.topic_name("truth_structure"), self._on_truth, qos_profile("state")
+            )
+        if not (follow_truth or follow_clock):
+            self.node.create_subscription(
+                Odometry, contract.topic_name("ekf_odom", 1), self._on_estimate, qos_profile("state")
             )
         self._start = self.node.create_client(Trigger, "/sim/start")
         self._recorder_ready = self.node.create_client(Trigger, "/recorder/ready")
@@ -48,15 +56,25 @@ class RunMonitor:
             except Exception:  # noqa: BLE001 - the context was shut down under us
                 return
 
+    def _elapsed(self, stamp_s: float) -> float:
+        if self._first_s is None:
+            self._first_s = stamp_s
+        elapsed = stamp_s - self._first_s
+        if self.sim_time_s is None or elapsed > self.sim_time_s:
+            self.sim_time_s = elapsed
+        return elapsed
+
     def _on_clock(self, msg: Clock) -> None:
         with self._lock:
-            self.sim_time_s = to_sec(msg.clock)
+            self._elapsed(to_sec(msg.clock))
+
+    def _on_estimate(self, msg: Odometry) -> None:
+        with self._lock:
+            self._elapsed(to_sec(msg.header.stamp))
 
     def _on_truth(self, msg: Odometry) -> None:
         with self._lock:
-            self.truth = (to_sec(msg.header.stamp), pose_to_eta(msg.pose.pose).tolist())
-            if self.sim_time_s is None or self.truth[0] > self.sim_time_s:
-                self.sim_time_s = self.truth[0]
+            self.truth = (self._elapsed(to_sec(msg.header.stamp)), pose_to_eta(msg.pose.pose).tolist())
 
     def latest(self) -> tuple[float | None, tuple[float, list[float]] | None]:
         with self._lock:

@@ -1,0 +1,60 @@
+"""Helpers of the integration tier (imported by its conftest and tests)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from roboat_bringup.orchestrator import Summary, Team, TeamError
+from roboat_bringup.run_config import RunOptions
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@dataclass
+class FinishedRun:
+    """What a test can look at after a team ran: the summary, metrics, and what the live-team
+    probes saw while it ran."""
+
+    summary: Summary
+    metrics: dict[str, Any]
+    probes: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def run_dir(self) -> Path:
+        return self.summary.run_dir
+
+
+def run_team(run_dir: Path, probes: dict[str, Callable[[Team], Any]] | None = None, **options: Any) -> FinishedRun:
+    """Start a team through the API, run ``probes`` on the live team once its graph is ready,
+    run the scenario to its end and finish (stop, bag, report)."""
+    team = Team(RunOptions(**options), run_dir=run_dir, echo=None)
+    seen: dict[str, Any] = {}
+    try:
+        team.start()
+        team.wait_ready(timeout_s=90.0)
+        for name, probe in (probes or {}).items():
+            seen[name] = probe(team)
+        team.start_plant()
+        team.wait_done(timeout_s=600.0)
+    except TeamError as err:
+        team.failures.append(str(err))
+    summary = team.finish()
+    metrics = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").exists() else {}
+    return FinishedRun(summary, metrics, seen)
+
+
+def assert_clean_exit(summary: Summary) -> None:
+    assert summary.failures == [], summary.failures
+    bad = {name: code for name, code in summary.exit_codes.items() if code != 0}
+    assert not bad, f"processes ended badly: {bad}"
+
+
+def roboat_command(*args: str, timeout_s: float = 600.0) -> subprocess.CompletedProcess:
+    """``./scripts/roboat ARGS`` as a user runs it (in this test session's environment)."""
+    return subprocess.run([str(REPO / "scripts" / "roboat"), *args], capture_output=True, text=True,
+                          timeout=timeout_s, cwd=REPO, env=dict(os.environ))

@@ -1,0 +1,71 @@
+"""Issue 7 acceptance: the paper's experiments end to end over topics, recorded and reported."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from teamkit import assert_clean_exit, roboat_command
+from roboat_model import contract
+
+PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png")
+TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
+
+
+def check_run(run_dir, metrics):
+    """What every paper scenario must deliver (issue 7): tracking, cooperation, a complete bag."""
+    assert metrics["position_rms_m"] <= 0.10
+    assert metrics["heading_rms_deg"] <= 3.0
+    assert metrics["messages_dropped"] == 0
+    assert metrics["duration_s"] == pytest.approx(88.0, abs=0.2)
+    for png in PNGS:
+        assert (run_dir / "report" / png).stat().st_size > 10_000
+    with AnyReader([run_dir / "bag"]) as reader:
+        assert sum(1 for _ in reader.messages()) == metrics["messages_recorded"]
+        assert reader.message_count == metrics["messages_recorded"]
+        recorded = {c.topic: c.msgtype for c in reader.connections}
+    for name, msg_type in contract.expected_topics(3).items():
+        if name.startswith("/baseline"):
+            continue
+        assert recorded.get(name) == msg_type, name
+
+
+def test_parallel3_tracks_cooperates_and_records_everything(parallel3_run):
+    assert_clean_exit(parallel3_run.summary)
+    check_run(parallel3_run.run_dir, parallel3_run.metrics)
+    m = parallel3_run.metrics
+    # the followers push with the leader: they bring most of the force (3 robots: share -> 1)
+    assert m["follower_force_share"] > 0.8
+    # consensus: measured 0.30 for this run (lag of the paper's law and omega x r of local sensing;
+    # see README "Results"); the bound catches a law that stopped matching the leader
+    assert m["consensus_force_rel_error"] <= 0.40
+
+
+def test_series3_through_the_command_line(tmp_path):
+    out = tmp_path / "series3"
+    proc = roboat_command("run", "--scenario", "series3", "--seed", "1", "--out", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    metrics = json.loads((out / "metrics.json").read_text())
+    check_run(out, metrics)
+    assert metrics["consensus_force_rel_error"] <= 0.40
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["seed"] == 1 and manifest["scenario"] == "series3" and manifest["git"]["sha"]
+    assert manifest["parameters"]["plant"]["seed"] == 1
+
+
+def test_the_same_seed_gives_the_same_metrics(tmp_path):
+    runs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}"
+        proc = roboat_command("run", "--duration", "25", "--seed", "7", "--out", str(out), "--quiet")
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        runs.append({k: v for k, v in json.loads((out / "metrics.json").read_text()).items() if k not in TIMING})
+    assert runs[0] == runs[1]
+    other = tmp_path / "other"
+    assert roboat_command("run", "--duration", "25", "--seed", "8", "--out", str(other), "--quiet").returncode == 0
+    metrics = json.loads((other / "metrics.json").read_text())
+    assert metrics["position_rms_m"] != runs[0]["position_rms_m"]  # the seed reaches the noise
+    assert not math.isnan(metrics["position_rms_m"])

@@ -1,0 +1,46 @@
+"""``--plant none``: the team runs against another plant that serves roboat_sim's contract (here a
+small stand-in for real boats' drivers), in real time."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from teamkit import assert_clean_exit
+from roboat_bringup.orchestrator import Team
+from roboat_bringup.run_config import RunOptions
+
+FAKE = Path(__file__).resolve().parent / "fake_boats.py"
+
+
+def test_the_team_drives_boats_that_serve_the_contract(run_dir, tmp_path):
+    team = Team(RunOptions(scenario="parallel3", plant="none", mode="realtime", duration_s=8.0), run_dir=run_dir,
+                echo=None)
+    counts = tmp_path / "counts.json"
+    boats = None
+    try:
+        team.start()
+        env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        boats = subprocess.Popen([sys.executable, str(FAKE), "--layout", "parallel3", "--count-file", str(counts)],
+                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        team.wait_ready(timeout_s=90.0)  # the boats' sensors and command subscriptions are in the graph
+        team.start_plant()
+        assert team.wait_done(timeout_s=60.0)
+    finally:
+        summary = team.finish()
+        if boats is not None:
+            boats.send_signal(2)
+            boats.wait(timeout=20)
+    assert_clean_exit(summary)
+    seen = json.loads(counts.read_text())
+    # every robot commanded the boats at the control rate for the whole run (10 Hz x 8 s)
+    assert all(n >= 60 for n in seen["commands"]), seen["commands"]
+    # and the team moved the structure along the reference: it started at the pool's origin side
+    x, y = seen["final_state"][:2]
+    assert abs(x) + abs(y) > 0.05
+    bag_topics = (run_dir / "bag" / "metadata.yaml").read_text()
+    assert "/r2/imu" in bag_topics and "/sim/structure/odom" not in bag_topics

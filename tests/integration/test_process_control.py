@@ -1,0 +1,87 @@
+"""The orchestrator as a process supervisor: Ctrl-C mid-run, a crashed child, a bad
+configuration, and large teams packed several robots per process."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import psutil
+import pytest
+from rosbags.highlevel import AnyReader
+
+from teamkit import REPO, assert_clean_exit, roboat_command, run_team
+from roboat_bringup.orchestrator import Team, TeamError
+from roboat_bringup.run_config import RunOptions
+
+
+def _descendants(pid: int) -> list[int]:
+    try:
+        return [p.pid for p in psutil.Process(pid).children(recursive=True)]
+    except psutil.NoSuchProcess:
+        return []
+
+
+def test_sigint_mid_run_stops_everyone_and_leaves_a_complete_bag(tmp_path):
+    out = tmp_path / "interrupted"
+    proc = subprocess.Popen([str(REPO / "scripts" / "roboat"), "run", "--duration", "600", "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO, env=dict(os.environ))
+    # wait until the run is under way (its stats show the plant started), then 15 s more
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
+        time.sleep(0.2)
+    time.sleep(15.0)
+    children = _descendants(proc.pid)
+    assert len(children) >= 5  # python orchestrator's children: recorder, r1..r3, plant (and more)
+    proc.send_signal(signal.SIGINT)
+    started = time.monotonic()
+    stdout, stderr = proc.communicate(timeout=30)
+    assert time.monotonic() - started <= 15.0
+    assert proc.returncode == 130, stderr[-2000:]
+    assert [pid for pid in children if psutil.pid_exists(pid) and psutil.Process(pid).status() != "zombie"] == []
+    metadata = (out / "bag" / "metadata.yaml").read_text()
+    assert "version: 9" in metadata and "repaired" not in metadata  # closed by the recorder itself
+    metrics = json.loads((out / "metrics.json").read_text())
+    with AnyReader([out / "bag"]) as reader:
+        assert sum(1 for _ in reader.messages()) == metrics["messages_recorded"] > 1000
+    assert 10.0 < metrics["duration_s"] < 600.0  # interrupted, and everything up to then is there
+
+
+def test_a_crashed_child_ends_the_run_non_zero_and_says_which(run_dir):
+    team = Team(RunOptions(scenario="parallel3", duration_s=60.0), run_dir=run_dir, echo=None)
+    team.start()
+    team.wait_ready(timeout_s=90.0)
+    team.start_plant()
+    time.sleep(2.0)
+    victim = next(p for p in team.processes if p.name == "r2")
+    os.killpg(victim.pid, signal.SIGKILL)
+    with pytest.raises(TeamError, match=r"\[r2\] ended unexpectedly \(killed by SIGKILL\)"):
+        team.wait_done(timeout_s=60.0)
+    summary = team.finish()
+    assert any("r2" in f and "SIGKILL" in f for f in summary.failures)
+    assert all(not p.running for p in team.processes)
+    with AnyReader([run_dir / "bag"]) as reader:
+        assert reader.message_count > 0
+
+
+def test_a_bad_parameter_stops_before_anything_starts(tmp_path):
+    out = tmp_path / "never"
+    proc = roboat_command("run", "--set", "follower.law=fast", "--out", str(out), timeout_s=120)
+    assert proc.returncode == 2
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert lines[-1] == "roboat run: configuration error: follower.law: must be one of paper, discrete, got 'fast'"
+    assert not out.exists()
+    proc = roboat_command("run", "--layout", "3x3", "--robots", "4", timeout_s=120)
+    assert proc.returncode == 2 and "robots: --robots 4 but layout 3x3 has 9" in proc.stderr
+
+
+def test_a_large_team_runs_several_robots_per_process(run_dir):
+    run = run_team(run_dir, layout="5x5", duration_s=4.0)
+    assert_clean_exit(run.summary)
+    names = [p["name"] for p in json.loads((run_dir / "manifest.json").read_text())["processes"]]
+    assert "robots-1-4" in names and len(names) <= 10  # 25 robots in 7 processes + plant + recorder
+    assert run.metrics["robots"] == 25 and run.metrics["messages_dropped"] == 0
+    assert run.metrics["duration_s"] == pytest.approx(4.0, abs=0.11)
