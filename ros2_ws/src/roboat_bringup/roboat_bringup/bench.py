@@ -20,6 +20,7 @@ PARTS: dict[str, str] = {
     "ekf": "roboat_estimation.bench:run",
     "follower": "roboat_follower.bench:run",
     "plant": "roboat_sim.bench:run",
+    "team": "roboat_bringup.bench_team:run",
 }
 
 

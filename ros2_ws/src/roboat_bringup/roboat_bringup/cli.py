@@ -37,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("report", help="regenerate a recorded run's metrics.json and figures")
     rep.add_argument("dir", type=Path)
     bench = sub.add_parser("bench", help="run the benchmarks and write JSON")
-    bench.add_argument("--only", action="append", help="one part (repeatable): nmpc, ekf, follower, plant")
+    bench.add_argument("--only", action="append", help="one part (repeatable): nmpc, ekf, follower, plant, team")
     bench.add_argument("--out", type=Path, help="write the JSON here (default: stdout)")
     bench.add_argument("--quick", action="store_true", help="fewer samples (a smoke run)")
     return parser

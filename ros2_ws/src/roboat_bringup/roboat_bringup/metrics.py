@@ -42,25 +42,31 @@ def velocity_errors(t: np.ndarray, nu: np.ndarray, ref: Trajectory) -> dict[str,
     }
 
 
-def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> dict[str, float | None]:
-    if 1 not in wrench or len(wrench) < 2:
-        return {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
+def _matched(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float):
+    """(period index, follower's wrench, leader's wrench) for every follower sample at t >= t_from
+    whose stamp the leader also published."""
     t1, w1 = wrench[1]
     index = {round(t * 1e9): k for k, t in enumerate(t1)}
-    force: dict[int, list[float]] = {}
-    torque: dict[int, list[float]] = {}
     for robot, (ti, wi) in wrench.items():
         if robot == 1:
             continue
         for t, w in zip(ti, wi):
             k = index.get(round(t * 1e9))
-            if k is None or t < t_from:
-                continue
-            f_lead = w1[k]
-            force.setdefault(k, []).append(np.linalg.norm(w[:2] - f_lead[:2]) / (np.linalg.norm(f_lead[:2]) + FORCE_FLOOR_N))
-            torque.setdefault(k, []).append(abs(w[2] - f_lead[2]) / (abs(f_lead[2]) + TORQUE_FLOOR_NM))
+            if k is not None and t >= t_from:
+                yield k, w, w1[k]
+
+
+def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> dict[str, float | None]:
+    none = {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
+    if 1 not in wrench or len(wrench) < 2:
+        return none
+    force: dict[int, list[float]] = {}
+    torque: dict[int, list[float]] = {}
+    for k, w, lead in _matched(wrench, t_from):
+        force.setdefault(k, []).append(np.linalg.norm(w[:2] - lead[:2]) / (np.linalg.norm(lead[:2]) + FORCE_FLOOR_N))
+        torque.setdefault(k, []).append(abs(w[2] - lead[2]) / (abs(lead[2]) + TORQUE_FLOOR_NM))
     if not force:
-        return {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
+        return none
     return {
         "consensus_force_rel_error": float(np.median([np.mean(v) for v in force.values()])),
         "consensus_torque_rel_error": float(np.median([np.mean(v) for v in torque.values()])),
@@ -71,18 +77,10 @@ def follower_share(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: flo
     """Mean follower force along the leader's force, as a fraction of the leader's (1 = perfect help)."""
     if 1 not in wrench or len(wrench) < 2:
         return None
-    t1, w1 = wrench[1]
-    index = {round(t * 1e9): k for k, t in enumerate(t1)}
     num = den = 0.0
-    for robot, (ti, wi) in wrench.items():
-        if robot == 1:
-            continue
-        for t, w in zip(ti, wi):
-            k = index.get(round(t * 1e9))
-            if k is None or t < t_from:
-                continue
-            num += float(w[:2] @ w1[k][:2])
-            den += float(w1[k][:2] @ w1[k][:2])
+    for _k, w, lead in _matched(wrench, t_from):
+        num += float(w[:2] @ lead[:2])
+        den += float(lead[:2] @ lead[:2])
     return num / den if den > 0 else None
 
 
