@@ -39,9 +39,11 @@ from roboat_follower.controller import FollowerController
 from roboat_follower.follower_config import follower_config
 from roboat_follower.stability import plant_structure_model
 
-PAPER_VELOCITY_NOISE_STD = 0.316  # sqrt(0.1): the paper's N(0, 0.1 I3) on measured velocities
-PAPER_ACCEL_NOISE_STD = 0.173  # sqrt(0.03): N(0, 0.03 I3) on measured accelerations
-PAPER_ACTUATION_NOISE_STD = 0.316  # sqrt(0.1): N(0, 0.1 I3) on the applied force and torque
+# The plant's "paper" preset: the paper's N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
+# (roboat_sim.noise explains why); the followers here see that noise raw, without an EKF.
+PAPER_VELOCITY_NOISE_STD = 0.1  # on measured velocities
+PAPER_ACCEL_NOISE_STD = 0.03  # on measured accelerations
+PAPER_ACTUATION_NOISE_STD = 0.1  # on the applied force and torque
 
 Wrench = Callable[[float], np.ndarray]
 

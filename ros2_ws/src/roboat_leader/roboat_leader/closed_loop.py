@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from roboat_leader.feedforward import steady_wrench
+from roboat_leader.ocp import offset_wrench_map
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.leader_core import LeaderCommand, LeaderController
 from roboat_model.integrators import ConvergenceError, gauss_legendre2_step, linear_decay_step
@@ -47,7 +48,7 @@ class TeamDiverged(RuntimeError):
 class SimulatedTeam:
     def __init__(self, plant_model: Dof3Model, follower_model: Dof3Model, module: ModuleParams, robots: int,
                  team: str, period_s: float, q0: np.ndarray, follower_gain: float | None = None,
-                 substeps: int = 2) -> None:
+                 substeps: int = 2, leader_offset: tuple[float, float] = (0.0, 0.0)) -> None:
         if team not in TEAMS:
             raise ValueError(f"team must be one of {TEAMS}, got {team!r}")
         self.plant_model = plant_model
@@ -62,15 +63,18 @@ class SimulatedTeam:
         self.follower_gain = follower_gain
         self.follower_wrench = np.zeros(3)  # d_F, each follower's wrench
         self._last_tau = np.zeros(3)
+        # the leader's wrench acts at r_1 (eq. NForce); the followers' forces, summed, at -r_1
+        self._h1 = offset_wrench_map(leader_offset)
+        self._hf = offset_wrench_map((-leader_offset[0], -leader_offset[1])) - np.eye(3)
 
     def step(self, thrusts_n: np.ndarray) -> np.ndarray:
         """Apply the leader's thrusts for one period; returns tau_g of that period."""
         d1 = self.B @ np.asarray(thrusts_n, dtype=float)
         n = self.robots
         if self.team == "ideal":
-            tau = n * d1
+            tau = n * d1  # the same wrench everywhere: the moments cancel
         elif self.team == "leader_only" or n == 1:
-            tau = d1
+            tau = self._h1 @ d1
         else:
             nu = self.q[3:]
             nu_dot_end = state_derivative(self.plant_model, self.q, self._last_tau)[3:]
@@ -79,7 +83,7 @@ class SimulatedTeam:
                 self.follower_wrench = linear_decay_step(self.follower_wrench, measured, float(n), self.period_s)
             else:
                 self.follower_wrench = self.follower_wrench + self.follower_gain * (measured / n - self.follower_wrench)
-            tau = d1 + (n - 1) * self.follower_wrench
+            tau = self._h1 @ d1 + (n - 1) * self.follower_wrench + self._hf @ self.follower_wrench
         h = self.period_s / self.substeps
         for _ in range(self.substeps):
             self.q = gauss_legendre2_step(lambda _t, s: state_derivative(self.plant_model, s, tau), 0.0, self.q, h)
@@ -156,7 +160,7 @@ def run_closed_loop(
     if q0 is None:
         q0 = np.r_[traj.eta[0], np.zeros(3)]
     sim = SimulatedTeam(plant_model or leader.model, leader.model, module, cfg.robots, team, cfg.period_s, q0,
-                        follower_gain)
+                        follower_gain, leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m))
     steps = int(round((duration_s if duration_s is not None else traj.duration_s + 5.0) * cfg.control_rate_hz))
     offset = cfg.leader_offset
     rows: dict[str, list] = {k: [] for k in ("t", "q", "q_ref", "f", "outcome", "ms", "it", "lim", "ff", "sms")}

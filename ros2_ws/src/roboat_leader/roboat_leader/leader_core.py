@@ -83,6 +83,7 @@ class LeaderController:
             thrust_max_n=module.thrust_max_n, solver=cfg.solver, qpsol=cfg.qp_solver, max_iter=cfg.max_iter,
             tol_primal=cfg.tol_primal, tol_dual=cfg.tol_dual, rk4_substeps=cfg.rk4_substeps,
             followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
+            leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
         self.reference: ReferenceWindow | None = None

@@ -58,6 +58,7 @@ class OcpSpec:
     tol_dual: float = 1e-2
     rk4_substeps: int = 1
     followers: int = 0  # N - 1 modelled followers with a lag state (team model "consensus"), else 0
+    leader_offset: tuple[float, float] = (0.0, 0.0)  # r_1 [m]: where the leader's force acts
     follower_pole: float = 0.0  # lambda of their common mode
     qpsol: str = "hpipm"  # QP solver of the sqp solvers: hpipm | qrqp
 
@@ -178,16 +179,34 @@ class Transcription:
         return np.asarray(self.step(x, f), dtype=float).ravel()
 
 
+def offset_wrench_map(offset: tuple[float, float]) -> np.ndarray:
+    """H(r)^T: a module's wrench [X, Y, N] at body offset r -> the wrench about the centre of mass
+    (eq. NForce: the moment r x F added to the torque)."""
+    rx, ry = offset
+    return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-ry, rx, 1.0]])
+
+
 def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) -> ca.Function:
-    """x_{k+1} = F(x_k, f_k) over one period."""
+    """x_{k+1} = F(x_k, f_k) over one period.
+
+    The leader's wrench acts at its offset r_1, so it turns the structure by r_1 x F_1 too (a
+    leader at the front of the 65-robot structure, 4 m ahead of its centre, steers mostly that
+    way). With every robot applying the same wrench (``share`` = N) those moments cancel
+    (sum r_i = 0); the modelled followers' common force acts, summed, at -r_1.
+    """
+    h1 = offset_wrench_map(spec.leader_offset)
     if not spec.followers:
-        return rk4_map(thrust_ode(model, spec.share * thrust_matrix), spec.dt, spec.rk4_substeps)
+        leader = spec.share * thrust_matrix if spec.share > 1 else h1 @ thrust_matrix
+        return rk4_map(thrust_ode(model, leader), spec.dt, spec.rk4_substeps)
     # The followers' wrench is an input held over the period (RK4 of the structure under
-    # tau = share B f + (N - 1) d_F), then d_F moves one period along the consensus common mode.
+    # tau = H_1^T B f + (N - 1) d_F - r_1 x F_F), then d_F moves one period along the consensus
+    # common mode.
     ode = structure_ode(model)
     q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ)
     b = ca.DM(thrust_matrix)
-    tau = spec.share * (b @ fz[:NU]) + spec.followers * fz[NU:]
+    followers_map = spec.followers * np.eye(3) + (offset_wrench_map((-spec.leader_offset[0], -spec.leader_offset[1]))
+                                                  - np.eye(3))
+    tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_map) @ fz[NU:]
     driven = ca.Function("structure_with_followers", [q, fz], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
     x, f = ca.SX.sym("x", NQ + NZ), ca.SX.sym("f", NU)
