@@ -43,10 +43,11 @@ QOS = {
     # Sensor streams are reliable, not best-effort: a lockstep run is reproducible only if no sample
     # is lost. A driver that publishes best-effort is matched by the EKF's sensor_qos parameter.
     # Depths: a reliable keep_last writer drops what a slow reader has not acknowledged once its
-    # history is full; 100 samples cover seconds of a 65-robot run on a loaded machine.
-    "sensor": QosSpec("reliable", "volatile", 100),
-    "command": QosSpec("reliable", "volatile", 50),
-    "state": QosSpec("reliable", "volatile", 100),
+    # history is full; 500 samples cover the recorder's lag in a 65-robot run on two cores (at
+    # depth 100 it lost ~0.05 % of the IMU samples there).
+    "sensor": QosSpec("reliable", "volatile", 500),
+    "command": QosSpec("reliable", "volatile", 100),
+    "state": QosSpec("reliable", "volatile", 500),
     "latched": QosSpec("reliable", "transient_local", 1),
     "clock": QosSpec("reliable", "volatile", 100),
     "diagnostics": QosSpec("reliable", "volatile", 100),
