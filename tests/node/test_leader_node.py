@@ -88,7 +88,8 @@ def reference_file(tmp_path):
 
 
 def _leader(ros, **params):
-    return ros.make(LeaderNode, namespace="r1", params={"use_sim_time": True, **params})
+    # a path every period here (default: every 5th), so each tick can wait for it
+    return ros.make(LeaderNode, namespace="r1", params={"use_sim_time": True, "path_every_n": 1, **params})
 
 
 def test_one_command_per_period_stamped_t_k_and_latched_reference(ros, reference_file):

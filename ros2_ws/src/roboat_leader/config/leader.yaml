@@ -32,4 +32,5 @@
     reference_file: ""              # [path] CSV t,x,y,psi,u,v,r of the centre of mass (required with reference_source file)
     reference_start_s: 0.0          # [s] ROS time of the file reference's t = 0; negative = the first estimate's stamp (real-time runs)
     publish_oracle_wrench: false    # [bool] baseline only: also publish the wrench on /baseline/leader_wrench
+    path_every_n: 5                 # [-] publish nmpc/path every n-th control period (2 Hz at 10 Hz)
     diagnostics_rate_hz: 1.0        # [Hz] diagnostics rate (node clock)

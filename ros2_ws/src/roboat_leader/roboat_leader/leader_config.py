@@ -80,6 +80,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "header.stamp); negative = the stamp of the first estimate (real-time runs, wall-clock stamps)", "s"),
     ParamSpec("publish_oracle_wrench", False, "baseline only: also publish the wrench on /baseline/leader_wrench "
               "(outside the communication-free system)"),
+    ParamSpec("path_every_n", 5, "publish nmpc/path every n-th control period (the path is 41 poses: "
+              "building and sending it each period costs more than the solve)", min=1, max=1000),
     ParamSpec("diagnostics_rate_hz", 1.0, "rate of the diagnostics (node clock)", "Hz", min=0.01, max=100.0),
 )
 
@@ -116,6 +118,7 @@ class LeaderConfig:
     reference_file: str
     reference_start_s: float
     publish_oracle_wrench: bool
+    path_every_n: int
     diagnostics_rate_hz: float
 
     @property

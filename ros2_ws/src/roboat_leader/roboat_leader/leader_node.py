@@ -88,7 +88,8 @@ class LeaderNode(ContractNode):
         self.pub_wrench.publish(wrench)
         if self.pub_oracle is not None:
             self.pub_oracle.publish(wrench)
-        self.pub_path.publish(msgs.predicted_path(cmd, self.cfg.period_ns))
+        if (self.core.stats.commands - 1) % self.cfg.path_every_n == 0:  # the first period, then every n-th
+            self.pub_path.publish(msgs.predicted_path(cmd, self.cfg.period_ns))
 
     def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         try:

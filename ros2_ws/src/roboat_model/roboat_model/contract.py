@@ -136,7 +136,8 @@ TOPICS: tuple[TopicSpec, ...] = (
         "The desired trajectory; only the leader receives it.",
     ),
     TopicSpec(
-        "nmpc_path", "nmpc/path", "nav_msgs/msg/Path", "leader", "state", "map", "control_rate_hz",
+        "nmpc_path", "nmpc/path", "nav_msgs/msg/Path", "leader", "state", "map",
+        "every path_every_n-th control period (leader, default 5: 2 Hz)",
         "poses [m, quaternion] of the predicted centre-of-mass path over the horizon",
         "leader", ("recorder",),
         "The NMPC's predicted path.",

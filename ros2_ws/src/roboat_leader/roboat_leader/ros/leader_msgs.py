@@ -63,12 +63,14 @@ def predicted_path(cmd: LeaderCommand, period_ns: int) -> Path:
     msg = Path()
     msg.header.stamp = stamp_msg(cmd.stamp_ns)
     msg.header.frame_id = WORLD_FRAME
+    poses = []
     for j, eta in enumerate(cmd.path):
         pose = PoseStamped()
         pose.header.stamp = stamp_msg(cmd.stamp_ns + j * period_ns)
         pose.header.frame_id = WORLD_FRAME
         set_pose(pose.pose, eta)
-        msg.poses.append(pose)
+        poses.append(pose)
+    msg.poses = poses
     return msg
 
 
