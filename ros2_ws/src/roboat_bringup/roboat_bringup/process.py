@@ -15,7 +15,6 @@ import signal
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 from typing import IO, Callable, Sequence
 
@@ -137,15 +136,3 @@ def describe_exit(code: int | None) -> str:
         except ValueError:
             return f"killed by signal {-code}"
     return f"exit code {code}"
-
-
-def wait_any(processes: Sequence[ManagedProcess], timeout: float) -> ManagedProcess | None:
-    """The first process that ended unexpectedly within ``timeout`` seconds, or None."""
-    end = time.monotonic() + timeout
-    while True:
-        for p in processes:
-            if p.poll() is not None and not p.stopped_by_us:
-                return p
-        if time.monotonic() >= end:
-            return None
-        time.sleep(0.05)
