@@ -15,7 +15,8 @@ from sensor_msgs.msg import Imu
 
 from roboat_model.contract import WORLD_FRAME
 from roboat_model.ros.convert import (
-    full_cov, planar_cov, pose_to_eta, quaternion_is_planar_unit, set_pose, set_twist, twist_to_nu,
+    full_cov, ns_to_stamp, planar_cov, pose_to_eta, quaternion_is_planar_unit, set_pose, set_twist, stamp_to_ns,
+    twist_to_nu,
 )
 from roboat_estimation.ekf_config import EkfConfig
 from roboat_estimation.fusion import Estimate
@@ -28,12 +29,9 @@ from roboat_estimation.simdata import ImuSample, OdomSample
 _LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-def to_time(t_ns: int) -> Time:
-    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+# the shared conversions (roboat_model.ros.convert), under this module's names
+stamp_ns = stamp_to_ns
+to_time = ns_to_stamp
 
 
 def imu_from_msg(msg: Imu, config: EkfConfig) -> Measurement:

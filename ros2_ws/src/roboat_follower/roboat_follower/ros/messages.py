@@ -8,18 +8,13 @@ with ``value=None`` and a reason: the node counts it and the controller decays f
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterable
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import JointState
 
-from roboat_model.contract import THRUSTER_NAMES
-
-NS_PER_S = 1_000_000_000
+from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns, thrust_command_msg, wrench_msg
 
 
 @dataclass(frozen=True)
@@ -29,12 +24,9 @@ class Reading:
     reason: str = ""
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
-
-
-def to_time(ns: int) -> Time:
-    return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
+# the shared conversions (roboat_model.ros.convert), under this module's names
+stamp_ns = stamp_to_ns
+to_time = ns_to_stamp
 
 
 def _checked(ns: int, value: np.ndarray, frame: str, expected_frame: str, what: str) -> Reading:
@@ -65,22 +57,8 @@ def wrench_value(msg: WrenchStamped) -> Reading:
     return _checked(stamp_ns(msg.header.stamp), value, "", "", "leader wrench")
 
 
-def thrust_command(ns: int, frame: str, thrusts_n: Iterable[float]) -> JointState:
-    msg = JointState()
-    msg.header.stamp = to_time(ns)
-    msg.header.frame_id = frame
-    msg.name = list(THRUSTER_NAMES)
-    msg.effort = [float(f) for f in thrusts_n]
-    return msg
-
-
-def wrench_stamped(ns: int, frame: str, wrench: Iterable[float]) -> WrenchStamped:
-    x, y, n = (float(v) for v in wrench)
-    msg = WrenchStamped()
-    msg.header.stamp = to_time(ns)
-    msg.header.frame_id = frame
-    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z = x, y, n
-    return msg
+thrust_command = thrust_command_msg  # the shared builders (roboat_model.ros.convert)
+wrench_stamped = wrench_msg
 
 
 LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}

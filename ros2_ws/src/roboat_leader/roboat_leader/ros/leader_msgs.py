@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
@@ -11,19 +10,17 @@ from sensor_msgs.msg import JointState
 
 from roboat_leader.leader_core import LeaderCommand
 from roboat_leader.leader_diagnostics import ERROR, OK, WARN, Status
-from roboat_model.contract import THRUSTER_NAMES, WORLD_FRAME
-from roboat_model.ros.convert import pose_to_eta, quaternion_is_planar_unit, set_pose, twist_to_nu
+from roboat_model.contract import WORLD_FRAME
+from roboat_model.ros.convert import (
+    ns_to_stamp, pose_to_eta, quaternion_is_planar_unit, set_pose, stamp_to_ns, thrust_command_msg, twist_to_nu, wrench_msg,
+)
 
 _LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
-NS = 1_000_000_000
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * NS + int(stamp.nanosec)
-
-
-def stamp_msg(ns: int) -> Time:
-    return Time(sec=ns // NS, nanosec=ns % NS)
+# the shared conversions (roboat_model.ros.convert), under this module's names
+stamp_ns = stamp_to_ns
+stamp_msg = ns_to_stamp
 
 
 def odometry_planar(msg: Odometry) -> tuple[np.ndarray, np.ndarray, str]:
@@ -41,21 +38,11 @@ def odometry_planar(msg: Odometry) -> tuple[np.ndarray, np.ndarray, str]:
 
 
 def thrust_command(cmd: LeaderCommand, frame: str) -> JointState:
-    msg = JointState()
-    msg.header.stamp = stamp_msg(cmd.stamp_ns)
-    msg.header.frame_id = frame
-    msg.name = list(THRUSTER_NAMES)
-    msg.effort = [float(f) for f in cmd.thrusts_n]
-    return msg
+    return thrust_command_msg(cmd.stamp_ns, frame, cmd.thrusts_n)
 
 
 def wrench(cmd: LeaderCommand, frame: str) -> WrenchStamped:
-    msg = WrenchStamped()
-    msg.header.stamp = stamp_msg(cmd.stamp_ns)
-    msg.header.frame_id = frame
-    msg.wrench.force.x, msg.wrench.force.y = float(cmd.wrench[0]), float(cmd.wrench[1])
-    msg.wrench.torque.z = float(cmd.wrench[2])
-    return msg
+    return wrench_msg(cmd.stamp_ns, frame, cmd.wrench)
 
 
 def predicted_path(cmd: LeaderCommand, period_ns: int) -> Path:

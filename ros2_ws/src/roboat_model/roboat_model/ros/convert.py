@@ -7,19 +7,53 @@ from typing import Iterable
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Pose, Quaternion, Twist
+from geometry_msgs.msg import Pose, Quaternion, Twist, WrenchStamped
+from sensor_msgs.msg import JointState
+
+from roboat_model.contract import THRUSTER_NAMES
 
 # Indices of x, y, yaw in a ROS 6x6 (x y z roll pitch yaw) covariance.
 PLANAR_IDX = (0, 1, 5)
+
+
+NS_PER_S = 1_000_000_000
 
 
 def to_sec(stamp: Time) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
+def stamp_to_ns(stamp: Time) -> int:
+    """Integer nanoseconds: lockstep period boundaries compare exactly."""
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def ns_to_stamp(t_ns: int) -> Time:
+    return Time(sec=t_ns // NS_PER_S, nanosec=t_ns % NS_PER_S)
+
+
 def to_stamp(t_sec: float) -> Time:
-    ns = int(round(t_sec * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    return ns_to_stamp(int(round(t_sec * 1e9)))
+
+
+def thrust_command_msg(stamp_ns: int, frame: str, thrusts_n: Iterable[float]) -> JointState:
+    """The contract's thrusters/command: names left, right, anterior, rear; effort [N]."""
+    msg = JointState()
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.header.frame_id = frame
+    msg.name = list(THRUSTER_NAMES)
+    msg.effort = [float(f) for f in thrusts_n]
+    return msg
+
+
+def wrench_msg(stamp_ns: int, frame: str, wrench: Iterable[float]) -> WrenchStamped:
+    """[X, Y, N] in the body frame as the contract's wrench topic."""
+    x, y, n = (float(v) for v in wrench)
+    msg = WrenchStamped()
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.header.frame_id = frame
+    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z = x, y, n
+    return msg
 
 
 def yaw_to_quaternion(psi: float) -> Quaternion:

@@ -23,11 +23,14 @@ class CountedPublisher:
     def __init__(self, publisher: Any, counts: Counter[str]) -> None:
         self._pub = publisher
         self._counts = counts
+        self._matched = False
         self.topic_name: str = publisher.topic_name
 
     def publish(self, msg: Any) -> None:
         self._pub.publish(msg)
-        if self._pub.get_subscription_count() > 0:
+        # ask the middleware only until the first subscriber matched, not on every message
+        self._matched = self._matched or self._pub.get_subscription_count() > 0
+        if self._matched:
             self._counts[self.topic_name] += 1
 
     def get_subscription_count(self) -> int:

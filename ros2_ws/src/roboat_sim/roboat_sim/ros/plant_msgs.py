@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from typing import Mapping
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, Pose, PoseArray
 from nav_msgs.msg import Odometry
@@ -18,7 +17,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from roboat_model.contract import STRUCTURE_FRAME, THRUSTER_NAMES, WORLD_FRAME, base_frame
 from roboat_model.layout import robot_namespace
-from roboat_model.ros.convert import set_pose, set_twist
+from roboat_model.ros.convert import ns_to_stamp, set_pose, set_twist
 
 from roboat_sim import noise as noise_cov
 from roboat_sim.noise import NoiseSpec
@@ -28,8 +27,7 @@ from roboat_sim.sensor_models import ImuSample, OdomSample
 STANDARD_GRAVITY = 9.80665  # [m/s^2] the accelerometer's z reads +g at rest (REP-145)
 
 
-def stamp(t_ns: int) -> Time:
-    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+stamp = ns_to_stamp  # the shared conversion (roboat_model.ros.convert)
 
 
 class SensorMessages:
