@@ -9,6 +9,8 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from teamkit import assert_clean_exit, roboat_command
+from roboat_bringup.metrics import PHASES
+from roboat_bringup.scenarios import get_scenario
 from roboat_model import contract
 
 PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png")
@@ -20,7 +22,12 @@ def check_run(run_dir, metrics):
     assert metrics["position_rms_m"] <= 0.10
     assert metrics["heading_rms_deg"] <= 3.0
     assert metrics["messages_dropped"] == 0
-    assert metrics["duration_s"] == pytest.approx(88.0, abs=0.2)
+    assert metrics["duration_s"] == pytest.approx(get_scenario(metrics["scenario"]).duration_s, abs=0.2)
+    # the paper law agrees with the leader on the steady legs (measured 0.06 / 0.10, seeds 1-3 up to
+    # 0.12); ramps and the turn are where its lag and omega x r show (README "Results")
+    assert metrics["consensus_force_rel_error_by_phase"]["cruise"] <= 0.15
+    assert sum(metrics["consensus_phase_share"][p] for p in PHASES) == pytest.approx(1.0, abs=1e-5)  # rounded
+    assert metrics["consensus_phase_share"]["cruise"] > 0.3 and metrics["consensus_phase_share"]["turning"] > 0.1
     for png in PNGS:
         assert (run_dir / "report" / png).stat().st_size > 10_000
     with AnyReader([run_dir / "bag"]) as reader:
@@ -39,9 +46,9 @@ def test_parallel3_tracks_cooperates_and_records_everything(parallel3_run):
     m = parallel3_run.metrics
     # the followers push with the leader: they bring most of the force (3 robots: share -> 1)
     assert m["follower_force_share"] > 0.8
-    # consensus: measured 0.30 for this run (lag of the paper's law and omega x r of local sensing;
-    # see README "Results"); the bound catches a law that stopped matching the leader
-    assert m["consensus_force_rel_error"] <= 0.40
+    # consensus over the whole run: measured 0.16 (seeds 1-3: 0.16-0.19); the bound catches a law
+    # that stopped matching the leader
+    assert m["consensus_force_rel_error"] <= 0.25
 
 
 def test_series3_through_the_command_line(tmp_path):
@@ -50,7 +57,7 @@ def test_series3_through_the_command_line(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     metrics = json.loads((out / "metrics.json").read_text())
     check_run(out, metrics)
-    assert metrics["consensus_force_rel_error"] <= 0.40
+    assert metrics["consensus_force_rel_error"] <= 0.30  # measured 0.18 (seeds 1-3: 0.18-0.24)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["seed"] == 1 and manifest["scenario"] == "series3" and manifest["git"]["sha"]
     assert manifest["parameters"]["plant"]["seed"] == 1

@@ -5,6 +5,12 @@ at the same time: the reference describes the centre of mass.
 consensus_*_rel_error: median over t >= 10 s of the mean over followers of
 ||F_i - F_1|| / (||F_1|| + 1 N) (torque: |N_i - N_1| / (|N_1| + 0.5 N m)), on each robot's
 published wrench, matched by stamp.
+consensus_*_rel_error_by_phase: the same median within each phase of the reference (PHASES):
+``cruise`` (constant velocity, not turning), ``turning`` (|r_ref| above TURNING_RATE_RAD_S: local
+measurements then differ by omega x r_i, so the followers' forces do too) and ``transition``
+(speed ramps and holds, where the leader's force changes and the followers' law lags it);
+``consensus_phase_share`` is the fraction of the compared periods in each. The overall median
+depends on that mix as much as on the controllers.
 """
 
 from __future__ import annotations
@@ -19,6 +25,10 @@ from roboat_model.vessel import wrap_angle
 CONSENSUS_FROM_S = 10.0
 FORCE_FLOOR_N = 1.0
 TORQUE_FLOOR_NM = 0.5
+PHASES = ("cruise", "turning", "transition")
+TURNING_RATE_RAD_S = 0.01  # 0.6 deg/s
+CRUISE_ACCEL_M_S2 = 0.005  # |nu_dot_ref| below this (and moving) is cruise
+CRUISE_SPEED_M_S = 0.05
 
 
 def tracking_errors(t: np.ndarray, eta: np.ndarray, ref: Trajectory) -> dict[str, float]:
@@ -56,21 +66,57 @@ def _matched(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float):
                 yield k, w, w1[k]
 
 
-def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> dict[str, float | None]:
-    none = {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
-    if 1 not in wrench or len(wrench) < 2:
-        return none
+def _per_period_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(leader period times, force error, torque error): the mean over followers, per period."""
     force: dict[int, list[float]] = {}
     torque: dict[int, list[float]] = {}
     for k, w, lead in _matched(wrench, t_from):
         force.setdefault(k, []).append(np.linalg.norm(w[:2] - lead[:2]) / (np.linalg.norm(lead[:2]) + FORCE_FLOOR_N))
         torque.setdefault(k, []).append(abs(w[2] - lead[2]) / (abs(lead[2]) + TORQUE_FLOOR_NM))
-    if not force:
+    periods = sorted(force)
+    return (wrench[1][0][periods], np.array([np.mean(force[k]) for k in periods]),
+            np.array([np.mean(torque[k]) for k in periods]))
+
+
+def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> dict[str, float | None]:
+    none = {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
+    if 1 not in wrench or len(wrench) < 2:
         return none
-    return {
-        "consensus_force_rel_error": float(np.median([np.mean(v) for v in force.values()])),
-        "consensus_torque_rel_error": float(np.median([np.mean(v) for v in torque.values()])),
-    }
+    _, force, torque = _per_period_errors(wrench, t_from)
+    if not len(force):
+        return none
+    return {"consensus_force_rel_error": float(np.median(force)), "consensus_torque_rel_error": float(np.median(torque))}
+
+
+def reference_phases(t: np.ndarray, ref: Trajectory) -> np.ndarray:
+    """The phase (one of PHASES) of the reference at each time."""
+    _, nu, nu_dot = ref.sample_many(t)
+    turning = np.abs(nu[:, 2]) > TURNING_RATE_RAD_S
+    cruise = ~turning & (np.linalg.norm(nu_dot[:, :2], axis=1) < CRUISE_ACCEL_M_S2) & \
+        (np.linalg.norm(nu[:, :2], axis=1) > CRUISE_SPEED_M_S)
+    return np.where(turning, "turning", np.where(cruise, "cruise", "transition"))
+
+
+def consensus_errors_by_phase(wrench: dict[int, tuple[np.ndarray, np.ndarray]], ref: Trajectory,
+                              t_from: float = CONSENSUS_FROM_S) -> dict[str, dict[str, float | None]]:
+    """consensus_*_rel_error_by_phase and consensus_phase_share (see the module docstring)."""
+    empty = {p: None for p in PHASES}
+    out = {"consensus_force_rel_error_by_phase": dict(empty), "consensus_torque_rel_error_by_phase": dict(empty),
+           "consensus_phase_share": dict(empty)}
+    if 1 not in wrench or len(wrench) < 2:
+        return out
+    t, force, torque = _per_period_errors(wrench, t_from)
+    if not len(t):
+        return out
+    phase = reference_phases(t, ref)
+    for p in PHASES:
+        sel = phase == p
+        out["consensus_phase_share"][p] = float(np.mean(sel))
+        if sel.any():
+            out["consensus_force_rel_error_by_phase"][p] = float(np.median(force[sel]))
+            out["consensus_torque_rel_error_by_phase"][p] = float(np.median(torque[sel]))
+    return out
 
 
 def follower_share(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> float | None:
@@ -93,6 +139,8 @@ def rounded(metrics: dict[str, object], digits: int = 6) -> dict[str, object]:
     for k, v in metrics.items():
         if isinstance(v, float):
             out[k] = None if math.isnan(v) else round(v, digits)
+        elif isinstance(v, dict):
+            out[k] = rounded(v, digits)
         else:
             out[k] = v
     return out

@@ -1,8 +1,9 @@
 """The scenarios ``./scripts/roboat run --scenario NAME`` knows.
 
 * ``parallel3``, ``series3`` - the paper's experiments: three modules side by side / in tandem in a
-  12 x 6 m arena of a swimming pool; a trajectory with translations, a rotation in place and a
-  combined translation + rotation. The pool's walls are the arena's edges (origin at a corner).
+  12 x 6 m arena of a swimming pool; steady translations forward, sideways and astern, and a
+  rotation segment (a turn while translating). The pool's walls are the arena's edges (origin at
+  a corner).
 * ``canal65`` - the paper's simulation: 64 followers in an 8 x 8 array with the leader attached at
   the front, through a narrow canal with a bend that forces the structure to rotate; position,
   heading and velocity all tracked; the canal's walls are data (two polylines).
@@ -47,17 +48,23 @@ POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 
 @lru_cache(maxsize=None)
 def pool_trajectory() -> Trajectory:
-    """About 90 s in the 12 x 6 m pool, like the paper's experiments: translations (along the pool
-    at 0.4 m/s, a sideways step, back along the pool - the modules are holonomic) and one rotation
-    segment (a quarter turn while translating diagonally), then a last sideways run."""
+    """About 70 s in the 12 x 6 m pool, like the paper's experiments: three translations at a steady
+    0.4 m/s (each ramped up and down over 3 s) and a rotation segment.
+
+    1. along the pool, forward, then a left turn of radius 2.5 m (the rotation segment: a quarter
+       turn while translating, 0.16 rad/s), ending heading across the pool;
+    2. sideways back along the pool (the modules are holonomic);
+    3. astern, across the pool.
+
+    The legs are steady on purpose: at constant velocity the followers' law converges and its
+    agreement with the leader can be read; ramps and the turn show its lag and the local
+    measurements' omega x r (metrics.json has the consensus error per phase)."""
     return (
-        TrajectoryBuilder((2.0, 1.5, 0.0))
+        TrajectoryBuilder((2.0, 1.2, 0.0))
         .hold(2.0)
-        .path((("line", 6.0, 0.0),), speed=0.4, ramp_s=4.0)  # along the pool
-        .move(0.0, 2.4, 0.0, 12.0)  # a sideways step
-        .move(-6.0, 0.0, 0.0, 18.0)  # back along the pool, astern
-        .move(2.5, -1.2, math.pi / 2, 22.0)  # the rotation segment, while translating
-        .move(3.0, 0.0, 0.0, 12.0)  # sideways for the structure, now heading north
+        .path((("line", 6.2, 0.0), ("arc", 2.5, math.pi / 2), ("line", 0.3, 0.0)), speed=0.4, ramp_s=3.0)
+        .path((("line", 8.0, 0.0),), speed=0.4, ramp_s=3.0, heading_offset=-math.pi / 2)
+        .path((("line", 2.0, 0.0),), speed=0.4, ramp_s=3.0, heading_offset=math.pi)
         .hold(3.0)
         .build()
     )
