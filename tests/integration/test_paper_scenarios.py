@@ -70,7 +70,8 @@ def test_the_same_seed_gives_the_same_metrics(tmp_path):
         proc = roboat_command("run", "--duration", "25", "--seed", "7", "--out", str(out), "--quiet")
         assert proc.returncode == 0, proc.stderr[-3000:]
         runs.append({k: v for k, v in json.loads((out / "metrics.json").read_text()).items() if k not in TIMING})
-    assert runs[0] == runs[1]
+    differ = {k: (v, runs[1].get(k)) for k, v in runs[0].items() if v != runs[1].get(k)}
+    assert not differ, differ
     other = tmp_path / "other"
     assert roboat_command("run", "--duration", "25", "--seed", "8", "--out", str(other), "--quiet").returncode == 0
     metrics = json.loads((other / "metrics.json").read_text())

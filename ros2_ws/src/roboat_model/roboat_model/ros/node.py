@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from collections import Counter
 from typing import Any, Callable, Sequence
@@ -13,6 +14,8 @@ from roboat_model.contract import topic
 from roboat_model.paramspec import ParamSpec
 from roboat_model.ros.params import declare_parameters
 from roboat_model.ros.qos import message_class, qos_profile
+
+FLUSH_MIN_WAIT_S = 0.1  # each publisher's own share of the exit flush, whatever the budget left
 
 
 class CountedPublisher:
@@ -75,14 +78,19 @@ class ContractNode(Node):
         self._counted.append(counted)
         return counted
 
-    def flush_publishers(self, timeout_s: float = 1.0) -> bool:
+    def flush_publishers(self, timeout_s: float = 3.0) -> bool:
         """Wait until every reliable subscriber acknowledged what we sent (a process that exits
-        right after publishing would otherwise drop its last samples)."""
+        right after publishing would otherwise drop its last samples). The budget is shared, but
+        every publisher gets at least a short wait of its own: under CPU load the first ones can
+        use it up. Topics still unacknowledged are named on stderr, so a drop has its cause."""
         deadline = time.monotonic() + timeout_s
-        ok = True
-        for pub in self._counted:
-            ok &= pub.wait_for_all_acked(max(0.0, deadline - time.monotonic()))
-        return ok
+        unacked = [pub for pub in self._counted
+                   if not pub.wait_for_all_acked(max(FLUSH_MIN_WAIT_S, deadline - time.monotonic()))]
+        if unacked:
+            names = ", ".join(sorted(pub.topic_name for pub in unacked))
+            print(f"{self.get_name()}: not acknowledged by every subscriber at exit: {names}", file=sys.stderr,
+                  flush=True)
+        return not unacked
 
     def contract_subscription(
         self,

@@ -85,7 +85,7 @@ def run_nodes(
             code = code or 1
     for node in nodes:
         if code == 0 and hasattr(node, "flush_publishers"):
-            node.flush_publishers(timeout_s=1.0)
+            node.flush_publishers()
     write_publish_counts(nodes, process_name)
     for node in nodes:
         node.destroy_node()
