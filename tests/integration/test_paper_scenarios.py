@@ -22,6 +22,7 @@ def check_run(run_dir, metrics):
     assert metrics["position_rms_m"] <= 0.10
     assert metrics["heading_rms_deg"] <= 3.0
     assert metrics["messages_dropped"] == 0
+    assert metrics["lockstep_timeouts"] == 0  # every period stepped with every robot's command
     assert metrics["duration_s"] == pytest.approx(get_scenario(metrics["scenario"]).duration_s, abs=0.2)
     # the paper law agrees with the leader on the steady legs (measured 0.06 / 0.10, seeds 1-3 up to
     # 0.12); ramps and the turn are where its lag and omega x r show (README "Results")
@@ -70,6 +71,7 @@ def test_the_same_seed_gives_the_same_metrics(tmp_path):
         proc = roboat_command("run", "--duration", "25", "--seed", "7", "--out", str(out), "--quiet")
         assert proc.returncode == 0, proc.stderr[-3000:]
         runs.append({k: v for k, v in json.loads((out / "metrics.json").read_text()).items() if k not in TIMING})
+    assert [r["lockstep_timeouts"] for r in runs] == [0, 0]  # a late command breaks reproducibility
     differ = {k: (v, runs[1].get(k)) for k, v in runs[0].items() if v != runs[1].get(k)}
     assert not differ, differ
     other = tmp_path / "other"

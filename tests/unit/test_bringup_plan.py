@@ -89,3 +89,12 @@ def test_tracking_and_consensus_metrics():
     errs = consensus_errors({1: (stamps, lead), 2: (stamps, follower)})
     assert errs["consensus_force_rel_error"] == pytest.approx(2.0 / 5.0)
     assert errs["consensus_torque_rel_error"] == pytest.approx(0.0)
+
+
+def test_lockstep_timeouts_come_from_the_plants_last_report():
+    from roboat_bringup.report import _lockstep_timeouts
+
+    diags = [(1.0, "plant: clock", {"lockstep_timeouts_count": "0"}), (2.0, "r1/leader", {"solve_ms": "3.1"}),
+             (3.0, "plant: clock", {"lockstep_timeouts_count": "2"})]
+    assert _lockstep_timeouts(diags) == 2
+    assert _lockstep_timeouts(diags[1:2]) is None

@@ -67,3 +67,4 @@ def test_the_pool_scenario_has_steady_legs_and_a_turn():
     t = np.arange(10.0, ref.duration_s, 0.1)
     share = {p: float(np.mean(reference_phases(t, ref) == p)) for p in PHASES}
     assert share["cruise"] > 0.4 and share["turning"] > 0.15
+

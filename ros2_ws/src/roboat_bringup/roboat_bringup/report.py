@@ -35,6 +35,14 @@ def _solve_times(run_dir: Path, diagnostics: list[tuple[float, str, dict[str, st
     return values
 
 
+def _lockstep_timeouts(diagnostics: list[tuple[float, str, dict[str, str]]]) -> int | None:
+    """Periods the lockstep plant stepped without every command (its last report; None if it sent
+    none, e.g. a real-time run or --plant none). Non-zero: the run is not reproducible."""
+    counts = [int(kv["lockstep_timeouts_count"]) for _t, _name, kv in diagnostics
+              if kv.get("lockstep_timeouts_count", "").isdigit()]
+    return max(counts) if counts else None
+
+
 def make_report(run_dir: Path) -> dict[str, Any]:
     run_dir = Path(run_dir)
     manifest = json.loads((run_dir / "manifest.json").read_text())
@@ -69,6 +77,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     solves = _solve_times(run_dir, data.diagnostics)
     metrics["nmpc_solve_ms_median"] = percentile(solves, 50)
     metrics["nmpc_solve_ms_p99"] = percentile(solves, 99)
+    metrics["lockstep_timeouts"] = _lockstep_timeouts(data.diagnostics)
     metrics["messages_recorded"] = data.message_count
     metrics["messages_dropped"] = stats.get("messages_dropped")
     metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
