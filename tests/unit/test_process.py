@@ -17,7 +17,8 @@ if mode in ("no-int", "stubborn"):
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 if mode == "stubborn":
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-print("ready", flush=True)
+# what the child inherited: an ignored or blocked SIGINT would make the polite child stubborn
+print("ready", signal.getsignal(signal.SIGINT), sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])), flush=True)
 while True:
     time.sleep(0.05)
 """
@@ -28,6 +29,7 @@ def _spawn(tmp_path, mode, echo=None):
     deadline = time.monotonic() + 10
     while "ready" not in (tmp_path / f"{mode}.log").read_text() and time.monotonic() < deadline:
         time.sleep(0.02)
+    assert "ready" in (tmp_path / f"{mode}.log").read_text(), f"{mode} did not start within 10 s"
     return p
 
 
@@ -35,7 +37,11 @@ def test_child_runs_in_its_own_session_with_prefixed_output(tmp_path):
     echo = io.StringIO()
     p = _spawn(tmp_path, "polite", echo)
     assert os.getpgid(p.pid) == p.pid != os.getpgid(0)
-    assert p.stop() == -signal.SIGINT  # an uncaught KeyboardInterrupt ends Python by SIGINT
+    inherited = (tmp_path / "polite.log").read_text()
+    assert "default_int_handler" in inherited and "[]" in inherited, inherited
+    started = time.monotonic()
+    code = p.stop(timeouts=(15.0, 3.0))  # generous: a loaded machine must not turn SIGINT into SIGTERM
+    assert code == -signal.SIGINT, (code, time.monotonic() - started)  # KeyboardInterrupt ends Python by SIGINT
     assert "[polite] ready" in echo.getvalue()
     assert (tmp_path / "polite.log").read_text().startswith("ready")
 
