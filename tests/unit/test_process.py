@@ -13,12 +13,16 @@ from roboat_bringup.process import ManagedProcess, describe_exit, stop_all
 CHILD = """
 import signal, sys, time
 mode = sys.argv[1]
+# what the child inherited: a shell that starts the tests in the background without job control
+# hands every child SIGINT ignored (POSIX); the ROS nodes install their own handlers, this child
+# starts from Python's default so the test does not depend on how the suite was launched
+print("inherited", signal.getsignal(signal.SIGINT), sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])), flush=True)
+signal.signal(signal.SIGINT, signal.default_int_handler)
 if mode in ("no-int", "stubborn"):
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 if mode == "stubborn":
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-# what the child inherited: an ignored or blocked SIGINT would make the polite child stubborn
-print("ready", signal.getsignal(signal.SIGINT), sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])), flush=True)
+print("ready", flush=True)
 while True:
     time.sleep(0.05)
 """
@@ -37,13 +41,11 @@ def test_child_runs_in_its_own_session_with_prefixed_output(tmp_path):
     echo = io.StringIO()
     p = _spawn(tmp_path, "polite", echo)
     assert os.getpgid(p.pid) == p.pid != os.getpgid(0)
-    inherited = (tmp_path / "polite.log").read_text()
-    assert "default_int_handler" in inherited and "[]" in inherited, inherited
     started = time.monotonic()
     code = p.stop(timeouts=(15.0, 3.0))  # generous: a loaded machine must not turn SIGINT into SIGTERM
-    assert code == -signal.SIGINT, (code, time.monotonic() - started)  # KeyboardInterrupt ends Python by SIGINT
+    assert code == -signal.SIGINT, (code, time.monotonic() - started, (tmp_path / "polite.log").read_text())  # KeyboardInterrupt ends Python by SIGINT
     assert "[polite] ready" in echo.getvalue()
-    assert (tmp_path / "polite.log").read_text().startswith("ready")
+    assert "\nready" in (tmp_path / "polite.log").read_text()
 
 
 def test_stop_escalates_to_sigterm_then_sigkill_and_is_safe_twice(tmp_path):
