@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from roboat_bringup.orchestrator import Summary, Team, TeamError
+from roboat_bringup.orchestrator import Summary, Team
 from roboat_bringup.run_config import RunOptions
 
 REPO = Path(__file__).resolve().parents[2]
@@ -32,18 +32,13 @@ class FinishedRun:
 def run_team(run_dir: Path, probes: dict[str, Callable[[Team], Any]] | None = None, **options: Any) -> FinishedRun:
     """Start a team through the API, run ``probes`` on the live team once its graph is ready,
     run the scenario to its end and finish (stop, bag, report)."""
-    team = Team(RunOptions(**options), run_dir=run_dir, echo=None)
     seen: dict[str, Any] = {}
-    try:
-        team.start()
-        team.wait_ready(timeout_s=90.0)
+
+    def run_probes(team: Team) -> None:
         for name, probe in (probes or {}).items():
             seen[name] = probe(team)
-        team.start_plant()
-        team.wait_done(timeout_s=600.0)
-    except TeamError as err:
-        team.failures.append(str(err))
-    summary = team.finish()
+
+    summary = Team(RunOptions(**options), run_dir=run_dir, echo=None).run_to_end(run_probes, done_timeout_s=600.0)
     metrics = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").exists() else {}
     return FinishedRun(summary, metrics, seen)
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from roboat_bringup.metrics import PHASES, consensus_errors, consensus_errors_by_phase, reference_phases
+from roboat_bringup.metrics import PHASES, consensus_errors, reference_phases
 from roboat_bringup.scenarios import get_scenario
 from roboat_model.trajectory import TrajectoryBuilder
 
@@ -40,7 +40,7 @@ def test_errors_by_phase_separate_what_the_overall_median_mixes():
     follower[phase == "turning", 1] = 1.5  # off by 1.5 N sideways in the turn only
     follower[phase == "transition", 0] = 1.7  # 0.3 N short in ramps and holds
     wrench = {1: (t, lead), 2: (t, follower)}
-    by_phase = consensus_errors_by_phase(wrench, ref, t_from=0.0)
+    by_phase = consensus_errors(wrench, t_from=0.0, ref=ref)
     errors = by_phase["consensus_force_rel_error_by_phase"]
     assert errors["cruise"] == pytest.approx(0.0)
     assert errors["turning"] == pytest.approx(1.5 / 3.0)
@@ -58,7 +58,7 @@ def test_errors_by_phase_separate_what_the_overall_median_mixes():
 def test_without_followers_every_phase_is_none():
     ref = _lap()
     t = np.arange(0.0, 5.0, 0.1)
-    out = consensus_errors_by_phase({1: (t, np.zeros((len(t), 3)))}, ref)
+    out = consensus_errors({1: (t, np.zeros((len(t), 3)))}, ref=ref)
     assert all(v is None for v in out["consensus_force_rel_error_by_phase"].values())
 
 

@@ -6,10 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
 
+from roboat_model.ros.convert import stamp_to_ns
 from roboat_sim.command_buffer import CommandBuffer
 from roboat_sim.plant_diagnostics import ClockStats, clock_report, robot_reports
-from roboat_sim.thrust_command import BadCommand, parse_thrusts, stamp_ns
+from roboat_sim.thrust_command import BadCommand, parse_thrusts
 
 T = 100_000_000
 TIMEOUT = 500_000_000
@@ -19,7 +21,7 @@ NAMES = ["left", "right", "anterior", "rear"]
 def test_names_in_any_order_map_to_left_right_anterior_rear():
     f = parse_thrusts(["rear", "left", "anterior", "right"], [4.0, 1.0, 3.0, 2.0])
     assert f.tolist() == [1.0, 2.0, 3.0, 4.0]
-    assert stamp_ns(3, 5) == 3_000_000_005
+    assert stamp_to_ns(Time(sec=3, nanosec=5)) == 3_000_000_005
 
 
 @pytest.mark.parametrize("names, efforts, reason", [

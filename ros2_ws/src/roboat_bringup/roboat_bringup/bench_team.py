@@ -9,21 +9,14 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from roboat_bringup.orchestrator import Team, TeamError
+from roboat_bringup.orchestrator import Team
 from roboat_bringup.run_config import RunOptions
 
 
 def _run(scenario: str, duration_s: float | None, root: Path) -> dict[str, Any]:
     run_dir = root / scenario
     team = Team(RunOptions(scenario=scenario, duration_s=duration_s, seed=1), run_dir=run_dir, echo=None)
-    try:
-        team.start()
-        team.wait_ready()
-        team.start_plant()
-        team.wait_done()
-    except TeamError as err:
-        team.failures.append(str(err))
-    summary = team.finish()
+    summary = team.run_to_end()
     metrics = summary.metrics
     stats = json.loads((run_dir / "run_stats.json").read_text())
     prefix = f"team.{scenario}"

@@ -16,6 +16,7 @@ depends on that mix as much as on the controllers.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +30,7 @@ PHASES = ("cruise", "turning", "transition")
 TURNING_RATE_RAD_S = 0.01  # 0.6 deg/s
 CRUISE_ACCEL_M_S2 = 0.005  # |nu_dot_ref| below this (and moving) is cruise
 CRUISE_SPEED_M_S = 0.05
+BY_PHASE_KEYS = ("consensus_force_rel_error_by_phase", "consensus_torque_rel_error_by_phase", "consensus_phase_share")
 
 
 def tracking_errors(t: np.ndarray, eta: np.ndarray, ref: Trajectory) -> dict[str, float]:
@@ -79,14 +81,29 @@ def _per_period_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from:
             np.array([np.mean(torque[k]) for k in periods]))
 
 
-def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> dict[str, float | None]:
-    none = {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
+def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S,
+                     ref: Trajectory | None = None) -> dict[str, Any]:
+    """consensus_*_rel_error; with the reference also consensus_*_rel_error_by_phase and
+    consensus_phase_share (see the module docstring). None where there is nothing to compare."""
+    out: dict[str, Any] = {"consensus_force_rel_error": None, "consensus_torque_rel_error": None}
+    if ref is not None:
+        out |= {key: {p: None for p in PHASES} for key in BY_PHASE_KEYS}
     if 1 not in wrench or len(wrench) < 2:
-        return none
-    _, force, torque = _per_period_errors(wrench, t_from)
-    if not len(force):
-        return none
-    return {"consensus_force_rel_error": float(np.median(force)), "consensus_torque_rel_error": float(np.median(torque))}
+        return out
+    t, force, torque = _per_period_errors(wrench, t_from)
+    if not len(t):
+        return out
+    out["consensus_force_rel_error"] = float(np.median(force))
+    out["consensus_torque_rel_error"] = float(np.median(torque))
+    if ref is not None:
+        phase = reference_phases(t, ref)
+        for p in PHASES:
+            sel = phase == p
+            out["consensus_phase_share"][p] = float(np.mean(sel))
+            if sel.any():
+                out["consensus_force_rel_error_by_phase"][p] = float(np.median(force[sel]))
+                out["consensus_torque_rel_error_by_phase"][p] = float(np.median(torque[sel]))
+    return out
 
 
 def reference_phases(t: np.ndarray, ref: Trajectory) -> np.ndarray:
@@ -96,27 +113,6 @@ def reference_phases(t: np.ndarray, ref: Trajectory) -> np.ndarray:
     cruise = ~turning & (np.linalg.norm(nu_dot[:, :2], axis=1) < CRUISE_ACCEL_M_S2) & \
         (np.linalg.norm(nu[:, :2], axis=1) > CRUISE_SPEED_M_S)
     return np.where(turning, "turning", np.where(cruise, "cruise", "transition"))
-
-
-def consensus_errors_by_phase(wrench: dict[int, tuple[np.ndarray, np.ndarray]], ref: Trajectory,
-                              t_from: float = CONSENSUS_FROM_S) -> dict[str, dict[str, float | None]]:
-    """consensus_*_rel_error_by_phase and consensus_phase_share (see the module docstring)."""
-    empty = {p: None for p in PHASES}
-    out = {"consensus_force_rel_error_by_phase": dict(empty), "consensus_torque_rel_error_by_phase": dict(empty),
-           "consensus_phase_share": dict(empty)}
-    if 1 not in wrench or len(wrench) < 2:
-        return out
-    t, force, torque = _per_period_errors(wrench, t_from)
-    if not len(t):
-        return out
-    phase = reference_phases(t, ref)
-    for p in PHASES:
-        sel = phase == p
-        out["consensus_phase_share"][p] = float(np.mean(sel))
-        if sel.any():
-            out["consensus_force_rel_error_by_phase"][p] = float(np.median(force[sel]))
-            out["consensus_torque_rel_error_by_phase"][p] = float(np.median(torque[sel]))
-    return out
 
 
 def follower_share(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S) -> float | None:

@@ -21,7 +21,7 @@ import time
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Callable
 
 import yaml
 
@@ -40,6 +40,8 @@ from roboat_model.trajectory_io import save_csv
 REPO_ROOT = Path(__file__).resolve().parents[4]
 # the order in which a team stops: producers first, the recorder last so it keeps everything
 STOP_ORDER = ("plant", "robots", "recorder")
+# the recorder drains what is still queued before it closes the bag: it gets longer
+RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
 
 
 class TeamError(RuntimeError):
@@ -221,8 +223,7 @@ class Team:
         self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
-            # the recorder drains what is still queued before it closes the bag: give it longer
-            timeouts = (15.0, 5.0) if group == "recorder" else STOP_TIMEOUTS_S
+            timeouts = RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
             codes.update(stop_all([p for p in self.processes if self._group(p.name) == group], timeouts))
         self.rss.stop()
         if self.monitor is not None:
@@ -231,6 +232,22 @@ class Team:
         if self.lease is not None:
             self.lease.release()
         return codes
+
+    def run_to_end(self, on_ready: Callable[["Team"], None] | None = None, ready_timeout_s: float = 90.0,
+                   done_timeout_s: float | None = None) -> Summary:
+        """The whole life of an API-driven team: start, wait for the graph, ``on_ready`` (e.g.
+        probes of the live graph), start the plant, run to the end, finish. A TeamError becomes a
+        failure of the summary."""
+        try:
+            self.start()
+            self.wait_ready(timeout_s=ready_timeout_s)
+            if on_ready is not None:
+                on_ready(self)
+            self.start_plant()
+            self.wait_done(timeout_s=done_timeout_s)
+        except TeamError as err:
+            self.failures.append(str(err))
+        return self.finish()
 
     def finish(self) -> Summary:
         """Stop the team, check exit codes, make the bag whole, count drops, write the report."""

@@ -14,7 +14,7 @@ import numpy as np
 
 from roboat_bringup import figures
 from roboat_bringup.geometry import footprint_clearance
-from roboat_bringup.metrics import consensus_errors, consensus_errors_by_phase, follower_share, percentile, rounded, tracking_errors, velocity_errors
+from roboat_bringup.metrics import consensus_errors, follower_share, percentile, rounded, tracking_errors, velocity_errors
 from roboat_bringup.run_data import read_run
 from roboat_bringup.scenarios import get_scenario
 
@@ -68,9 +68,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     if data.reference is not None and len(data.truth_t):
         metrics.update(tracking_errors(data.truth_t, data.truth_eta, data.reference))
         metrics.update(velocity_errors(data.truth_t, data.truth_nu, data.reference))
-    metrics.update(consensus_errors(data.wrench))
-    if data.reference is not None:
-        metrics.update(consensus_errors_by_phase(data.wrench, data.reference))
+    metrics.update(consensus_errors(data.wrench, ref=data.reference))
     metrics["follower_force_share"] = follower_share(data.wrench)
     clearance = footprint_clearance(data.modules_eta[::5], *size, walls) if walls else None
     metrics["min_wall_clearance_m"] = clearance

@@ -6,7 +6,7 @@ Keys (N in 3, 9, 25, 65; laws ``paper``, ``discrete`` (g = 1) and ``discrete_g0.
 * ``follower.<law>.n<N>.closed_loop_convergence_s`` - measured on the structure (paper model as
   plant and as the followers' model, heading locked: the translation consensus; see below);
 * ``follower.<law>.n<N>.noise_std_n`` / ``noise_std_n_ekf_like`` - std of a follower's surge force
-  [N] under the paper's measurement noise (velocity 0.316, acceleration 0.173) and under a tenth
+  [N] under the paper's measurement noise (std 0.1 on velocity, 0.03 on acceleration) and under a tenth
   of it (an EKF's outputs are much smoother), same setting;
 * ``follower.rigid.<law>.n<N>...`` - the same on the full 3-DOF rigid body (composite plant,
   ``modules`` followers: the stable pairing), symmetric layouts with the leader at the centre;

@@ -4,8 +4,8 @@ follower controllers, each seeing only the velocity and its rate at its own offs
 No ROS and no estimator: it isolates the law (tests, ``bench.py``). Per control period k:
 
 1. every follower measures nu_i = nu + omega x r_i and nu_dot_i at t_k (``roboat_model.kinematics``
-   with the layout's offsets), optionally with Gaussian noise (the paper's: std 0.316 on velocity,
-   0.173 on acceleration). nu_dot is the left limit at t_k, i.e. the rate the previous period's
+   with the layout's offsets), optionally with Gaussian noise (the plant's "paper" preset: std 0.1 on velocity,
+   0.03 on acceleration). nu_dot is the left limit at t_k, i.e. the rate the previous period's
    wrenches produced - what the last IMU sample of that period measures;
 2. each :class:`~roboat_follower.controller.FollowerController` commands its wrench for [t_k, t_k+T);
    the leader applies the prescribed wrench (through the same allocation);
@@ -43,7 +43,6 @@ from roboat_follower.stability import plant_structure_model
 # (roboat_sim.noise explains why); the followers here see that noise raw, without an EKF.
 PAPER_VELOCITY_NOISE_STD = 0.1  # on measured velocities
 PAPER_ACCEL_NOISE_STD = 0.03  # on measured accelerations
-PAPER_ACTUATION_NOISE_STD = 0.1  # on the applied force and torque
 
 Wrench = Callable[[float], np.ndarray]
 

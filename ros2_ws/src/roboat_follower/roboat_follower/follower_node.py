@@ -18,6 +18,7 @@ from rclpy.clock import Clock, ClockType
 
 from roboat_model.params import load_module_params
 from roboat_model.rejects import RejectCounter
+from roboat_model.ros.convert import thrust_command_msg, wrench_msg
 from roboat_model.ros.node import ContractNode
 from roboat_model.ros.runner import main_single
 
@@ -25,7 +26,7 @@ from roboat_follower.controller import Command, FollowerController
 from roboat_follower.follower_config import PARAM_SPECS, follower_config
 from roboat_follower.health import estimate_concern, law_concern
 from roboat_follower.ros.messages import (
-    Reading, accel_rate, diagnostic_array, odom_velocity, status, thrust_command, wrench_stamped, wrench_value,
+    Reading, accel_rate, diagnostic_array, odom_velocity, status, wrench_value,
 )
 from roboat_follower.stamp_sync import Match, StampMatcher
 
@@ -113,8 +114,8 @@ class FollowerNode(ContractNode):
         return value if match.stamp_ns - held_ns <= self.config.estimate_timeout_s * 1e9 else None
 
     def _publish(self, cmd: Command) -> None:
-        self._command_pub.publish(thrust_command(cmd.stamp_ns, self.robot_frame, cmd.thrusts_n))
-        self._wrench_pub.publish(wrench_stamped(cmd.stamp_ns, self.robot_frame, cmd.wrench))
+        self._command_pub.publish(thrust_command_msg(cmd.stamp_ns, self.robot_frame, cmd.thrusts_n))
+        self._wrench_pub.publish(wrench_msg(cmd.stamp_ns, self.robot_frame, cmd.wrench))
 
     def _reject(self, source: str, reason: str) -> None:
         self.last_reject = f"{source}: {reason}"

@@ -56,8 +56,8 @@ def team_config(robots: int, module: ModuleParams, **overrides: Any) -> LeaderCo
         "robots": robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
         "leader_offset_x_m": float(offset[0]), "leader_offset_y_m": float(offset[1]),
         "reference_source": "topic",
-        # the simulated followers of closed_loop sense at the centre of mass (no omega x r_i), so
-        # there is no moment of rotation-induced forces to correct for
+        # the simulated followers of closed_loop sense at the centre of mass (no omega x r_i): the
+        # leader then predicts the uncorrected team yaw they have
         "follower_moment_correction": False,
     }
     return leader_config(values | overrides)

@@ -35,6 +35,7 @@ from std_srvs.srv import Trigger
 from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
 from roboat_model.rejects import RejectCounter
+from roboat_model.ros.convert import stamp_to_ns
 from roboat_model.ros.node import ContractNode
 from roboat_model.ros.runner import main_single
 
@@ -44,7 +45,7 @@ from roboat_sim.plant_config import PARAM_SPECS, PlantConfig, plant_config
 from roboat_sim.plant_core import PeriodOutput, PlantCore
 from roboat_sim.ros import plant_msgs as msgs
 from roboat_sim.sensor_models import ImuSample
-from roboat_sim.thrust_command import BadCommand, parse_thrusts, stamp_ns
+from roboat_sim.thrust_command import BadCommand, parse_thrusts
 
 START_SERVICE = "/sim/start"
 REALTIME_MAX_CATCH_UP_PERIODS = 5  # a realtime plant further behind skips time (counted) instead
@@ -127,8 +128,8 @@ class PlantNode(ContractNode):
     def _unmatched(self, limit: int = 4) -> list[str]:
         """Robot topics without a matched peer yet (the first ``limit``): a start now would lose samples."""
         need = self.cfg.start_min_subscribers
-        gaps = [f"{p.topic_name} ({p.get_subscription_count()}/{need} subscribers)"
-                for p in self._imu_pubs + self._odom_pubs if p.get_subscription_count() < need]
+        counts = [(p.topic_name, p.get_subscription_count()) for p in self._imu_pubs + self._odom_pubs]
+        gaps = [f"{name} ({n}/{need} subscribers)" for name, n in counts if n < need]
         gaps += [f"{s.topic_name} (no publisher)" for s in self._command_subs if s.get_publisher_count() == 0]
         return gaps[:limit] + ([f"{len(gaps) - limit} more"] if len(gaps) > limit else [])
 
@@ -142,7 +143,7 @@ class PlantNode(ContractNode):
         if self.cfg.mode == "realtime":
             self.commands.offer_latest(robot, self.get_clock().now().nanoseconds, thrusts)
             return
-        t = stamp_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        t = stamp_to_ns(msg.header.stamp)
         if not self.commands.offer_stamped(robot, t, thrusts):
             self._log_once(self._stale_log, robot_namespace(robot + 1),
                            f"stale command stamped {t * 1e-9:.3f} s (plant at {self.core.sim_time_s:.3f} s)")

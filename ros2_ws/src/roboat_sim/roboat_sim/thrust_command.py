@@ -39,7 +39,3 @@ def parse_thrusts(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
             raise BadCommand(f"effort of {name!r} is not finite ({effort})")
         thrusts[_INDEX[name]] = effort
     return thrusts
-
-
-def stamp_ns(sec: int, nanosec: int) -> int:
-    return int(sec) * 1_000_000_000 + int(nanosec)

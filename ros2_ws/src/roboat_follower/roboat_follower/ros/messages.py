@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 
-from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns, thrust_command_msg, wrench_msg
+from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
 
 
 @dataclass(frozen=True)
@@ -55,10 +55,6 @@ def wrench_value(msg: WrenchStamped) -> Reading:
     w = msg.wrench
     value = np.array([w.force.x, w.force.y, w.torque.z], dtype=float)
     return _checked(stamp_ns(msg.header.stamp), value, "", "", "leader wrench")
-
-
-thrust_command = thrust_command_msg  # the shared builders (roboat_model.ros.convert)
-wrench_stamped = wrench_msg
 
 
 LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}
