@@ -1,0 +1,73 @@
+"""The rest of ./scripts/roboat as a user types it: scenarios, report, bench, and a run with
+--no-record on a chosen --domain-id stopped by SIGTERM."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+import psutil
+
+from teamkit import REPO, roboat_command
+from roboat_bringup.scenarios import SCENARIOS
+from roboat_model.domain import lease_domain
+
+TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
+
+
+def test_scenarios_lists_every_scenario():
+    proc = roboat_command("scenarios", timeout_s=60)
+    assert proc.returncode == 0, proc.stderr
+    listed = [line.split()[0] for line in proc.stdout.splitlines() if line.strip()]
+    assert listed == list(SCENARIOS)
+
+
+def test_report_regenerates_a_recorded_runs_metrics_and_figures(parallel3_run, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(parallel3_run.run_dir, copy)
+    (copy / "metrics.json").unlink()
+    shutil.rmtree(copy / "report")
+    proc = roboat_command("report", str(copy), timeout_s=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    regenerated = json.loads((copy / "metrics.json").read_text())
+    assert regenerated == parallel3_run.metrics  # from the bag and run_stats.json alone
+    assert sorted(p.name for p in (copy / "report").glob("*.png")) == sorted(
+        p.name for p in (parallel3_run.run_dir / "report").glob("*.png"))
+
+
+def test_bench_writes_json_for_the_part_asked(tmp_path):
+    out = tmp_path / "bench.json"
+    proc = roboat_command("bench", "--only", "plant", "--quick", "--out", str(out), timeout_s=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    result = json.loads(out.read_text())
+    assert result["plant.step_ms_n3"] > 0 and not any(k.startswith(("nmpc.", "ekf.", "team.")) for k in result)
+    bad = roboat_command("bench", "--only", "nonsense", timeout_s=60)
+    assert bad.returncode != 0 and "nonsense" in bad.stderr
+
+
+def test_sigterm_ends_an_unrecorded_run_on_the_domain_it_was_given(tmp_path):
+    with lease_domain() as lease:  # a free id, released for the run to take
+        domain = lease.domain_id
+    out = tmp_path / "unrecorded"
+    proc = subprocess.Popen([str(REPO / "scripts" / "roboat"), "run", "--duration", "600", "--no-record",
+                             "--domain-id", str(domain), "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO, env=dict(os.environ))
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
+        time.sleep(0.2)
+    time.sleep(5.0)
+    children = [p.pid for p in psutil.Process(proc.pid).children(recursive=True)]
+    assert len(children) >= 4  # r1..r3 and the plant, no recorder
+    proc.send_signal(signal.SIGTERM)
+    started = time.monotonic()
+    _stdout, stderr = proc.communicate(timeout=30)
+    assert time.monotonic() - started <= 15.0
+    assert proc.returncode == 130, stderr[-2000:]
+    assert [pid for pid in children if psutil.pid_exists(pid) and psutil.Process(pid).status() != "zombie"] == []
+    assert not (out / "bag").exists()
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["ros_domain_id"] == domain
