@@ -33,7 +33,7 @@ def check_run(run_dir, metrics):
         assert (run_dir / "report" / png).stat().st_size > 10_000
     with AnyReader([run_dir / "bag"]) as reader:
         assert sum(1 for _ in reader.messages()) == metrics["messages_recorded"]
-        assert reader.message_count == metrics["messages_recorded"]
+        assert reader.message_count == metrics["messages_recorded"] == sum(metrics["messages_recorded_by_topic"].values())
         recorded = {c.topic: c.msgtype for c in reader.connections}
     for name, msg_type in contract.expected_topics(3).items():
         if name.startswith("/baseline"):
@@ -72,6 +72,12 @@ def test_the_same_seed_gives_the_same_metrics(tmp_path):
         assert proc.returncode == 0, proc.stderr[-3000:]
         runs.append({k: v for k, v in json.loads((out / "metrics.json").read_text()).items() if k not in TIMING})
     assert [r["lockstep_timeouts"] for r in runs] == [0, 0]  # a late command breaks reproducibility
+    # The plant's /diagnostics also runs on its wall clock (a stalled lockstep still reports), so
+    # that topic's count, and the total, follow the wall time; every other stream must be equal.
+    for r in runs:
+        r.pop("messages_recorded")
+        assert r["messages_recorded_by_topic"].pop("/diagnostics") > 0
+    assert len(runs[0]["messages_recorded_by_topic"]) > 20  # the sim-time streams are compared
     differ = {k: (v, runs[1].get(k)) for k, v in runs[0].items() if v != runs[1].get(k)}
     assert not differ, differ
     other = tmp_path / "other"

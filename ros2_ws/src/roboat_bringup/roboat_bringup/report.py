@@ -77,6 +77,9 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     metrics["nmpc_solve_ms_p99"] = percentile(solves, 99)
     metrics["lockstep_timeouts"] = _lockstep_timeouts(data.diagnostics)
     metrics["messages_recorded"] = data.message_count
+    # per topic, so a reader can tell sim-time streams (equal for equal seeds) from /diagnostics,
+    # which the plant also publishes on its wall clock (a stalled lockstep must still report)
+    metrics["messages_recorded_by_topic"] = data.messages_by_topic
     metrics["messages_dropped"] = stats.get("messages_dropped")
     metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
     metrics = rounded(metrics)

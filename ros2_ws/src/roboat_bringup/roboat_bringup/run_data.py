@@ -50,6 +50,7 @@ class RunData:
     measured_nu: dict[int, tuple[np.ndarray, np.ndarray]]  # robot -> (t, [u, v, r]) from lidar/odom
     reference: Trajectory | None
     message_count: int
+    messages_by_topic: dict[str, int]
     diagnostics: list[tuple[float, str, dict[str, str]]]
 
 
@@ -65,6 +66,9 @@ def read_run(run_dir: Path) -> RunData:
     diagnostics: list[tuple[float, str, dict[str, str]]] = []
     with AnyReader([bag]) as reader:
         total = reader.message_count
+        by_topic: dict[str, int] = defaultdict(int)
+        for c in reader.connections:
+            by_topic[c.topic] += c.msgcount
         conns = []
         for c in reader.connections:
             m = _ROBOT.match(c.topic)
@@ -105,7 +109,7 @@ def read_run(run_dir: Path) -> RunData:
         modules_eta=np.asarray(mod_eta, dtype=float)[order] if mod_eta else np.zeros((0, 0, 3)),
         wrench={k: s.arrays() for k, s in sorted(wrench.items())},
         measured_nu={k: s.arrays() for k, s in sorted(meas.items())},
-        reference=reference, message_count=total, diagnostics=diagnostics,
+        reference=reference, message_count=total, messages_by_topic=dict(sorted(by_topic.items())), diagnostics=diagnostics,
     )
 
 
