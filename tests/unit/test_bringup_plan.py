@@ -98,3 +98,18 @@ def test_lockstep_timeouts_come_from_the_plants_last_report():
              (3.0, "plant: clock", {"lockstep_timeouts_count": "2"})]
     assert _lockstep_timeouts(diags) == 2
     assert _lockstep_timeouts(diags[1:2]) is None
+
+
+@pytest.mark.parametrize("scenario", ["parallel3", "canal65"])
+def test_leader_and_followers_are_told_the_layouts_second_moments(tmp_path, scenario, module):
+    from roboat_bringup.run_config import build_plan
+
+    plan = build_plan(RunOptions(scenario=scenario), tmp_path)
+    exact = plan.layout.second_moments(module)
+    for kind in ("leader", "follower"):
+        assert plan.params[kind]["structure_second_moments_m2"] == pytest.approx(exact, abs=1e-8), kind
+    # --set can still give the followers Assumption 1's rectangle alone (the comparison in README),
+    # and the leader then predicts the team those followers make
+    plain = build_plan(RunOptions(scenario=scenario, sets=("follower.structure_second_moments_m2=[]",)), tmp_path)
+    assert plain.params["follower"]["structure_second_moments_m2"] == []
+    assert plain.params["leader"]["structure_second_moments_m2"] == []

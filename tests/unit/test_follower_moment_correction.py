@@ -34,3 +34,20 @@ def test_corrected_followers_reach_the_leaders_torque_while_the_structure_turns(
     bad = simulate(Scenario(lay, duration_s=30.0, leader_wrench=wrench, moment_correction=False), module)
     assert np.all(bad.followers[-1, :, 2] < -1.0)  # against the leader's +1 N m
     assert bad.nu[-1, 2] < -0.05  # turning right
+
+
+def test_canal65_followers_need_the_layouts_second_moments_to_share_the_torque(module):
+    """65 = 8 x 8 + 1 is not the rectangle Assumption 1 describes: its sum rx^2 is 288 m^2, the
+    rectangle's 351. The correction subtracts ~97 % of the yaw inertia, so that error leaves the
+    followers' yaw model far from the plant's and their steady torque share alpha / (N - alpha (N - 1))
+    near zero. Told the layout's two second moments (one pair for the whole structure), they share it."""
+    lay = parse_layout("canal65")
+    torque = constant((0.0, 0.0, 2.0))
+    shares = {}
+    for told in (False, True):
+        run = simulate(Scenario(lay, duration_s=30.0, leader_wrench=torque, moment_correction=True,
+                                layout_moments=told), module)
+        shares[told] = float(np.mean(run.followers[-1, :, 2])) / 2.0
+    assert shares[False] < 0.05, shares  # measured 0.02
+    assert shares[True] > 0.3, shares  # measured 0.41 at 30 s, still rising (0.55 at 120 s)
+    assert spectral_radius(closed_loop_map(module, lay, moment_correction=True, layout_moments=True)) < 1.0

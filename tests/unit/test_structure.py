@@ -1,9 +1,14 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from roboat_model.layout import PRESETS, StructureDims, parse_layout
+from roboat_model.errors import ConfigError
+from roboat_model.layout import PRESETS, StructureDims, parse_layout, second_moments_param
 from roboat_model.params import module_params_from_mapping
-from roboat_model.structure import composite_structure_model, paper_structure_model, structure_wrench
+from roboat_model.structure import (
+    composite_structure_model, layout_second_moments, moment_corrected_model, paper_structure_model, structure_wrench,
+)
 from roboat_model.vessel import module_model
 
 
@@ -103,3 +108,30 @@ def test_moment_correction_subtracts_the_moment_of_rotation_induced_forces(modul
     assert (corrected.m11, corrected.d22) == (model.m11, model.d22)
     single = paper_structure_model(module, parse_layout("single").dims(module))
     assert moment_corrected_model(single, module, parse_layout("single").dims(module)) == single
+
+
+@pytest.mark.parametrize("name", ["parallel3", "series3", "3x3", "2x4"])
+def test_a_full_rectangles_second_moments_are_what_assumption_1_implies(module, name):
+    lay = parse_layout(name)
+    assert lay.second_moments(module) == pytest.approx(layout_second_moments(module, lay.dims(module)), abs=1e-12)
+
+
+def test_given_second_moments_replace_the_rectangles(module):
+    lay = parse_layout("canal65")
+    dims = lay.dims(module)
+    exact = lay.second_moments(module)
+    assert exact[0] < 0.9 * layout_second_moments(module, dims)[0]  # 8 x 8 + 1 is no 9 x 8 rectangle
+    told = replace(dims, second_moments_m2=exact)
+    assert layout_second_moments(module, told) == exact
+    model = paper_structure_model(module, dims)
+    kappa_m = (model.m11 * exact[1] + model.m22 * exact[0]) / 65
+    assert moment_corrected_model(model, module, told).m33 == pytest.approx(model.m33 - kappa_m)
+
+
+@pytest.mark.parametrize("bad", [(1.0,), (1.0, -0.1), (float("nan"), 1.0), (1.0, 2.0, 3.0)])
+def test_bad_second_moments_are_refused_naming_the_field(bad):
+    with pytest.raises(ConfigError, match="structure_second_moments_m2"):
+        StructureDims(3, 2.7, 0.45, bad)
+    with pytest.raises(ConfigError, match="follower.structure_second_moments_m2"):
+        second_moments_param(bad, "follower")
+    assert second_moments_param([], "follower") is None

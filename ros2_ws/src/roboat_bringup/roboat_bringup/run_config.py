@@ -120,7 +120,10 @@ def implied_params(plan: RunPlan, run_dir: Path) -> dict[str, dict[str, Any]]:
     dims = lay.dims(module)
     offsets = lay.offsets(module)
     common = {"module_params_file": o.module_params_file, "use_sim_time": plan.lockstep}
-    team = {"robots": lay.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m}
+    # Assumption 1, plus the structure's second moments: for a full rectangle they are what the
+    # rectangle implies; for any other layout (canal65) the followers' moment correction needs them
+    team = {"robots": lay.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
+            "structure_second_moments_m2": [round(v, 9) for v in lay.second_moments(module)]}
     layout_value = {"layout": o.layout or plan.scenario.layout} if (o.layout or o.robots is None) else {
         "layout": f"{lay.l}x{lay.w}"
     }
@@ -191,6 +194,8 @@ def leader_view_of_followers(follower: dict[str, Any]) -> dict[str, Any]:
         "follower_law": follower["law"],
         "follower_convergence_gain": follower["convergence_gain"],
         "follower_moment_correction": follower["structure_model"] == "paper" and follower["moment_correction"],
+        # the corrected team yaw the NMPC predicts is the one the followers' correction leaves
+        "structure_second_moments_m2": follower["structure_second_moments_m2"],
         "publish_oracle_wrench": baseline == "oracle",
     }
 

@@ -7,6 +7,7 @@
     robots: 3                       # [-] N, robots in the structure including the leader (Assumption 1)
     structure_length_m: 2.7         # [m] l*a, the structure's length along x (Assumption 1)
     structure_width_m: 0.45         # [m] w*b, the structure's width along y (Assumption 1)
+    structure_second_moments_m2: [] # [m^2] (sum rx^2, sum ry^2) of the module offsets about the centre of mass; [] = a full l x w rectangle's (Assumption 1); the orchestrator sets it from the layout
     law: "paper"                    # [-] paper: exact solution of the paper's law over each period; discrete: share update with convergence_gain
     convergence_gain: 1.0           # [-] law discrete: fraction of the way to S/N per period, in (0, 1]; 1 = deadbeat agreement
     structure_model: "paper"        # [-] followers' structure model: paper (eqs. Nmassmatrix, Ndrag) or modules (N x the module; exact with a composite plant)

@@ -61,6 +61,7 @@ class Scenario:
     convergence_gain: float = 1.0
     structure_model: str = "paper"  # the followers' model: "paper" | "modules"
     moment_correction: bool = False  # False: the paper's law verbatim (the node's default is True)
+    layout_moments: bool = False  # tell the followers the layout's second moments (as the orchestrator does)
     model_scale: float = 1.0  # alpha: followers' model / plant's model
     plant_model: str = "paper"  # "paper" | "composite"
     yaw_locked: bool = False  # hold r = r_dot = 0 (translation only)
@@ -114,6 +115,7 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
         "law": scenario.law, "convergence_gain": scenario.convergence_gain,
         "structure_model": scenario.structure_model, "moment_correction": scenario.moment_correction,
         "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
+        "structure_second_moments_m2": list(layout.second_moments(module)) if scenario.layout_moments else [],
     })
     followers = [FollowerController(config, module) for _ in range(layout.robots - 1)]
     leader_alloc = ThrustAllocator(module)

@@ -1,8 +1,9 @@
 """The follower node's parameters (declared from PARAM_SPECS) and its frozen, validated config.
 
 What a follower is told is Assumption 1 and the module's parameters: N (``robots``), l*a
-(``structure_length_m``), w*b (``structure_width_m``) and ``module_params_file``. Nothing about its
-own position or about the other robots.
+(``structure_length_m``), w*b (``structure_width_m``) and ``module_params_file``; optionally the
+structure's second moments (``structure_second_moments_m2``: one pair for the whole structure, for
+layouts that are not a full rectangle). Nothing about its own position or about the other robots.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from typing import Any, Mapping
 
 from roboat_model.allocation import PRIORITIES
 from roboat_model.errors import ConfigError
-from roboat_model.layout import StructureDims
+from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
 from roboat_model.paramspec import ParamSpec, resolve
 
 from roboat_follower.consensus import FOLLOWER_MODELS, LAWS, alpha_limit
@@ -26,6 +27,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("robots", 3, "N: robots in the structure, leader included (Assumption 1)", min=2, max=1000),
     ParamSpec("structure_length_m", 2.7, "l*a: the structure's length along x (Assumption 1)", "m", min=0.01),
     ParamSpec("structure_width_m", 0.45, "w*b: the structure's width along y (Assumption 1)", "m", min=0.01),
+    ParamSpec("structure_second_moments_m2", [], SECOND_MOMENTS_DOC, "m^2", item=float),
     ParamSpec("law", "paper", "paper: exact solution of the paper's law over each period; "
               "discrete: share update with convergence_gain per period", choices=LAWS),
     ParamSpec("convergence_gain", 1.0, "law 'discrete': fraction of the way to S/N per period "
@@ -58,6 +60,7 @@ class FollowerConfig:
     robots: int
     structure_length_m: float
     structure_width_m: float
+    structure_second_moments_m2: tuple[float, float] | None
     law: str
     convergence_gain: float
     structure_model: str
@@ -75,7 +78,8 @@ class FollowerConfig:
 
     @property
     def dims(self) -> StructureDims:
-        return StructureDims(self.robots, self.structure_length_m, self.structure_width_m)
+        return StructureDims(self.robots, self.structure_length_m, self.structure_width_m,
+                             self.structure_second_moments_m2)
 
     @property
     def model_stable(self) -> bool:
@@ -92,4 +96,5 @@ def follower_config(values: Mapping[str, Any]) -> FollowerConfig:
         raise ConfigError(f"{OWNER}.decay_time_s", f"must be > 0 s, got {v['decay_time_s']:g}")
     if v["estimate_timeout_s"] <= 0.0:
         raise ConfigError(f"{OWNER}.estimate_timeout_s", f"must be > 0 s, got {v['estimate_timeout_s']:g}")
+    v["structure_second_moments_m2"] = second_moments_param(v["structure_second_moments_m2"], OWNER)
     return FollowerConfig(**{k: v[k] for k in FollowerConfig.__dataclass_fields__})

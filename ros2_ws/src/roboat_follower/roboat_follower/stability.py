@@ -23,6 +23,7 @@ up exactly and the team is stable (``bench.py`` lists the radii).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -58,11 +59,16 @@ def closed_loop_map(
     alpha: float = 1.0,
     period_s: float = 0.1,
     moment_correction: bool = False,
+    layout_moments: bool = False,
 ) -> np.ndarray:
-    """The linear one-period map x[k] -> x[k+1] described in the module docstring."""
+    """The linear one-period map x[k] -> x[k+1] described in the module docstring.
+    ``layout_moments``: the followers know the layout's second moments (else the rectangle's)."""
     n = layout.robots
     plant = plant_structure_model(module, layout, plant_model)
-    follower = follower_structure_model(module, layout.dims(module), follower_model, alpha, moment_correction)
+    dims = layout.dims(module)
+    if layout_moments:
+        dims = replace(dims, second_moments_m2=layout.second_moments(module))
+    follower = follower_structure_model(module, dims, follower_model, alpha, moment_correction)
     g = share_gain(law, n, period_s, period_s, convergence_gain)
     m_p, d_p = mass_matrix(plant), damping_matrix(plant)
     m_inv = np.linalg.inv(m_p)

@@ -8,6 +8,7 @@
     robots: 3                       # [-] N, robots in the structure (Assumption 1)
     structure_length_m: 2.7         # [m] l*a, the structure's length along x
     structure_width_m: 0.45         # [m] w*b, the structure's width along y
+    structure_second_moments_m2: [] # [m^2] (sum rx^2, sum ry^2) of the module offsets about the centre of mass; [] = a full l x w rectangle's (Assumption 1); the orchestrator sets it from the layout
     leader_offset_x_m: 0.0          # [m] r_1.x, leader module centre minus the centre of mass (body x)
     leader_offset_y_m: 0.0          # [m] r_1.y, the same along body y
     horizon_s: 4.0                  # [s] prediction horizon, a whole number of control periods (40 at 10 Hz)

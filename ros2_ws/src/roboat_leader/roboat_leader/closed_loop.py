@@ -33,7 +33,6 @@ from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.leader_core import LeaderCommand, LeaderController
 from roboat_model.integrators import ConvergenceError, gauss_legendre2_step, linear_decay_step
 from roboat_model.kinematics import local_velocity, module_pose
-from roboat_model.layout import StructureDims
 from roboat_model.params import ModuleParams
 from roboat_model.structure import paper_structure_model
 from roboat_model.trajectory import Trajectory
@@ -163,7 +162,7 @@ def run_closed_loop(
         q0 = np.r_[traj.eta[0], np.zeros(3)]
     # the simulated structure, and the model its followers (sensing at the centre of mass) know: the
     # paper's, whatever the leader itself predicts with (e.g. the moment-corrected team yaw)
-    truth = paper_structure_model(module, StructureDims(cfg.robots, cfg.structure_length_m, cfg.structure_width_m))
+    truth = paper_structure_model(module, cfg.dims)
     sim = SimulatedTeam(plant_model or truth, truth, module, cfg.robots, team, cfg.period_s, q0,
                         follower_gain, leader_offset=tuple(cfg.leader_offset))
     steps = int(round((duration_s if duration_s is not None else traj.duration_s + 5.0) * cfg.control_rate_hz))

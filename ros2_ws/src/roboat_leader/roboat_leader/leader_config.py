@@ -14,6 +14,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from roboat_model.errors import ConfigError
+from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
 from roboat_model.paramspec import ParamSpec, resolve
 
 OWNER = "leader"
@@ -35,6 +36,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               min=1e-3),
     ParamSpec("structure_width_m", 0.45, "w*b, the structure's width along its y axis (Assumption 1)", "m",
               min=1e-3),
+    ParamSpec("structure_second_moments_m2", [], SECOND_MOMENTS_DOC, "m^2", item=float),
     ParamSpec("leader_offset_x_m", 0.0, "r_1.x: leader module centre minus the structure's centre of mass, "
               "body x (the orchestrator sets it from the layout)", "m"),
     ParamSpec("leader_offset_y_m", 0.0, "r_1.y: the same along body y", "m"),
@@ -95,6 +97,7 @@ class LeaderConfig:
     robots: int
     structure_length_m: float
     structure_width_m: float
+    structure_second_moments_m2: tuple[float, float] | None
     leader_offset_x_m: float
     leader_offset_y_m: float
     horizon_s: float
@@ -120,6 +123,11 @@ class LeaderConfig:
     publish_oracle_wrench: bool
     path_every_n: int
     diagnostics_rate_hz: float
+
+    @property
+    def dims(self) -> StructureDims:
+        return StructureDims(self.robots, self.structure_length_m, self.structure_width_m,
+                             self.structure_second_moments_m2)
 
     @property
     def period_s(self) -> float:
@@ -164,6 +172,7 @@ def _weights(values: Mapping[str, Any], name: str, size: int, positive: bool) ->
 def leader_config(values: Mapping[str, Any]) -> LeaderConfig:
     """Defaults overlaid with ``values``, each checked; raises ConfigError("leader.<field>: ...")."""
     v = resolve(PARAM_SPECS, values, OWNER)
+    v["structure_second_moments_m2"] = second_moments_param(v["structure_second_moments_m2"], OWNER)
     v["q_m_diag"] = _weights(v, "q_m_diag", 6, positive=False)
     v["q_nm_diag"] = _weights(v, "q_nm_diag", 6, positive=False)
     # R > 0 keeps every QP strictly convex (the Gauss-Newton Hessian is then positive definite).

@@ -34,7 +34,6 @@ from roboat_leader.ocp import OcpSpec
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
-from roboat_model.layout import StructureDims
 from roboat_model.params import ModuleParams
 from roboat_model.structure import moment_corrected_model, paper_structure_model
 from roboat_model.trajectory import Trajectory
@@ -68,7 +67,7 @@ class LeaderController:
     def __init__(self, cfg: LeaderConfig, module: ModuleParams) -> None:
         self.cfg = cfg
         self.module = module
-        dims = StructureDims(cfg.robots, cfg.structure_length_m, cfg.structure_width_m)
+        dims = cfg.dims
         self.model: Dof3Model = paper_structure_model(module, dims)
         if cfg.team_model == "consensus" and cfg.follower_moment_correction:
             # the yaw dynamics of a team whose followers sense omega x r_i and correct for its moment

@@ -15,6 +15,8 @@ the leader in the middle (rounded to the front and to port).
 
 from __future__ import annotations
 
+import math
+
 import re
 from collections import deque
 from dataclasses import dataclass
@@ -31,19 +33,46 @@ Cell = tuple[int, int]
 
 @dataclass(frozen=True)
 class StructureDims:
-    """What every robot knows of the structure (paper Assumption 1)."""
+    """What every robot knows of the structure (paper Assumption 1), and optionally its second
+    moments: (sum rx^2, sum ry^2) of the module offsets about the centre of mass [m^2]. None means
+    those of a full l x w rectangle, which Assumption 1 implies; a structure that is not one (the
+    paper's 65 = 8 x 8 + 1) can be described better by the two numbers. They are one pair for the
+    whole structure, the same for every robot, and say nothing about where any robot sits."""
 
     robots: int  # N
     length_m: float  # l * a
     width_m: float  # w * b
+    second_moments_m2: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
+        if self.second_moments_m2 is not None:
+            moments = tuple(float(v) for v in self.second_moments_m2)
+            if len(moments) != 2 or not all(math.isfinite(v) and v >= 0.0 for v in moments):
+                raise ConfigError("team.structure_second_moments_m2",
+                                  f"must be two finite values >= 0 (sum rx^2, sum ry^2), got {self.second_moments_m2!r}")
+            object.__setattr__(self, "second_moments_m2", moments)
         if isinstance(self.robots, bool) or not isinstance(self.robots, int) or self.robots < 1:
             raise ConfigError("team.robots", f"must be an integer >= 1, got {self.robots!r}")
         if not (self.length_m > 0.0):
             raise ConfigError("team.length_m", f"must be > 0, got {self.length_m!r}")
         if not (self.width_m > 0.0):
             raise ConfigError("team.width_m", f"must be > 0, got {self.width_m!r}")
+
+
+SECOND_MOMENTS_DOC = ("the structure's (sum rx^2, sum ry^2) of the module offsets about its centre of mass, "
+                      "one pair for the whole structure (the orchestrator sets it from the layout); "
+                      "empty = a full l x w rectangle's, from Assumption 1")
+
+
+def second_moments_param(value: Sequence[float], owner: str) -> tuple[float, float] | None:
+    """The ``structure_second_moments_m2`` parameter: [] -> None, else two values >= 0."""
+    values = tuple(float(v) for v in value)
+    if not values:
+        return None
+    if len(values) != 2 or not all(math.isfinite(v) and v >= 0.0 for v in values):
+        raise ConfigError(f"{owner}.structure_second_moments_m2",
+                          f"must be empty or two finite values >= 0 (sum rx^2, sum ry^2), got {list(value)!r}")
+    return values  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -74,6 +103,11 @@ class Layout:
         """Assumption 1. For a non-rectangular layout (the paper's 65 = 8 x 8 + 1) l*w > N and the
         robots know the bounding box: l = 9 rows, w = 8 columns, N = 65."""
         return StructureDims(self.robots, self.l * module.length_a_m, self.w * module.width_b_m)
+
+    def second_moments(self, module: ModuleParams) -> tuple[float, float]:
+        """(sum rx^2, sum ry^2) of the offsets [m^2]: what StructureDims.second_moments_m2 holds."""
+        r = self.offsets(module)
+        return float(np.sum(r[:, 0] ** 2)), float(np.sum(r[:, 1] ** 2))
 
     def offsets(self, module: ModuleParams) -> np.ndarray:
         """r_i (N x 2, metres, body axes): module centre minus the structure's centre of mass.

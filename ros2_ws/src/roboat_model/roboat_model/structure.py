@@ -64,10 +64,8 @@ def composite_structure_model(module: ModuleParams, layout: Layout) -> Dof3Model
         M33 = N m33 + m11 sum ry^2 + m22 sum rx^2,   D33 = N N_omega + X_u sum ry^2 + Y_v sum rx^2.
     """
     one = module_model(module)
-    r = layout.offsets(module)
     n = float(layout.robots)
-    sx2 = float(np.sum(r[:, 0] ** 2))
-    sy2 = float(np.sum(r[:, 1] ** 2))
+    sx2, sy2 = layout.second_moments(module)
     return Dof3Model(
         m11=n * one.m11,
         m22=n * one.m22,
@@ -102,8 +100,10 @@ MOMENT_CORRECTION_FLOOR = 0.02
 
 
 def layout_second_moments(module: ModuleParams, dims: StructureDims) -> tuple[float, float]:
-    """(sum rx^2, sum ry^2) of a full l x w rectangle of modules, from Assumption 1 alone:
-    N (L^2 - a^2) / 12 and N (W^2 - b^2) / 12 (the variance of l equally spaced cells)."""
+    """(sum rx^2, sum ry^2): those ``dims`` gives, else a full l x w rectangle's, from Assumption 1
+    alone: N (L^2 - a^2) / 12 and N (W^2 - b^2) / 12 (the variance of l equally spaced cells)."""
+    if dims.second_moments_m2 is not None:
+        return dims.second_moments_m2
     n = float(dims.robots)
     a, b = module.length_a_m, module.width_b_m
     return n * max(dims.length_m**2 - a * a, 0.0) / 12.0, n * max(dims.width_m**2 - b * b, 0.0) / 12.0
