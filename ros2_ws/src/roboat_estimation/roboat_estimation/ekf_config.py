@@ -15,14 +15,15 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from roboat_model.errors import ConfigError
+from roboat_model import paper_noise
 from roboat_model.paramspec import ParamSpec, resolve
 
 OWNER = "ekf"
 COVARIANCE_SOURCES = ("message", "config")
 SENSOR_QOS = ("reliable", "best_effort")
 
-_VELOCITY_STD = 0.1
-_ACCEL_STD = 0.03
+_VELOCITY_STD = paper_noise.VELOCITY_STD
+_ACCEL_STD = paper_noise.ACCEL_STD_MPS2
 
 PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("control_rate_hz", 10.0, "rate of ekf/odom and ekf/accel; boundaries are k * 1/rate", "Hz",
@@ -33,8 +34,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "*_std_* parameters below (for drivers whose covariances are bogus)", choices=COVARIANCE_SOURCES),
     ParamSpec("use_odom_twist", True, "fuse the odometry's twist (u, v, r) as well as its pose"),
     # Measurement noise (used when covariance_source = config).
-    ParamSpec("odom_position_std_m", 0.02, "odometry position noise (x, y), 1 sigma", "m", min=1e-6),
-    ParamSpec("odom_yaw_std_rad", 0.01, "odometry heading noise, 1 sigma", "rad", min=1e-6),
+    ParamSpec("odom_position_std_m", paper_noise.NDT_POSITION_STD_M, "odometry position noise (x, y), 1 sigma", "m", min=1e-6),
+    ParamSpec("odom_yaw_std_rad", paper_noise.NDT_YAW_STD_RAD, "odometry heading noise, 1 sigma", "rad", min=1e-6),
     ParamSpec("odom_linear_velocity_std_mps", _VELOCITY_STD, "odometry twist noise (u, v), 1 sigma", "m/s",
               min=1e-6),
     ParamSpec("odom_yaw_rate_std_radps", _VELOCITY_STD, "odometry twist noise (r), 1 sigma", "rad/s", min=1e-6),

@@ -18,13 +18,12 @@ publishes the period's samples).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from roboat_model import kinematics
+from roboat_model import kinematics, paper_noise
 from roboat_model.integrators import rk4_step
 from roboat_model.layout import parse_layout
 from roboat_model.params import ModuleParams, load_module_params
@@ -42,19 +41,20 @@ if TYPE_CHECKING:  # fusion imports nothing from here; only the type names are n
 class SensorNoise:
     """Standard deviations (1 sigma); defaults = the plant's ``paper`` preset."""
 
-    odom_position_std_m: float = 0.02
-    odom_yaw_std_rad: float = 0.01
-    odom_linear_velocity_std_mps: float = 0.1
-    odom_yaw_rate_std_radps: float = 0.1
-    imu_yaw_rate_std_radps: float = 0.1
-    imu_accel_std_mps2: float = 0.03
+    odom_position_std_m: float = paper_noise.NDT_POSITION_STD_M
+    odom_yaw_std_rad: float = paper_noise.NDT_YAW_STD_RAD
+    odom_linear_velocity_std_mps: float = paper_noise.VELOCITY_STD
+    odom_yaw_rate_std_radps: float = paper_noise.VELOCITY_STD
+    imu_yaw_rate_std_radps: float = paper_noise.VELOCITY_STD
+    imu_accel_std_mps2: float = paper_noise.ACCEL_STD_MPS2
 
 
 PAPER_NOISE = SensorNoise()  # the paper's N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
 # ... read as covariances (the plant's "paper_covariance" preset)
 PAPER_COVARIANCE_NOISE = SensorNoise(
-    odom_linear_velocity_std_mps=math.sqrt(0.1), odom_yaw_rate_std_radps=math.sqrt(0.1),
-    imu_yaw_rate_std_radps=math.sqrt(0.1), imu_accel_std_mps2=math.sqrt(0.03),
+    odom_linear_velocity_std_mps=paper_noise.VELOCITY_COVARIANCE_STD,
+    odom_yaw_rate_std_radps=paper_noise.VELOCITY_COVARIANCE_STD,
+    imu_yaw_rate_std_radps=paper_noise.VELOCITY_COVARIANCE_STD, imu_accel_std_mps2=paper_noise.ACCEL_COVARIANCE_STD_MPS2,
 )
 
 

@@ -33,12 +33,12 @@ out-of-plane axes (z, roll, pitch; gyro x/y, accelerometer z) carry ``UNOBSERVED
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields, replace
 from typing import Any, Mapping
 
 import numpy as np
 
+from roboat_model import paper_noise
 from roboat_model.errors import ConfigError, as_non_negative
 
 VARIANCE_FLOOR = 1e-9
@@ -84,8 +84,8 @@ class NoiseSpec:
 
 def _paper(velocity_std: float, accel_std: float) -> NoiseSpec:
     return NoiseSpec(
-        odom_position_std_m=0.02,
-        odom_yaw_std_rad=0.01,
+        odom_position_std_m=paper_noise.NDT_POSITION_STD_M,
+        odom_yaw_std_rad=paper_noise.NDT_YAW_STD_RAD,
         odom_linear_velocity_std_mps=velocity_std,
         odom_yaw_rate_std_radps=velocity_std,
         imu_yaw_rate_std_radps=velocity_std,
@@ -96,8 +96,8 @@ def _paper(velocity_std: float, accel_std: float) -> NoiseSpec:
 
 
 NOISE_PRESETS: dict[str, NoiseSpec] = {
-    "paper": _paper(0.1, 0.03),  # N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
-    "paper_covariance": _paper(math.sqrt(0.1), math.sqrt(0.03)),  # ... read as covariances
+    "paper": _paper(paper_noise.VELOCITY_STD, paper_noise.ACCEL_STD_MPS2),  # read as standard deviations
+    "paper_covariance": _paper(paper_noise.VELOCITY_COVARIANCE_STD, paper_noise.ACCEL_COVARIANCE_STD_MPS2),
     "none": NoiseSpec(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
 }
 
