@@ -16,7 +16,8 @@ from sensor_msgs.msg import Imu
 from roboat_model.errors import ConfigError
 from roboat_model.ros.qos import qos_profile
 from roboat_estimation.ekf_node import EkfNode
-from roboat_estimation.ros.messages import imu_sample_msg, odometry_sample_msg, stamp_ns, to_time
+from roboat_estimation.ros.messages import imu_sample_msg, odometry_sample_msg
+from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
 from roboat_estimation.simdata import ImuSample, SimSpec, arrivals, simulate
 
 T = 100_000_000
@@ -46,10 +47,10 @@ class Player:
             self.odom.publish(odometry_sample_msg(sample, FRAME))
 
     def tick(self, t_ns):
-        self.clock.publish(Clock(clock=to_time(t_ns)))
+        self.clock.publish(Clock(clock=ns_to_stamp(t_ns)))
 
     def stamps(self):
-        return [stamp_ns(m.header.stamp) for m in self.estimates]
+        return [stamp_to_ns(m.header.stamp) for m in self.estimates]
 
     def status(self, concern):
         for array in reversed(self.diagnostics):
@@ -94,7 +95,7 @@ def test_ekf_node_publishes_at_boundaries_once_both_sensors_reached_them(ros):
     stamps = player.stamps()
     assert stamps == [k * T for k in range(31)]  # exactly the boundaries, in order, each once
     assert ros.spin_until(lambda: len(player.accels) == 31, timeout_s=5.0)
-    assert [stamp_ns(m.header.stamp) for m in player.accels] == stamps
+    assert [stamp_to_ns(m.header.stamp) for m in player.accels] == stamps
 
     last, accel = player.estimates[-1], player.accels[-1]
     assert last.header.frame_id == "map" and last.child_frame_id == FRAME

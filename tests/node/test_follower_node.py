@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 
 from roboat_model.ros.qos import qos_profile
 from roboat_follower.follower_node import FollowerNode
-from roboat_follower.ros.messages import stamp_ns, to_time
+from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
 
 T_NS = 100_000_000
 TEAM = {"robots": 3, "structure_length_m": 2.7, "structure_width_m": 0.45}
@@ -42,10 +42,10 @@ class Harness:
 
     def estimate(self, k: int, u_dot: float = 0.2, accel_first: bool = False) -> None:
         odom = Odometry()
-        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = to_time(self.t0 + k * T_NS), "map", "r2/base_link"
+        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = ns_to_stamp(self.t0 + k * T_NS), "map", "r2/base_link"
         odom.twist.twist.linear.x = 0.1
         acc = AccelWithCovarianceStamped()
-        acc.header.stamp, acc.header.frame_id = to_time(self.t0 + k * T_NS), "r2/base_link"
+        acc.header.stamp, acc.header.frame_id = ns_to_stamp(self.t0 + k * T_NS), "r2/base_link"
         acc.accel.accel.linear.x = u_dot
         for pub, msg in ((self.accel, acc), (self.odom, odom)) if accel_first else ((self.odom, odom), (self.accel, acc)):
             pub.publish(msg)
@@ -60,8 +60,8 @@ def test_one_command_per_estimate_stamp_exactly_stamped(ros):
     h.estimate(8, u_dot=math.nan)  # a NaN estimate is answered too (decaying)
     assert ros.spin_until(lambda: len(h.commands) >= 9 and len(h.wrenches) >= 9, 10.0)
     ros.spin_for(0.3)
-    assert [stamp_ns(c.header.stamp) for c in h.commands] == [h.t0 + k * T_NS for k in range(9)]
-    assert [stamp_ns(w.header.stamp) for w in h.wrenches] == [h.t0 + k * T_NS for k in range(9)]
+    assert [stamp_to_ns(c.header.stamp) for c in h.commands] == [h.t0 + k * T_NS for k in range(9)]
+    assert [stamp_to_ns(w.header.stamp) for w in h.wrenches] == [h.t0 + k * T_NS for k in range(9)]
     for cmd in h.commands:
         assert list(cmd.name) == ["left", "right", "anterior", "rear"] and cmd.header.frame_id == "r2/base_link"
         assert all(math.isfinite(f) and abs(f) <= 6.0 for f in cmd.effort)
@@ -82,7 +82,7 @@ def test_watchdog_keeps_decaying_when_estimates_stop_and_diagnostics_say_so(ros)
         h.estimate(k, u_dot=0.5)
     assert ros.spin_until(lambda: len(h.wrenches) >= 5, 5.0)
     assert ros.spin_until(lambda: len(h.wrenches) >= 10, 5.0)  # nothing more sent: the watchdog commands
-    stamps = [stamp_ns(w.header.stamp) for w in h.wrenches]
+    stamps = [stamp_to_ns(w.header.stamp) for w in h.wrenches]
     assert stamps == sorted(set(stamps)) and stamps[5] - stamps[4] > 0.3e9  # one per stamp, after the timeout
     surge = [w.wrench.force.x for w in h.wrenches]
     assert all(b < a for a, b in zip(surge[4:], surge[5:]))
@@ -115,7 +115,7 @@ def test_oracle_baseline_subscribes_the_leaders_wrench_and_applies_it(ros):
         h.estimate(k)  # the estimates first: the command waits for the leader's wrench of that stamp
         ros.spin_for(0.1)
         msg = WrenchStamped()
-        msg.header.stamp = to_time(h.t0 + k * T_NS)
+        msg.header.stamp = ns_to_stamp(h.t0 + k * T_NS)
         msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z = wrench
         h.oracle.publish(msg)
         assert ros.spin_until(lambda: len(h.wrenches) > k, 5.0)
@@ -125,5 +125,5 @@ def test_oracle_baseline_subscribes_the_leaders_wrench_and_applies_it(ros):
     assert ros.spin_until(lambda: len(h.wrenches) > 2, 5.0)
     got = h.wrenches[2].wrench
     np.testing.assert_allclose([got.force.x, got.force.y, got.torque.z], [2.0, -1.0, 0.25], atol=1e-9)
-    assert stamp_ns(h.wrenches[2].header.stamp) == h.t0 + 2 * T_NS
+    assert stamp_to_ns(h.wrenches[2].header.stamp) == h.t0 + 2 * T_NS
     assert follower.controller.counts["oracle"] == 3 and follower.matcher.counts["late"] == 1

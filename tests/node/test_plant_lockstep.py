@@ -18,6 +18,9 @@ from test_plant_support import T_NS, command, run_lockstep, stamp_of
 
 MODULE = load_module_params()
 G = 9.80665
+# Wall wait before the plant steps without a command. The tests count timeouts they cause on
+# purpose; on a loaded machine a 50 ms wait also timed out on late but good commands (8 for 5).
+LOAD_SAFE_TIMEOUT_S = 0.3
 
 
 def offsets(layout: str) -> np.ndarray:
@@ -176,7 +179,7 @@ def test_nan_and_malformed_commands_are_rejected_counted_and_the_last_valid_comm
             return bad[t // T_NS]
         return [1.0, 1.0, 0.5, 0.5]
 
-    run = run_lockstep(ros, {"layout": "series3", "noise_preset": "none", "lockstep_timeout_s": 0.05}, policy,
+    run = run_lockstep(ros, {"layout": "series3", "noise_preset": "none", "lockstep_timeout_s": LOAD_SAFE_TIMEOUT_S}, policy,
                        robots=3, duration_s=1.5, diagnostics=True)
     applied = applied_by_period(run, 2)
     for period in range(15):
@@ -197,7 +200,7 @@ def test_the_watchdog_zeroes_a_silent_robot_after_command_timeout(ros):
         return [1.0, 1.0, 0.0, 0.0]
 
     run = run_lockstep(
-        ros, {"layout": "series3", "noise_preset": "none", "lockstep_timeout_s": 0.05, "command_timeout_s": 0.5},
+        ros, {"layout": "series3", "noise_preset": "none", "lockstep_timeout_s": LOAD_SAFE_TIMEOUT_S, "command_timeout_s": 0.5},
         policy, robots=3, duration_s=2.5, diagnostics=True,
     )
     applied = applied_by_period(run, 3)

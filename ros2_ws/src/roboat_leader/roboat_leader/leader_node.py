@@ -26,6 +26,7 @@ from roboat_model.errors import ConfigError
 from roboat_model.params import load_module_params
 from roboat_model.rejects import RejectCounter
 from roboat_model.run_stats import write_stats
+from roboat_model.ros.convert import stamp_to_ns
 from roboat_model.ros.node import ContractNode
 from roboat_model.ros.runner import main_single
 from roboat_model.ros.trajectory_msg import trajectory_from_msg, trajectory_to_msg
@@ -70,7 +71,7 @@ class LeaderNode(ContractNode):
         eta, nu, problem = msgs.odometry_planar(msg)
         if problem:
             self._reject("ekf/odom", problem)  # the core still holds and commands this period
-        stamp = msgs.stamp_ns(msg.header.stamp)
+        stamp = stamp_to_ns(msg.header.stamp)
         if self._file_reference is not None:  # reference_start_s < 0: it starts now
             self._start_file_reference(stamp * 1e-9)
         cmd = self.core.step(stamp, eta, nu, self.get_clock().now().nanoseconds * 1e-9)

@@ -35,7 +35,7 @@ from std_srvs.srv import Trigger
 from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
 from roboat_model.rejects import RejectCounter
-from roboat_model.ros.convert import stamp_to_ns
+from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
 from roboat_model.ros.node import ContractNode
 from roboat_model.ros.runner import main_single
 
@@ -245,7 +245,7 @@ class PlantNode(ContractNode):
         s.lockstep_timeouts_reported = s.lockstep_timeouts
         self._last_report, self._step_s = (wall, sim), []
         array = DiagnosticArray()
-        array.header.stamp = msgs.stamp(self._now_ns())
+        array.header.stamp = ns_to_stamp(self._now_ns())
         fqn = self.get_fully_qualified_name()
         array.status = [msgs.diagnostic_status(f"{fqn}: {r.concern}", r.hardware_id, _LEVELS[r.level], r.message,
                                                r.values) for r in reports]

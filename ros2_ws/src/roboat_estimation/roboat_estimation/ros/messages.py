@@ -29,11 +29,6 @@ from roboat_estimation.simdata import ImuSample, OdomSample
 _LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
 
 
-# the shared conversions (roboat_model.ros.convert), under this module's names
-stamp_ns = stamp_to_ns
-to_time = ns_to_stamp
-
-
 def imu_from_msg(msg: Imu, config: EkfConfig) -> Measurement:
     """Gyro z and planar specific force; raises InvalidMeasurement."""
     gyro_cov = msg.angular_velocity_covariance
@@ -41,7 +36,7 @@ def imu_from_msg(msg: Imu, config: EkfConfig) -> Measurement:
     if config.use_message_covariance and (gyro_cov[0] == -1.0 or accel_cov[0, 0] == -1.0):
         raise InvalidMeasurement("imu covariance: -1 marks the value as not provided")
     return imu_measurement(
-        stamp_ns(msg.header.stamp), msg.angular_velocity.z,
+        stamp_to_ns(msg.header.stamp), msg.angular_velocity.z,
         np.array([msg.linear_acceleration.x, msg.linear_acceleration.y]),
         float(gyro_cov[8]), accel_cov[0:2, 0:2], config,
     )
@@ -53,14 +48,14 @@ def odometry_from_msg(msg: Odometry, config: EkfConfig) -> Measurement:
     if not np.all(np.isfinite([q.x, q.y, q.z, q.w])) or not quaternion_is_planar_unit(q):
         raise InvalidMeasurement("odometry orientation: not a finite unit quaternion")
     return odometry_measurement(
-        stamp_ns(msg.header.stamp), pose_to_eta(msg.pose.pose), twist_to_nu(msg.twist.twist),
+        stamp_to_ns(msg.header.stamp), pose_to_eta(msg.pose.pose), twist_to_nu(msg.twist.twist),
         planar_cov(msg.pose.covariance), planar_cov(msg.twist.covariance), config,
     )
 
 
 def odometry_msg(est: Estimate, child_frame: str) -> Odometry:
     msg = Odometry()
-    msg.header.stamp = to_time(est.stamp_ns)
+    msg.header.stamp = ns_to_stamp(est.stamp_ns)
     msg.header.frame_id = WORLD_FRAME
     msg.child_frame_id = child_frame
     set_pose(msg.pose.pose, est.x[0:3])
@@ -73,7 +68,7 @@ def odometry_msg(est: Estimate, child_frame: str) -> Odometry:
 def accel_msg(est: Estimate, frame: str) -> AccelWithCovarianceStamped:
     """u_dot, v_dot, r_dot: the rates of the body velocity components (not the specific force)."""
     msg = AccelWithCovarianceStamped()
-    msg.header.stamp = to_time(est.stamp_ns)
+    msg.header.stamp = ns_to_stamp(est.stamp_ns)
     msg.header.frame_id = frame
     accel = msg.accel.accel
     accel.linear.x, accel.linear.y, accel.angular.z = (float(v) for v in est.x[6:9])
@@ -95,7 +90,7 @@ def diagnostics_msg(statuses: list[Status], node_name: str, hardware_id: str, no
 # ---- the other direction, for tests and replays of simulated data ---------------------------------
 def imu_sample_msg(sample: ImuSample, frame: str) -> Imu:
     msg = Imu()
-    msg.header.stamp = to_time(sample.stamp_ns)
+    msg.header.stamp = ns_to_stamp(sample.stamp_ns)
     msg.header.frame_id = frame
     msg.orientation_covariance[0] = -1.0
     msg.angular_velocity.z = float(sample.yaw_rate)
@@ -110,7 +105,7 @@ def imu_sample_msg(sample: ImuSample, frame: str) -> Imu:
 
 def odometry_sample_msg(sample: OdomSample, child_frame: str) -> Odometry:
     msg = Odometry()
-    msg.header.stamp = to_time(sample.stamp_ns)
+    msg.header.stamp = ns_to_stamp(sample.stamp_ns)
     msg.header.frame_id = WORLD_FRAME
     msg.child_frame_id = child_frame
     set_pose(msg.pose.pose, sample.eta)

@@ -24,11 +24,6 @@ class Reading:
     reason: str = ""
 
 
-# the shared conversions (roboat_model.ros.convert), under this module's names
-stamp_ns = stamp_to_ns
-to_time = ns_to_stamp
-
-
 def _checked(ns: int, value: np.ndarray, frame: str, expected_frame: str, what: str) -> Reading:
     if expected_frame and frame != expected_frame:
         return Reading(ns, None, f"{what} frame {frame!r}, expected {expected_frame!r}")
@@ -41,20 +36,20 @@ def odom_velocity(msg: Odometry, expected_frame: str) -> Reading:
     """nu_i = [u, v, r] of ekf/odom's twist (body frame ``child_frame_id``)."""
     t = msg.twist.twist
     nu = np.array([t.linear.x, t.linear.y, t.angular.z], dtype=float)
-    return _checked(stamp_ns(msg.header.stamp), nu, msg.child_frame_id, expected_frame, "ekf/odom twist")
+    return _checked(stamp_to_ns(msg.header.stamp), nu, msg.child_frame_id, expected_frame, "ekf/odom twist")
 
 
 def accel_rate(msg: AccelWithCovarianceStamped, expected_frame: str) -> Reading:
     """nu_dot_i = [u_dot, v_dot, r_dot] of ekf/accel (rates of the body velocity components)."""
     a = msg.accel.accel
     rate = np.array([a.linear.x, a.linear.y, a.angular.z], dtype=float)
-    return _checked(stamp_ns(msg.header.stamp), rate, msg.header.frame_id, expected_frame, "ekf/accel")
+    return _checked(stamp_to_ns(msg.header.stamp), rate, msg.header.frame_id, expected_frame, "ekf/accel")
 
 
 def wrench_value(msg: WrenchStamped) -> Reading:
     w = msg.wrench
     value = np.array([w.force.x, w.force.y, w.torque.z], dtype=float)
-    return _checked(stamp_ns(msg.header.stamp), value, "", "", "leader wrench")
+    return _checked(stamp_to_ns(msg.header.stamp), value, "", "", "leader wrench")
 
 
 LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}
@@ -70,7 +65,7 @@ def status(name: str, hardware_id: str, level: str, message: str, values: dict[s
 
 def diagnostic_array(ns: int, statuses: list[DiagnosticStatus]) -> DiagnosticArray:
     msg = DiagnosticArray()
-    msg.header.stamp = to_time(ns)
+    msg.header.stamp = ns_to_stamp(ns)
     msg.status = statuses
     return msg
 

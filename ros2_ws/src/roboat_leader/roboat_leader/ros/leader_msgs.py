@@ -12,15 +12,10 @@ from roboat_leader.leader_core import LeaderCommand
 from roboat_leader.leader_diagnostics import ERROR, OK, WARN, Status
 from roboat_model.contract import WORLD_FRAME
 from roboat_model.ros.convert import (
-    ns_to_stamp, pose_to_eta, quaternion_is_planar_unit, set_pose, stamp_to_ns, thrust_command_msg, twist_to_nu, wrench_msg,
+    ns_to_stamp, pose_to_eta, quaternion_is_planar_unit, set_pose, thrust_command_msg, twist_to_nu, wrench_msg,
 )
 
 _LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
-
-
-# the shared conversions (roboat_model.ros.convert), under this module's names
-stamp_ns = stamp_to_ns
-stamp_msg = ns_to_stamp
 
 
 def odometry_planar(msg: Odometry) -> tuple[np.ndarray, np.ndarray, str]:
@@ -48,12 +43,12 @@ def wrench(cmd: LeaderCommand, frame: str) -> WrenchStamped:
 def predicted_path(cmd: LeaderCommand, period_ns: int) -> Path:
     """The plan's centre-of-mass poses, stamped t_k + j T (empty on hold)."""
     msg = Path()
-    msg.header.stamp = stamp_msg(cmd.stamp_ns)
+    msg.header.stamp = ns_to_stamp(cmd.stamp_ns)
     msg.header.frame_id = WORLD_FRAME
     poses = []
     for j, eta in enumerate(cmd.path):
         pose = PoseStamped()
-        pose.header.stamp = stamp_msg(cmd.stamp_ns + j * period_ns)
+        pose.header.stamp = ns_to_stamp(cmd.stamp_ns + j * period_ns)
         pose.header.frame_id = WORLD_FRAME
         set_pose(pose.pose, eta)
         poses.append(pose)

@@ -27,9 +27,6 @@ from roboat_sim.sensor_models import ImuSample, OdomSample
 STANDARD_GRAVITY = 9.80665  # [m/s^2] the accelerometer's z reads +g at rest (REP-145)
 
 
-stamp = ns_to_stamp  # the shared conversion (roboat_model.ros.convert)
-
-
 class SensorMessages:
     """One reusable Imu and Odometry message per robot."""
 
@@ -58,7 +55,7 @@ class SensorMessages:
 
     def imu_msg(self, i: int, sample: ImuSample) -> Imu:
         msg = self.imu[i]
-        msg.header.stamp = stamp(sample.t_ns)
+        msg.header.stamp = ns_to_stamp(sample.t_ns)
         msg.angular_velocity.z = float(sample.yaw_rate[i])
         msg.linear_acceleration.x = float(sample.specific_force[i, 0])
         msg.linear_acceleration.y = float(sample.specific_force[i, 1])
@@ -66,7 +63,7 @@ class SensorMessages:
 
     def odom_msg(self, i: int, sample: OdomSample) -> Odometry:
         msg = self.odom[i]
-        msg.header.stamp = stamp(sample.t_ns)
+        msg.header.stamp = ns_to_stamp(sample.t_ns)
         set_pose(msg.pose.pose, sample.pose[i])
         set_twist(msg.twist.twist, sample.twist[i])
         return msg
@@ -74,7 +71,7 @@ class SensorMessages:
 
 def structure_odom(truth: Truth) -> Odometry:
     msg = Odometry()
-    msg.header.stamp = stamp(truth.t_ns)
+    msg.header.stamp = ns_to_stamp(truth.t_ns)
     msg.header.frame_id = WORLD_FRAME
     msg.child_frame_id = STRUCTURE_FRAME
     set_pose(msg.pose.pose, truth.eta)
@@ -84,7 +81,7 @@ def structure_odom(truth: Truth) -> Odometry:
 
 def structure_accel(truth: Truth) -> AccelStamped:
     msg = AccelStamped()
-    msg.header.stamp = stamp(truth.t_ns)
+    msg.header.stamp = ns_to_stamp(truth.t_ns)
     msg.header.frame_id = STRUCTURE_FRAME
     msg.accel.linear.x, msg.accel.linear.y = float(truth.nu_dot[0]), float(truth.nu_dot[1])
     msg.accel.angular.z = float(truth.nu_dot[2])
@@ -93,7 +90,7 @@ def structure_accel(truth: Truth) -> AccelStamped:
 
 def module_poses(truth: Truth) -> PoseArray:
     msg = PoseArray()
-    msg.header.stamp = stamp(truth.t_ns)
+    msg.header.stamp = ns_to_stamp(truth.t_ns)
     msg.header.frame_id = WORLD_FRAME
     msg.poses = [set_pose(Pose(), row) for row in truth.module_poses]
     return msg
@@ -105,14 +102,14 @@ def applied_thrust_names(robots: int) -> list[str]:
 
 def applied_thrust(applied: AppliedThrust, names: list[str]) -> JointState:
     msg = JointState()
-    msg.header.stamp = stamp(applied.t_ns)
+    msg.header.stamp = ns_to_stamp(applied.t_ns)
     msg.name = names
     msg.effort = applied.efforts.reshape(-1).tolist()
     return msg
 
 
 def clock(t_ns: int) -> Clock:
-    return Clock(clock=stamp(t_ns))
+    return Clock(clock=ns_to_stamp(t_ns))
 
 
 def diagnostic_status(
