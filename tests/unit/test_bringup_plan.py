@@ -34,6 +34,10 @@ def test_layout_from_the_command_line():
 def test_set_overrides_are_parsed_and_checked():
     assert parse_set("follower.law=discrete") == ("follower", "law", "discrete")
     assert parse_set("plant.imu_rate_hz=20") == ("plant", "imu_rate_hz", 20)
+    # YAML 1.1 would leave these strings; on a command line they are numbers
+    assert parse_set("ekf.jerk_psd_yaw=1e-5") == ("ekf", "jerk_psd_yaw", 1e-5)
+    assert parse_set("leader.r_m_diag=[2E+1, 1e1, 3, .5e0]") == ("leader", "r_m_diag", [20.0, 10.0, 3, 0.5])
+    assert parse_set("follower.law=e5") == ("follower", "law", "e5")
     with pytest.raises(ConfigError, match="^set: unknown node type 'boat'"):
         parse_set("boat.speed=3")
     with pytest.raises(ConfigError, match="^set: expected TYPE.KEY=VALUE"):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -93,6 +94,9 @@ def robot_groups(robots: int, per_process: int | None) -> list[list[int]]:
     return [ids[i:i + per_process] for i in range(0, robots, per_process)]
 
 
+_FLOAT_LITERAL = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 def parse_set(entry: str) -> tuple[str, str, Any]:
     head, sep, raw = entry.partition("=")
     kind, dot, key = head.partition(".")
@@ -104,7 +108,16 @@ def parse_set(entry: str) -> tuple[str, str, Any]:
         value = yaml.safe_load(raw)
     except yaml.YAMLError:
         raise ConfigError(f"set.{kind}.{key}", f"cannot parse value {raw!r}") from None
-    return kind, key, value
+    return kind, key, _exponent_floats(value)
+
+
+def _exponent_floats(value: Any) -> Any:
+    """YAML 1.1 reads 1e-4 (no dot) as a string; on a command line it means the number."""
+    if isinstance(value, list):
+        return [_exponent_floats(v) for v in value]
+    if isinstance(value, str) and _FLOAT_LITERAL.fullmatch(value.strip()):
+        return float(value)
+    return value
 
 
 def package_defaults(kind: str) -> dict[str, Any]:
