@@ -34,7 +34,7 @@ from roboat_model.kinematics import local_velocity, local_velocity_rate
 from roboat_model.layout import Layout
 from roboat_model.params import ModuleParams
 from roboat_model.structure import structure_wrench
-from roboat_model.vessel import nu_dot, state_derivative
+from roboat_model.vessel import nu_dot, state_derivative, state_jacobian
 
 from roboat_follower.controller import FollowerController
 from roboat_follower.follower_config import follower_config
@@ -130,6 +130,9 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
     def rhs(tau: np.ndarray) -> Callable[[float, np.ndarray], np.ndarray]:
         return lambda _t, y: keep * state_derivative(truth, y, tau)
 
+    def jacobian(_t: float, y: np.ndarray) -> np.ndarray:
+        return keep[:, None] * state_jacobian(truth, y)  # the wrench is held over the step
+
     q = np.zeros(6)
     tau_prev = np.zeros(3)
     out_t, out_lead, out_fol, out_nu = [], [], [], []
@@ -150,7 +153,7 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
         applied[1:] += scenario.actuation_noise_std * noise[:, 2]
         tau = structure_wrench(offsets, applied)
         for j in range(scenario.substeps):
-            q = gauss_legendre2_step(rhs(tau), t + j * h, q, h)
+            q = gauss_legendre2_step(rhs(tau), t + j * h, q, h, jac=jacobian)
         tau_prev = tau
         out_t.append(t)
         out_lead.append(lead)

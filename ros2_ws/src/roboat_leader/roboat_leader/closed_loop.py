@@ -36,7 +36,7 @@ from roboat_model.kinematics import local_velocity, module_pose
 from roboat_model.params import ModuleParams
 from roboat_model.structure import paper_structure_model
 from roboat_model.trajectory import Trajectory
-from roboat_model.vessel import Dof3Model, state_derivative, thrust_matrix, wrap_angle
+from roboat_model.vessel import Dof3Model, state_derivative, state_jacobian, thrust_matrix, wrap_angle
 
 TEAMS = ("ideal", "consensus", "leader_only")
 DIVERGED_SPEED = 50.0  # [m/s, rad/s] a structure this fast has left the physics behind
@@ -87,7 +87,8 @@ class SimulatedTeam:
             tau = self._h1 @ d1 + (n - 1) * self.follower_wrench + self._hf @ self.follower_wrench
         h = self.period_s / self.substeps
         for _ in range(self.substeps):
-            self.q = gauss_legendre2_step(lambda _t, s: state_derivative(self.plant_model, s, tau), 0.0, self.q, h)
+            self.q = gauss_legendre2_step(lambda _t, s: state_derivative(self.plant_model, s, tau), 0.0, self.q, h,
+                                          jac=lambda _t, s: state_jacobian(self.plant_model, s))
         if not np.all(np.isfinite(self.q)) or np.max(np.abs(self.q[3:])) > DIVERGED_SPEED:
             raise TeamDiverged(f"the simulated team diverged: q = {self.q}")
         self._last_tau = tau
