@@ -16,7 +16,6 @@ the leader in the middle (rounded to the front and to port).
 from __future__ import annotations
 
 import math
-
 import re
 from collections import deque
 from dataclasses import dataclass
@@ -46,11 +45,7 @@ class StructureDims:
 
     def __post_init__(self) -> None:
         if self.second_moments_m2 is not None:
-            moments = tuple(float(v) for v in self.second_moments_m2)
-            if len(moments) != 2 or not all(math.isfinite(v) and v >= 0.0 for v in moments):
-                raise ConfigError("team.structure_second_moments_m2",
-                                  f"must be two finite values >= 0 (sum rx^2, sum ry^2), got {self.second_moments_m2!r}")
-            object.__setattr__(self, "second_moments_m2", moments)
+            object.__setattr__(self, "second_moments_m2", second_moments_param(self.second_moments_m2, "team"))
         if isinstance(self.robots, bool) or not isinstance(self.robots, int) or self.robots < 1:
             raise ConfigError("team.robots", f"must be an integer >= 1, got {self.robots!r}")
         if not (self.length_m > 0.0):
