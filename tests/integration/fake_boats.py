@@ -12,7 +12,6 @@ import json
 import signal
 import sys
 import threading
-import time
 
 import numpy as np
 import rclpy

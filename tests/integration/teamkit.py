@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
+
+import psutil
 
 from roboat_bringup.orchestrator import Summary, Team
 from roboat_bringup.run_config import RunOptions
@@ -53,3 +57,37 @@ def roboat_command(*args: str, timeout_s: float = 600.0) -> subprocess.Completed
     """``./scripts/roboat ARGS`` as a user runs it (in this test session's environment)."""
     return subprocess.run([str(REPO / "scripts" / "roboat"), *args], capture_output=True, text=True,
                           timeout=timeout_s, cwd=REPO, env=dict(os.environ))
+
+
+@dataclass
+class InterruptedRun:
+    returncode: int
+    stdout: str
+    stderr: str
+    children: list[int]  # the orchestrator's descendants just before the signal
+    stop_s: float  # signal to exit
+
+
+def interrupt_run(out: Path, sig: signal.Signals, after_s: float, *args: str) -> InterruptedRun:
+    """``./scripts/roboat run --duration 600 --out OUT --quiet ARGS``, sent ``sig`` ``after_s``
+    once the run is under way (its plant log exists), and waited for (30 s at most)."""
+    proc = subprocess.Popen([str(REPO / "scripts" / "roboat"), "run", "--duration", "600", "--out", str(out),
+                             "--quiet", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=REPO, env=dict(os.environ))
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
+        time.sleep(0.2)
+    time.sleep(after_s)
+    try:
+        children = [p.pid for p in psutil.Process(proc.pid).children(recursive=True)]
+    except psutil.NoSuchProcess:
+        children = []
+    proc.send_signal(sig)
+    started = time.monotonic()
+    stdout, stderr = proc.communicate(timeout=30)
+    return InterruptedRun(proc.returncode, stdout, stderr, children, time.monotonic() - started)
+
+
+def orphans(pids: list[int]) -> list[int]:
+    """Those of ``pids`` still alive (zombies aside)."""
+    return [pid for pid in pids if psutil.pid_exists(pid) and psutil.Process(pid).status() != "zombie"]

@@ -4,15 +4,11 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import signal
-import subprocess
-import time
 
-import psutil
 
-from teamkit import REPO, roboat_command
+from teamkit import interrupt_run, orphans, roboat_command
 from roboat_bringup.scenarios import SCENARIOS
 from roboat_model.domain import lease_domain
 
@@ -53,21 +49,11 @@ def test_sigterm_ends_an_unrecorded_run_on_the_domain_it_was_given(tmp_path):
     with lease_domain() as lease:  # a free id, released for the run to take
         domain = lease.domain_id
     out = tmp_path / "unrecorded"
-    proc = subprocess.Popen([str(REPO / "scripts" / "roboat"), "run", "--duration", "600", "--no-record",
-                             "--domain-id", str(domain), "--out", str(out), "--quiet"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO, env=dict(os.environ))
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
-        time.sleep(0.2)
-    time.sleep(5.0)
-    children = [p.pid for p in psutil.Process(proc.pid).children(recursive=True)]
-    assert len(children) >= 4  # r1..r3 and the plant, no recorder
-    proc.send_signal(signal.SIGTERM)
-    started = time.monotonic()
-    _stdout, stderr = proc.communicate(timeout=30)
-    assert time.monotonic() - started <= 15.0
-    assert proc.returncode == 130, stderr[-2000:]
-    assert [pid for pid in children if psutil.pid_exists(pid) and psutil.Process(pid).status() != "zombie"] == []
+    run = interrupt_run(out, signal.SIGTERM, 5.0, "--no-record", "--domain-id", str(domain))
+    assert len(run.children) >= 4  # r1..r3 and the plant, no recorder
+    assert run.stop_s <= 15.0
+    assert run.returncode == 130, run.stderr[-2000:]
+    assert orphans(run.children) == []
     assert not (out / "bag").exists()
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["ros_domain_id"] == domain

@@ -6,42 +6,23 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
 import time
 
-import psutil
 import pytest
 from rosbags.highlevel import AnyReader
 
-from teamkit import REPO, assert_clean_exit, roboat_command, run_team
+from teamkit import assert_clean_exit, interrupt_run, orphans, roboat_command, run_team
 from roboat_bringup.orchestrator import Team, TeamError
 from roboat_bringup.run_config import RunOptions
 
 
-def _descendants(pid: int) -> list[int]:
-    try:
-        return [p.pid for p in psutil.Process(pid).children(recursive=True)]
-    except psutil.NoSuchProcess:
-        return []
-
-
 def test_sigint_mid_run_stops_everyone_and_leaves_a_complete_bag(tmp_path):
     out = tmp_path / "interrupted"
-    proc = subprocess.Popen([str(REPO / "scripts" / "roboat"), "run", "--duration", "600", "--out", str(out), "--quiet"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO, env=dict(os.environ))
-    # wait until the run is under way (its stats show the plant started), then 15 s more
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
-        time.sleep(0.2)
-    time.sleep(15.0)
-    children = _descendants(proc.pid)
-    assert len(children) >= 5  # python orchestrator's children: recorder, r1..r3, plant (and more)
-    proc.send_signal(signal.SIGINT)
-    started = time.monotonic()
-    stdout, stderr = proc.communicate(timeout=30)
-    assert time.monotonic() - started <= 15.0
-    assert proc.returncode == 130, stderr[-2000:]
-    assert [pid for pid in children if psutil.pid_exists(pid) and psutil.Process(pid).status() != "zombie"] == []
+    run = interrupt_run(out, signal.SIGINT, 15.0)
+    assert len(run.children) >= 5  # python orchestrator's children: recorder, r1..r3, plant (and more)
+    assert run.stop_s <= 15.0
+    assert run.returncode == 130, run.stderr[-2000:]
+    assert orphans(run.children) == []
     metadata = (out / "bag" / "metadata.yaml").read_text()
     assert "version: 9" in metadata and "repaired" not in metadata  # closed by the recorder itself
     metrics = json.loads((out / "metrics.json").read_text())
