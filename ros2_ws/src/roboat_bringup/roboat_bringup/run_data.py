@@ -67,10 +67,9 @@ def read_run(run_dir: Path) -> RunData:
     with AnyReader([bag]) as reader:
         total = reader.message_count
         by_topic: dict[str, int] = defaultdict(int)
-        for c in reader.connections:
-            by_topic[c.topic] += c.msgcount
         conns = []
         for c in reader.connections:
+            by_topic[c.topic] += c.msgcount
             m = _ROBOT.match(c.topic)
             if c.topic in WANTED or (m and m.group(2) in ("wrench", "lidar/odom")):
                 conns.append(c)

@@ -10,20 +10,16 @@ YAML files.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from roboat_model.errors import ConfigError
 from roboat_model import paper_noise
+from roboat_model.errors import ConfigError
 from roboat_model.paramspec import ParamSpec, resolve
 
 OWNER = "ekf"
 COVARIANCE_SOURCES = ("message", "config")
 SENSOR_QOS = ("reliable", "best_effort")
-
-_VELOCITY_STD = paper_noise.VELOCITY_STD
-_ACCEL_STD = paper_noise.ACCEL_STD_MPS2
 
 PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("control_rate_hz", 10.0, "rate of ekf/odom and ekf/accel; boundaries are k * 1/rate", "Hz",
@@ -36,11 +32,11 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     # Measurement noise (used when covariance_source = config).
     ParamSpec("odom_position_std_m", paper_noise.NDT_POSITION_STD_M, "odometry position noise (x, y), 1 sigma", "m", min=1e-6),
     ParamSpec("odom_yaw_std_rad", paper_noise.NDT_YAW_STD_RAD, "odometry heading noise, 1 sigma", "rad", min=1e-6),
-    ParamSpec("odom_linear_velocity_std_mps", _VELOCITY_STD, "odometry twist noise (u, v), 1 sigma", "m/s",
+    ParamSpec("odom_linear_velocity_std_mps", paper_noise.VELOCITY_STD, "odometry twist noise (u, v), 1 sigma", "m/s",
               min=1e-6),
-    ParamSpec("odom_yaw_rate_std_radps", _VELOCITY_STD, "odometry twist noise (r), 1 sigma", "rad/s", min=1e-6),
-    ParamSpec("imu_yaw_rate_std_radps", _VELOCITY_STD, "gyro z noise, 1 sigma", "rad/s", min=1e-6),
-    ParamSpec("imu_accel_std_mps2", _ACCEL_STD, "accelerometer x, y noise, 1 sigma", "m/s^2", min=1e-6),
+    ParamSpec("odom_yaw_rate_std_radps", paper_noise.VELOCITY_STD, "odometry twist noise (r), 1 sigma", "rad/s", min=1e-6),
+    ParamSpec("imu_yaw_rate_std_radps", paper_noise.VELOCITY_STD, "gyro z noise, 1 sigma", "rad/s", min=1e-6),
+    ParamSpec("imu_accel_std_mps2", paper_noise.ACCEL_STD_MPS2, "accelerometer x, y noise, 1 sigma", "m/s^2", min=1e-6),
     # Process model: constant body acceleration driven by white jerk.
     # PSD q ~ (change of the acceleration per control period)^2 / T: the commanded wrench steps
     # once per period. 0.003 <=> 0.017 m/s^2 per 0.1 s; 0.002 <=> 0.014 rad/s^2 per 0.1 s.

@@ -31,12 +31,11 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
+from roboat_model import paper_noise
 from roboat_model.layout import parse_layout
 from roboat_model.params import load_module_params
 
-from roboat_follower.closed_loop import (
-    PAPER_ACCEL_NOISE_STD, PAPER_VELOCITY_NOISE_STD, Scenario, constant, simulate,
-)
+from roboat_follower.closed_loop import Scenario, constant, simulate
 from roboat_follower.consensus import convergence_periods, share_gain, steady_fraction
 from roboat_follower.controller import FollowerController
 from roboat_follower.follower_config import follower_config
@@ -83,8 +82,8 @@ def _law_figures(module, name: str, law: str, gain: float, n: int, layout_name: 
     noise_s = 10.0 if quick else 30.0
     for suffix, scale in (("noise_std_n", 1.0), ("noise_std_n_ekf_like", 0.1)):
         noisy = simulate(replace(base, duration_s=noise_s + 5.0, leader_wrench=constant((0.0, 0.0, 0.0)),
-                               velocity_noise_std=scale * PAPER_VELOCITY_NOISE_STD,
-                               accel_noise_std=scale * PAPER_ACCEL_NOISE_STD, seed=7), module)
+                               velocity_noise_std=scale * paper_noise.VELOCITY_STD,
+                               accel_noise_std=scale * paper_noise.ACCEL_STD_MPS2, seed=7), module)
         surge = noisy.followers[noisy.t_s >= 5.0, :, 0]
         figures[f"{prefix}.{suffix}"] = round(float(np.sqrt(np.mean(np.var(surge, axis=0)))), 4)
     return figures

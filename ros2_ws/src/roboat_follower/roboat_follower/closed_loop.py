@@ -27,7 +27,6 @@ from typing import Callable
 
 import numpy as np
 
-from roboat_model import paper_noise
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.integrators import gauss_legendre2_step
 from roboat_model.kinematics import local_velocity, local_velocity_rate
@@ -39,11 +38,6 @@ from roboat_model.vessel import nu_dot, state_derivative, state_jacobian
 from roboat_follower.controller import FollowerController
 from roboat_follower.follower_config import follower_config
 from roboat_follower.stability import plant_structure_model
-
-# The plant's "paper" preset: the paper's N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
-# (roboat_sim.noise explains why); the followers here see that noise raw, without an EKF.
-PAPER_VELOCITY_NOISE_STD = paper_noise.VELOCITY_STD  # on measured velocities
-PAPER_ACCEL_NOISE_STD = paper_noise.ACCEL_STD_MPS2  # on measured accelerations
 
 Wrench = Callable[[float], np.ndarray]
 
