@@ -1,5 +1,5 @@
-"""The rest of ./scripts/roboat as a user types it: scenarios, report, bench, and a run with
---no-record on a chosen --domain-id stopped by SIGTERM."""
+"""The rest of ./scripts/roboat as a user types it: scenarios, report, bench, a run with
+--no-record on a chosen --domain-id stopped by SIGTERM, and a run the tracking watchdog ends."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import json
 import shutil
 import signal
 
+from rosbags.highlevel import AnyReader
 
 from teamkit import interrupt_run, orphans, roboat_command
 from roboat_bringup.scenarios import SCENARIOS
@@ -57,3 +58,18 @@ def test_sigterm_ends_an_unrecorded_run_on_the_domain_it_was_given(tmp_path):
     assert not (out / "bag").exists()
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["ros_domain_id"] == domain
+
+
+def test_the_watchdog_ends_a_run_that_leaves_its_reference_and_keeps_its_bag(tmp_path):
+    out = tmp_path / "watched"
+    # 2 cm: the paper noise moves the structure that far within the first seconds (max 7 cm a run)
+    proc = roboat_command("run", "--max-error", "0.02", "--duration", "40", "--out", str(out), "--quiet")
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    assert "from its reference" in proc.stderr and "--max-error 0.02 m" in proc.stderr
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert "run aborted" in metrics["abort_reason"]
+    assert metrics["duration_s"] < 20.0
+    assert metrics["max_position_error_m"] > 0.02
+    with AnyReader([out / "bag"]) as reader:
+        assert reader.message_count == metrics["messages_recorded"] > 0
+    assert json.loads((out / "manifest.json").read_text())["max_position_error_m"] == 0.02

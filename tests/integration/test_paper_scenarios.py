@@ -23,6 +23,7 @@ def check_run(run_dir, metrics):
     assert metrics["heading_rms_deg"] <= 3.0
     assert metrics["messages_dropped"] == 0
     assert metrics["lockstep_timeouts"] == 0  # every period stepped with every robot's command
+    assert metrics["abort_reason"] is None  # the watchdog let it run to its end
     assert metrics["duration_s"] == pytest.approx(get_scenario(metrics["scenario"]).duration_s, abs=0.2)
     # the paper law agrees with the leader on the steady legs (measured 0.06 / 0.10, seeds 1-3 up to
     # 0.12); ramps and the turn are where its lag and omega x r show (README "Results")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from roboat_bringup.run_config import MODES, PLANTS, RunOptions
 from roboat_bringup.scenarios import DEFAULT_SCENARIO, SCENARIOS
+from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,6 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a node parameter, e.g. --set follower.law=discrete (repeatable)")
     run.add_argument("--robots-per-process", type=int, help="robots hosted per process (default: 1 up to 12 robots)")
     run.add_argument("--module-params", dest="module_params_file", default="", help="module parameter YAML")
+    run.add_argument("--max-error", type=float, dest="max_position_error_m", default=DEFAULT_MAX_POSITION_ERROR_M,
+                     metavar="M", help="end the run (exit 1) once the structure is more than M m from its "
+                     f"reference (default {DEFAULT_MAX_POSITION_ERROR_M:g}; 0 = never)")
     run.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
 
     sub.add_parser("scenarios", help="list the scenarios")
@@ -51,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
 
         fields = {k: getattr(args, k) for k in (
             "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "out", "domain_id", "plant",
-            "record", "robots_per_process", "module_params_file")}
+            "record", "robots_per_process", "module_params_file", "max_position_error_m")}
         options = RunOptions(**fields, sets=tuple(args.sets))
         return run(options, argv=["roboat", *argv], echo=sys.stdout, quiet=args.quiet)
     if args.command == "scenarios":

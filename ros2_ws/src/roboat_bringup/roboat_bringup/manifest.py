@@ -49,6 +49,7 @@ def write_manifest(path: Path, plan: RunPlan, argv: list[str], domain_id: int, p
         "noise": o.noise,
         "plant": o.plant,
         "duration_s": plan.duration_s,
+        "max_position_error_m": o.max_position_error_m,
         "ros_domain_id": domain_id,
         "module_params": plan.module.as_dict(),
         "parameters": plan.params,

@@ -32,6 +32,7 @@ from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler
 from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
 from roboat_bringup.team import graph_expectations, process_specs
+from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_model.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
 from roboat_model.run_stats import STATS_DIR_ENV
@@ -90,6 +91,7 @@ class Team:
         self.ended_wall: float | None = None
         self.failures: list[str] = []
         self.interrupted = False
+        self.abort_reason: str | None = None  # the watchdog's, when it ended the run
         self._stop = threading.Event()
         self._finished: Summary | None = None
 
@@ -189,8 +191,9 @@ class Team:
 
     def wait_done(self, timeout_s: float | None = None, stall_s: float = 60.0, progress: Progress | None = None) -> bool:
         """Until sim time reaches the duration (True), a stop request or the timeout (False).
-        Raises TeamError if a process fails or sim time stalls for ``stall_s``."""
-        trajectory = self.plan.scenario.trajectory()
+        Raises TeamError if a process fails, sim time stalls for ``stall_s`` or the watchdog finds
+        the structure too far from its reference."""
+        watchdog = TrackingWatchdog(self.plan.scenario.trajectory(), self.options.max_position_error_m)
         end = None if timeout_s is None else time.monotonic() + timeout_s
         last_t, last_change = None, time.monotonic()
         while True:
@@ -198,12 +201,13 @@ class Team:
             sim_t, truth = self.monitor.latest()
             if sim_t != last_t:
                 last_t, last_change = sim_t, time.monotonic()
+            if truth is not None:
+                self.abort_reason = watchdog.check(truth[0], truth[1])
+                if self.abort_reason is not None:
+                    self.ended_wall = time.monotonic()
+                    raise TeamError(self.abort_reason)
             if progress is not None:
-                err = None
-                if truth is not None:
-                    ref = trajectory.sample(truth[0]).eta
-                    err = float(((truth[1][0] - ref[0]) ** 2 + (truth[1][1] - ref[1]) ** 2) ** 0.5)
-                progress.update(sim_t, err)
+                progress.update(sim_t, None if truth is None else watchdog.position_error_m(truth[0], truth[1]))
             if sim_t is not None and sim_t >= self.plan.duration_s - 1e-6:
                 self.ended_wall = time.monotonic()
                 return True
@@ -295,11 +299,13 @@ class Team:
             "messages_dropped": dropped,
             "drops_by_topic": detail,
             "interrupted": self.interrupted,
+            "abort_reason": self.abort_reason,
         }
 
 
 def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.stdout, quiet: bool = False) -> int:
-    """``./scripts/roboat run``: 0 on success, 1 on a failed run, 2 on a bad configuration,
+    """``./scripts/roboat run``: 0 on success, 1 on a failed run (a crashed child, a stalled clock,
+    the tracking watchdog), 2 on a bad configuration,
     130 when interrupted (the bag and report are still finalised)."""
     try:
         team = Team(options, echo=None if quiet else echo, argv=argv)

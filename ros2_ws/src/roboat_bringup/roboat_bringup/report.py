@@ -82,6 +82,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     metrics["messages_recorded_by_topic"] = data.messages_by_topic
     metrics["messages_dropped"] = stats.get("messages_dropped")
     metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
+    metrics["abort_reason"] = stats.get("abort_reason")  # the watchdog's, if it ended the run early
     metrics = rounded(metrics)
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     out = run_dir / "report"

@@ -20,6 +20,7 @@ import yaml
 
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario
+from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
 from roboat_model import contract
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, parse_layout, rectangle_layout
@@ -47,6 +48,7 @@ class RunOptions:
     sets: tuple[str, ...] = ()
     robots_per_process: int | None = None
     module_params_file: str = ""
+    max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M  # the watchdog's bound; 0 = off
 
 
 @dataclass
@@ -175,6 +177,8 @@ def build_plan(options: RunOptions, run_dir: Path) -> RunPlan:
         raise ConfigError("plant", f"must be one of {', '.join(PLANTS)}, got {options.plant!r}")
     if options.duration_s is not None and not options.duration_s > 0:
         raise ConfigError("duration", f"must be > 0 s, got {options.duration_s}")
+    if not (math.isfinite(options.max_position_error_m) and options.max_position_error_m >= 0):
+        raise ConfigError("max_error", f"must be >= 0 m (0 = no watchdog), got {options.max_position_error_m}")
     scenario = get_scenario(options.scenario)
     module = load_module_params(options.module_params_file or None)
     layout = layout_for(options, scenario)

@@ -1,0 +1,43 @@
+"""The tracking watchdog that ends a run whose structure has left its reference."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from roboat_bringup.run_config import RunOptions, build_plan
+from roboat_bringup.watchdog import TrackingWatchdog
+from roboat_model.errors import ConfigError
+from roboat_model.trajectory import TrajectoryBuilder
+
+# at rest at (1, 2) for 2 s, then 4 m along x in 10 s
+REFERENCE = TrajectoryBuilder((1.0, 2.0, 0.0)).hold(2.0).move(4.0, 0.0, 0.0, 10.0).build()
+
+
+def test_a_pose_within_the_bound_passes_and_one_beyond_it_ends_the_run():
+    dog = TrackingWatchdog(REFERENCE, max_position_error_m=0.5)
+    assert dog.check(1.0, [1.0, 2.4, 0.3]) is None
+    reason = dog.check(1.0, [1.0, 2.6, 0.0])
+    assert reason is not None and "0.60 m" in reason and "t = 1.0 s" in reason and "--max-error 0.5" in reason
+
+
+def test_the_error_is_measured_against_the_reference_at_the_poses_time():
+    dog = TrackingWatchdog(REFERENCE, max_position_error_m=0.5)
+    end = REFERENCE.sample(12.0).eta
+    assert dog.position_error_m(12.0, end) == pytest.approx(0.0, abs=1e-9)
+    assert dog.check(12.0, end) is None
+    assert dog.check(0.0, end) is not None  # the same pose 4 m ahead of the start
+
+
+def test_a_non_finite_pose_ends_the_run_even_with_the_bound_off():
+    dog = TrackingWatchdog(REFERENCE, max_position_error_m=0.0)
+    assert not dog.enabled
+    assert dog.check(5.0, [100.0, 100.0, 0.0]) is None
+    assert "not finite" in dog.check(5.0, [math.nan, 2.0, 0.0])
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf])
+def test_a_bad_bound_stops_the_plan(tmp_path, bad):
+    with pytest.raises(ConfigError, match="max_error"):
+        build_plan(RunOptions(max_position_error_m=bad), tmp_path)
