@@ -34,6 +34,26 @@ def test_param_specs_check_values_and_name_the_field():
         resolve(SPECS, {"colour": "red"}, "plant")
 
 
+LIST_SPECS = [
+    ParamSpec("weights", [1.0, 1.0], "weights"),
+    ParamSpec("moments_m2", [], "second moments", "m^2", item=float),
+    ParamSpec("topics", [], "topics", item=str),
+]
+
+
+def test_list_parameters_come_out_typed_for_ros():
+    """rcl refuses a YAML list of ints and doubles mixed ([1, 0.5], as a user types it with --set)
+    as a double array: float lists leave the check as floats only."""
+    values = resolve(LIST_SPECS, {"weights": [1, 0.5], "moments_m2": [288, 40]}, "leader")
+    assert values["weights"] == [1.0, 0.5] and all(type(v) is float for v in values["weights"] + values["moments_m2"])
+    with pytest.raises(ConfigError, match=r"^leader\.weights: expected a list of numbers"):
+        resolve(LIST_SPECS, {"weights": [1.0, "x"]}, "leader")
+    with pytest.raises(ConfigError, match=r"^leader\.weights: expected a list of numbers"):
+        resolve(LIST_SPECS, {"weights": [True, 1.0]}, "leader")
+    with pytest.raises(ConfigError, match=r"^leader\.topics: expected a list of str"):
+        resolve(LIST_SPECS, {"topics": ["/a", 3]}, "leader")
+
+
 def test_reject_counter_counts_everything_but_logs_once_per_interval():
     now = [0.0]
     counter = RejectCounter(1.0, clock=lambda: now[0])

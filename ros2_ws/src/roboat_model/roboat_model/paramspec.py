@@ -72,6 +72,14 @@ def coerce(spec: ParamSpec, value: Any, owner: str) -> Any:
         if not isinstance(value, (list, tuple)):
             raise ConfigError(field, f"expected a list, got {value!r}")
         value = list(value)
+        item_type = spec.item or (type(spec.default[0]) if spec.default else None)
+        if item_type is float:
+            # a typed list for ROS: [1, 0.5] (YAML: an int and a double) is not a double array
+            if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+                raise ConfigError(field, f"expected a list of numbers, got {value!r}")
+            value = [float(v) for v in value]
+        elif item_type is not None and any(type(v) is not item_type for v in value):
+            raise ConfigError(field, f"expected a list of {item_type.__name__}, got {value!r}")
         for item in value:
             if isinstance(item, float) and not math.isfinite(item):
                 raise ConfigError(field, f"must hold finite numbers, got {item}")
