@@ -9,6 +9,7 @@ from roboat_leader.bench import team_config
 from roboat_leader.closed_loop import SimulatedTeam, run_closed_loop
 from roboat_leader.feedforward import FeedForwardTable, steady_wrench
 from roboat_leader.leader_core import LeaderController
+from roboat_leader.leader_config import leader_config
 from roboat_leader.leader_diagnostics import ERROR, WARN, leader_statuses
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
@@ -56,7 +57,7 @@ def test_feedforward_is_the_leaders_share_and_flags_unreachable_references(modul
     ctrl = LeaderController(team_config(3, module), module)
     alloc = ThrustAllocator(module)
     cruise = TrajectoryBuilder().path([("line", 20.0, 0.0)], speed=0.5, ramp_s=4.0).build()
-    table = FeedForwardTable.build(cruise, ctrl.model, alloc, 3, 0.1)
+    table = FeedForwardTable.build(cruise, ctrl.model, alloc, ctrl.steady_team_map(), 0.1)
     f, sat = table.at(np.array([15.0]))  # cruising at 0.5 m/s: thrust balances drag only
     drag = ctrl.model.d11 * 0.5
     np.testing.assert_allclose(ctrl.B @ f[0], [drag / 3, 0.0, 0.0], atol=1e-6)
@@ -64,9 +65,26 @@ def test_feedforward_is_the_leaders_share_and_flags_unreachable_references(modul
     f_end, _ = table.at(np.array([cruise.t[-1] + 1.0]))
     np.testing.assert_array_equal(f_end, np.zeros((1, 4)))  # at rest after the end
     sprint = TrajectoryBuilder().move(30.0, 0.0, 0.0, 5.0).build()  # 11 m/s peak: far beyond reach
-    table = FeedForwardTable.build(sprint, ctrl.model, alloc, 3, 0.1)
+    table = FeedForwardTable.build(sprint, ctrl.model, alloc, ctrl.steady_team_map(), 0.1)
     f, sat = table.at(np.array([2.5]))
     assert sat[0] and np.all(np.abs(f) <= module.thrust_max_n + 1e-9)
+
+
+def test_feedforward_of_a_leader_alone_at_an_offset_includes_its_moment(module):
+    """The front module of three in series (0.9 m ahead of the centre) steering alone: its lateral
+    force turns the structure too, so the torque it needs on a turn is tau_r,N - r_1 x F."""
+    cfg = leader_config({"reference_source": "topic", "robots": 3, "structure_length_m": 2.7,
+                         "structure_width_m": 0.45, "leader_offset_x_m": 0.9, "team_model": "leader_only"})
+    ctrl = LeaderController(cfg, module)
+    turn = TrajectoryBuilder().path([("line", 2.0, 0.0), ("arc", 3.0, 2.0)], speed=0.2, ramp_s=2.0).build()
+    table = FeedForwardTable.build(turn, ctrl.model, ThrustAllocator(module), ctrl.steady_team_map(), 0.1)
+    t = 20.0  # on the arc, at speed
+    f, sat = table.at(np.array([t]))
+    _, nu, nu_dot = turn.sample_many(np.array([t]))
+    tau_r = steady_wrench(ctrl.model, nu, nu_dot)[0]
+    d1 = ctrl.B @ f[0]
+    assert not sat[0] and abs(d1[1]) > 1e-3  # the turn needs a lateral force
+    np.testing.assert_allclose([d1[0], d1[1], d1[2] + 0.9 * d1[1]], tau_r, atol=1e-6)
 
 
 def test_reference_window_samples_the_horizon_and_wraps_the_heading():

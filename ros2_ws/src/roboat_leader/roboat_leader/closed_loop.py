@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from roboat_leader.feedforward import steady_wrench
-from roboat_leader.ocp import offset_wrench_map
+from roboat_leader.ocp import followers_wrench_map, offset_wrench_map
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.leader_core import LeaderCommand, LeaderController
 from roboat_model.integrators import ConvergenceError, gauss_legendre2_step, linear_decay_step
@@ -66,7 +66,7 @@ class SimulatedTeam:
         self._last_tau = np.zeros(3)
         # the leader's wrench acts at r_1 (eq. NForce); the followers' forces, summed, at -r_1
         self._h1 = offset_wrench_map(leader_offset)
-        self._hf = offset_wrench_map((-leader_offset[0], -leader_offset[1])) - np.eye(3)
+        self._hf = followers_wrench_map(leader_offset, robots - 1)
 
     def step(self, thrusts_n: np.ndarray) -> np.ndarray:
         """Apply the leader's thrusts for one period; returns tau_g of that period."""
@@ -84,7 +84,7 @@ class SimulatedTeam:
                 self.follower_wrench = linear_decay_step(self.follower_wrench, measured, float(n), self.period_s)
             else:
                 self.follower_wrench = self.follower_wrench + self.follower_gain * (measured / n - self.follower_wrench)
-            tau = self._h1 @ d1 + (n - 1) * self.follower_wrench + self._hf @ self.follower_wrench
+            tau = self._h1 @ d1 + self._hf @ self.follower_wrench
         h = self.period_s / self.substeps
         for _ in range(self.substeps):
             self.q = gauss_legendre2_step(lambda _t, s: state_derivative(self.plant_model, s, tau), 0.0, self.q, h,

@@ -9,9 +9,11 @@ nu_r and its rate nu_dot_r need the structure wrench
 
     tau_r = M_g nu_dot_r + C_g(nu_r) nu_r + D_g nu_r        (eq. NRobotDynamics read backwards)
 
-of which the leader supplies tau_r / share (share = N when the NMPC assumes the whole team applies
-the leader's wrench, 1 when it assumes the leader alone), allocated to its four thrusters with the
-shared allocator (``roboat_model.allocation``). A share beyond the thrusters' reach is scaled into
+of which the leader supplies the wrench d_1 with A d_1 = tau_r, A the steady map of the team the NMPC
+assumes: A = N I when the whole team ends up applying the leader's wrench ("team", and "consensus"
+once converged: the moments of equal wrenches cancel, sum r_i = 0), A = H_1^T (eq. NForce: d_1 at
+the leader's offset r_1, its moment r_1 x F_1 included) for the leader alone. d_1 is allocated to
+the four thrusters with the shared allocator (``roboat_model.allocation``). A share beyond the thrusters' reach is scaled into
 reach and flagged: the reference is then faster than the team can follow.
 """
 
@@ -47,11 +49,12 @@ class FeedForwardTable:
     saturated: np.ndarray  # len(t) bools: the leader's share of tau_r is out of its thrusters' reach
 
     @classmethod
-    def build(cls, traj: Trajectory, model: Dof3Model, allocator: ThrustAllocator, share: int,
+    def build(cls, traj: Trajectory, model: Dof3Model, allocator: ThrustAllocator, steady_map: np.ndarray,
               dt: float) -> "FeedForwardTable":
+        """``steady_map``: A (3 x 3), the structure's steady wrench per leader wrench (module docstring)."""
         t = np.arange(traj.t[0], traj.t[-1] + 0.5 * dt, dt)
         _, nu, nu_dot_ref = traj.sample_many(t)
-        wrenches = steady_wrench(model, nu, nu_dot_ref) / float(share)
+        wrenches = np.linalg.solve(np.asarray(steady_map, dtype=float), steady_wrench(model, nu, nu_dot_ref).T).T
         thrusts = np.empty((t.size, 4))
         saturated = np.zeros(t.size, dtype=bool)
         for k, tau in enumerate(wrenches):  # allocation is per sample; done once per reference

@@ -30,7 +30,7 @@ import numpy as np
 from roboat_leader.feedforward import FeedForwardTable
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.nmpc import HOLD, Nmpc, NmpcResult
-from roboat_leader.ocp import OcpSpec
+from roboat_leader.ocp import OcpSpec, offset_wrench_map
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
@@ -97,9 +97,15 @@ class LeaderController:
     def set_reference(self, traj: Trajectory, start_s: float) -> None:
         ff = None
         if self.cfg.thrust_feedforward:
-            ff = FeedForwardTable.build(traj, self.model, self.allocator, self.cfg.team_share, self.cfg.period_s)
+            ff = FeedForwardTable.build(traj, self.model, self.allocator, self.steady_team_map(), self.cfg.period_s)
         self.reference = ReferenceWindow(traj, start_s, self.cfg.period_s, self.cfg.horizon_steps, ff)
         self.nmpc.reset()  # the old plan tracked another reference
+
+    def steady_team_map(self) -> np.ndarray:
+        """A: the structure's steady wrench per leader wrench d_1, for the team the NMPC assumes."""
+        if self.cfg.team_share == 1:
+            return offset_wrench_map(tuple(self.cfg.leader_offset))  # the leader alone, at r_1
+        return self.cfg.team_share * np.eye(3)  # equal wrenches everywhere: the moments cancel
 
     # -- one period ----------------------------------------------------------------------------
     def is_new(self, stamp_ns: int) -> bool:

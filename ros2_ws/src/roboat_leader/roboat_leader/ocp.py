@@ -186,6 +186,14 @@ def offset_wrench_map(offset: tuple[float, float]) -> np.ndarray:
     return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-ry, rx, 1.0]])
 
 
+def followers_wrench_map(leader_offset: tuple[float, float], followers: int) -> np.ndarray:
+    """The structure's wrench from N - 1 followers applying the same wrench d_F: (N - 1) d_F with
+    their forces' moments, which (sum r_i = 0) add up to -r_1 x F_F. The NMPC's model and the
+    leader's closed-loop simulation both use it (with offset_wrench_map for the leader's own)."""
+    rx, ry = leader_offset
+    return followers * np.eye(3) + (offset_wrench_map((-rx, -ry)) - np.eye(3))
+
+
 def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) -> ca.Function:
     """x_{k+1} = F(x_k, f_k) over one period.
 
@@ -204,8 +212,7 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     ode = structure_ode(model)
     q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ)
     b = ca.DM(thrust_matrix)
-    followers_map = spec.followers * np.eye(3) + (offset_wrench_map((-spec.leader_offset[0], -spec.leader_offset[1]))
-                                                  - np.eye(3))
+    followers_map = followers_wrench_map(spec.leader_offset, spec.followers)
     tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_map) @ fz[NU:]
     driven = ca.Function("structure_with_followers", [q, fz], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
