@@ -117,3 +117,25 @@ def test_leader_and_followers_are_told_the_layouts_second_moments(tmp_path, scen
     plain = build_plan(RunOptions(scenario=scenario, sets=("follower.structure_second_moments_m2=[]",)), tmp_path)
     assert plain.params["follower"]["structure_second_moments_m2"] == []
     assert plain.params["leader"]["structure_second_moments_m2"] == []
+
+
+def test_the_leader_predicts_with_the_plants_structure_model_and_the_followers_answers(tmp_path):
+    from roboat_bringup.run_config import build_plan
+
+    paper = build_plan(RunOptions(scenario="series3"), tmp_path)
+    assert paper.params["leader"]["structure_model"] == "paper"
+    assert paper.params["leader"]["follower_moment_correction"] is True
+    verbatim = build_plan(RunOptions(scenario="series3", sets=("follower.moment_correction=false",)), tmp_path)
+    assert verbatim.params["leader"]["follower_moment_correction"] is False
+    # the composite plant with followers that know it: their forces still answer omega x r_i
+    composite = build_plan(RunOptions(scenario="series3", sets=(
+        "plant.structure_model=composite", "follower.structure_model=modules")), tmp_path)
+    assert composite.params["leader"]["structure_model"] == "composite"
+    assert composite.params["leader"]["follower_moment_correction"] is True
+    # without the simulator the leader keeps its own file's model (real boats: the user's choice)
+    drivers = build_plan(RunOptions(scenario="series3", plant="none", sets=("plant.structure_model=composite",)),
+                         tmp_path)
+    assert drivers.params["leader"]["structure_model"] == "paper"
+    mine = build_plan(RunOptions(scenario="series3", sets=(
+        "plant.structure_model=composite", "leader.structure_model=paper")), tmp_path)
+    assert mine.params["leader"]["structure_model"] == "paper"  # --set has the last word

@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from roboat_model.kinematics import (
     local_specific_force, local_velocity, local_velocity_rate, module_pose,

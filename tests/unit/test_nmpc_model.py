@@ -153,3 +153,24 @@ def test_diagnostics_report_holds_failures_and_unreachable_references(module):
         "solver", "team_model", "iterations", "status", "outcome", "cost", "solves", "failures",
         "consecutive_failures", "fallback_plan_steps", "failure_statuses", "commands", "source",
         "solve_ms_median", "solve_ms_max") for s in statuses.values() for k in s.values)
+
+
+def cfg_values(cfg):
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()}
+
+
+def test_the_composite_nmpc_model_is_the_rigid_body_of_the_layout(module):
+    """structure_model composite: the leader builds the plant's rigid-body model from N and the
+    layout's second moments alone (what the orchestrator gives it)."""
+    from roboat_model.layout import parse_layout
+    from roboat_model.structure import composite_structure_model
+
+    layout = parse_layout("canal65")
+    dims = layout.dims(module)
+    moments = list(layout.second_moments(module))
+    cfg = leader_config({"reference_source": "topic", "robots": 65, "structure_length_m": dims.length_m,
+                         "structure_width_m": dims.width_m, "structure_second_moments_m2": moments,
+                         "structure_model": "composite", "team_model": "team"})
+    assert LeaderController(cfg, module).model == composite_structure_model(module, layout)
+    paper = LeaderController(leader_config({**cfg_values(cfg), "structure_model": "paper"}), module).model
+    assert paper.d11 < composite_structure_model(module, layout).d11 / 5  # the paper's drag: the front row only

@@ -4,7 +4,6 @@ with its unit; every parameter documented with a description."""
 import re
 
 import pytest
-import yaml
 
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_bringup.run_config import validate_node_params

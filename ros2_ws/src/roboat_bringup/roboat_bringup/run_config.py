@@ -193,6 +193,8 @@ def build_plan(options: RunOptions, run_dir: Path) -> RunPlan:
         node_type = NODE_TYPES[kind]
         if kind == "leader":
             implied["leader"].update(leader_view_of_followers(plan.params["follower"]))
+            if plan.with_plant:  # the simulated structure's dynamics, as the module's parameters are known
+                implied["leader"]["structure_model"] = plan.params["plant"]["structure_model"]
         known = {s.name for s in node_type.param_specs()} | {"use_sim_time"}
         # a run implies shared values (robots, use_sim_time, ...) a node type may not declare;
         # those are dropped, but an unknown key in a package YAML, a scenario or --set fails
@@ -210,7 +212,9 @@ def leader_view_of_followers(follower: dict[str, Any]) -> dict[str, Any]:
         "team_model": {"oracle": "team", "passive": "leader_only"}.get(baseline, "consensus"),
         "follower_law": follower["law"],
         "follower_convergence_gain": follower["convergence_gain"],
-        "follower_moment_correction": follower["structure_model"] == "paper" and follower["moment_correction"],
+        # the followers' forces answer omega x r_i whatever their model; with the paper's model they
+        # may leave their yaw rows uncorrected (moment_correction false: the paper's law verbatim)
+        "follower_moment_correction": follower["structure_model"] == "modules" or follower["moment_correction"],
         # the corrected team yaw the NMPC predicts is the one the followers' correction leaves
         "structure_second_moments_m2": follower["structure_second_moments_m2"],
         "publish_oracle_wrench": baseline == "oracle",

@@ -16,6 +16,7 @@
     q_m_diag: [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]   # [1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2] on x, y, psi, u, v, r
     r_m_diag: [1.0, 1.0, 1.0, 1.0]                   # [1/N^2] on the thrusts left, right, anterior, rear (f - f_ref)
     q_nm_diag: [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]  # [as q_m_diag] terminal weights
+    structure_model: paper          # [-] the NMPC's structure dynamics: paper | composite (rigid-body sum); the orchestrator sets the plant's
     team_model: consensus           # [-] followers in the model: consensus (lagged, as their law) | team (N B f at once) | leader_only (B f)
     follower_law: paper             # [-] consensus model: the followers' law, paper | discrete (must match the followers' 'law')
     follower_convergence_gain: 1.0  # [-] consensus model with follower_law discrete: the followers' convergence_gain

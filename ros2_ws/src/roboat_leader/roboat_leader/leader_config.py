@@ -16,6 +16,7 @@ import numpy as np
 from roboat_model.errors import ConfigError
 from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
 from roboat_model.paramspec import ParamSpec, resolve
+from roboat_model.structure import STRUCTURE_MODELS
 
 OWNER = "leader"
 TEAM_MODELS = ("team", "consensus", "leader_only")
@@ -47,6 +48,9 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "f - f_ref with the feed-forward)", "1/N^2", item=float),
     ParamSpec("q_nm_diag", list(PAPER_Q_M), "Q_Nm, per-robot terminal weights (Q_N = N Q_Nm)",
               "as q_m_diag", item=float),
+    ParamSpec("structure_model", "paper", "the structure dynamics the NMPC predicts with: paper (eqs. "
+              "Nmassmatrix, NCoriolis, Ndrag) or composite (the rigid-body sum of the modules, from N and the second "
+              "moments); the orchestrator sets the plant's", choices=STRUCTURE_MODELS),
     ParamSpec("team_model", "consensus", "what the followers add in the NMPC's model: team = every robot applies the "
               "leader's wrench at once (N B f, what consensus converges to); consensus = B f plus N - 1 followers "
               "whose wrench follows the leader's through the consensus law's discrete lag (follower_law); "
@@ -104,6 +108,7 @@ class LeaderConfig:
     q_m_diag: tuple[float, ...]
     r_m_diag: tuple[float, ...]
     q_nm_diag: tuple[float, ...]
+    structure_model: str
     team_model: str
     follower_law: str
     follower_convergence_gain: float

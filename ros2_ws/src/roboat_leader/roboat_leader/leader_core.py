@@ -35,7 +35,7 @@ from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
 from roboat_model.params import ModuleParams
-from roboat_model.structure import moment_corrected_model, paper_structure_model
+from roboat_model.structure import moment_corrected_model, structure_model_from_dims
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
 
@@ -68,7 +68,7 @@ class LeaderController:
         self.cfg = cfg
         self.module = module
         dims = cfg.dims
-        self.model: Dof3Model = paper_structure_model(module, dims)
+        self.model: Dof3Model = structure_model_from_dims(cfg.structure_model, module, dims)
         if cfg.team_model == "consensus" and cfg.follower_moment_correction:
             # the yaw dynamics of a team whose followers sense omega x r_i and correct for its moment
             self.model = moment_corrected_model(self.model, module, dims)

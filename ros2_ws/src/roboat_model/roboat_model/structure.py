@@ -63,9 +63,14 @@ def composite_structure_model(module: ModuleParams, layout: Layout) -> Dof3Model
     terms are proportional to sum r_i = 0 and vanish, leaving the parallel-axis terms:
         M33 = N m33 + m11 sum ry^2 + m22 sum rx^2,   D33 = N N_omega + X_u sum ry^2 + Y_v sum rx^2.
     """
+    return rigid_body_model(module, layout.robots, layout.second_moments(module))
+
+
+def rigid_body_model(module: ModuleParams, robots: int, second_moments_m2: tuple[float, float]) -> Dof3Model:
+    """``composite_structure_model`` from N and (sum rx^2, sum ry^2) alone: all it depends on."""
     one = module_model(module)
-    n = float(layout.robots)
-    sx2, sy2 = layout.second_moments(module)
+    n = float(robots)
+    sx2, sy2 = second_moments_m2
     return Dof3Model(
         m11=n * one.m11,
         m22=n * one.m22,
@@ -77,6 +82,17 @@ def composite_structure_model(module: ModuleParams, layout: Layout) -> Dof3Model
 
 
 STRUCTURE_MODELS = ("paper", "composite")
+
+
+def structure_model_from_dims(kind: str, module: ModuleParams, dims: StructureDims) -> Dof3Model:
+    """What a controller that knows only ``dims`` (Assumption 1, and the second moments when given)
+    can build of either structure model: ``paper`` (eqs. Nmassmatrix, NCoriolis, Ndrag) or
+    ``composite`` (the rigid-body sum, with ``layout_second_moments``)."""
+    if kind == "paper":
+        return paper_structure_model(module, dims)
+    if kind == "composite":
+        return rigid_body_model(module, dims.robots, layout_second_moments(module, dims))
+    raise ValueError(f"unknown structure model {kind!r} (use one of {', '.join(STRUCTURE_MODELS)})")
 
 
 def structure_wrench(offsets: np.ndarray, module_wrenches: np.ndarray) -> np.ndarray:
