@@ -50,8 +50,19 @@ def test_follower_pole_matches_the_followers_law():
     assert paper.follower_pole == pytest.approx(1.0 - (1.0 - np.exp(-6.5)) / 65)
     deadbeat = leader_config(FILE | {"robots": 3, "follower_law": "discrete", "follower_convergence_gain": 1.0})
     assert deadbeat.follower_pole == pytest.approx(2.0 / 3.0)
-    assert leader_config(FILE | {"team_model": "leader_only"}).team_share == 1
-    assert leader_config(FILE | {"robots": 65}).team_share == 65
+    assert deadbeat.follower_input_gain == pytest.approx(1.0 / 3.0)  # steady: the leader's wrench
+
+
+def test_followers_with_a_scaled_model_settle_where_their_law_does(module):
+    """model_scale alpha: the leader's recursion of the followers' common mode has the pole and the
+    steady share of roboat_follower.consensus (the followers' own analysis)."""
+    from roboat_follower.consensus import common_pole, share_gain, steady_fraction
+
+    for n, alpha in ((3, 1.0), (3, 0.9), (65, 0.95)):
+        cfg = leader_config(FILE | {"robots": n, "follower_model_scale": alpha})
+        g = share_gain("paper", n, 0.1, 0.1, 1.0)
+        assert cfg.follower_pole == pytest.approx(common_pole(g, n, alpha), abs=1e-12)
+        assert cfg.follower_input_gain / (1.0 - cfg.follower_pole) == pytest.approx(steady_fraction(n, alpha))
 
 
 def test_yaml_declares_only_known_keys_with_valid_values_and_unit_comments():

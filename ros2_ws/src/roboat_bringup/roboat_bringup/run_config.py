@@ -212,6 +212,7 @@ def leader_view_of_followers(follower: dict[str, Any]) -> dict[str, Any]:
         "team_model": {"oracle": "team", "passive": "leader_only"}.get(baseline, "consensus"),
         "follower_law": follower["law"],
         "follower_convergence_gain": follower["convergence_gain"],
+        "follower_model_scale": follower["model_scale"],
         # the followers' forces answer omega x r_i whatever their model; with the paper's model they
         # may leave their yaw rows uncorrected (moment_correction false: the paper's law verbatim)
         "follower_moment_correction": follower["structure_model"] == "modules" or follower["moment_correction"],

@@ -20,6 +20,7 @@
     team_model: consensus           # [-] followers in the model: consensus (lagged, as their law) | team (N B f at once) | leader_only (B f)
     follower_law: paper             # [-] consensus model: the followers' law, paper | discrete (must match the followers' 'law')
     follower_convergence_gain: 1.0  # [-] consensus model with follower_law discrete: the followers' convergence_gain
+    follower_model_scale: 1.0       # [-] consensus model: the followers' model_scale alpha (sets their lag and steady share)
     follower_moment_correction: true  # [bool] consensus model: the followers correct their yaw row (their moment_correction); the NMPC then models the corrected team yaw
     thrust_feedforward: true        # [bool] penalise f - f_ref (the reference's steady thrust) instead of f
     solver: sqp                     # [-] sqp (Gauss-Newton SQP) | sqp_exact | fatrop | ipopt

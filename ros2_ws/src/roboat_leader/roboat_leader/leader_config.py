@@ -59,6 +59,9 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "= share gain g = 1 - exp(-N T), discrete = follower_convergence_gain", choices=FOLLOWER_LAWS),
     ParamSpec("follower_convergence_gain", 1.0, "team_model consensus with follower_law discrete: the followers' "
               "convergence_gain g", min=1e-6, max=1.0),
+    ParamSpec("follower_model_scale", 1.0, "team_model consensus: the followers' model_scale alpha (their model "
+              "is alpha x the structure's): it sets their common mode's pole and steady share alpha / (N - alpha "
+              "(N - 1))", min=1e-6),
     ParamSpec("follower_moment_correction", True, "team_model consensus: the followers correct their yaw row for "
               "the moment of their answers to a rotation (their 'moment_correction'); the NMPC's model then "
               "has the team's corrected yaw dynamics (roboat_model.structure.moment_corrected_model)"),
@@ -112,6 +115,7 @@ class LeaderConfig:
     team_model: str
     follower_law: str
     follower_convergence_gain: float
+    follower_model_scale: float
     follower_moment_correction: bool
     thrust_feedforward: bool
     solver: str
@@ -151,18 +155,24 @@ class LeaderConfig:
         return np.array([self.leader_offset_x_m, self.leader_offset_y_m])
 
     @property
-    def team_share(self) -> int:
-        """Copies of the leader's wrench that drive the structure at once in the NMPC's model, and
-        (feed-forward) the leader's share of the reference's steady wrench."""
-        return 1 if self.team_model == "leader_only" else self.robots
+    def follower_share_gain(self) -> float:
+        """g of the followers' share update d_i += g (S_i / N - d_i), S_i the wrench of the period just ended."""
+        n = self.robots
+        return 1.0 - math.exp(-n * self.period_s) if self.follower_law == "paper" else self.follower_convergence_gain
 
     @property
     def follower_pole(self) -> float:
-        """lambda of the followers' common mode, d_F[k+1] = lambda d_F[k] + (1 - lambda) B f[k]
-        (share update d_i += g (S_i / N - d_i) with S_i the wrench of the period just ended)."""
-        n = self.robots
-        g = 1.0 - math.exp(-n * self.period_s) if self.follower_law == "paper" else self.follower_convergence_gain
-        return 1.0 - g / n
+        """lambda of the followers' common mode d_F[k+1] = lambda d_F[k] + b_F B f[k]. Their model is
+        alpha x the structure's (``follower_model_scale``), so S = alpha (B f + (N - 1) d_F) and
+        lambda = 1 - g beta / N with beta = N - alpha (N - 1) (= 1 - g / N at alpha = 1)."""
+        n, alpha = self.robots, self.follower_model_scale
+        return 1.0 - self.follower_share_gain * (n - alpha * (n - 1)) / n
+
+    @property
+    def follower_input_gain(self) -> float:
+        """b_F = g alpha / N: the followers' steady wrench is b_F / (1 - lambda) = alpha / beta of the
+        leader's (1 at alpha = 1)."""
+        return self.follower_share_gain * self.follower_model_scale / self.robots
 
 def _weights(values: Mapping[str, Any], name: str, size: int, positive: bool) -> tuple[float, ...]:
     items = values[name]

@@ -30,7 +30,7 @@ import numpy as np
 from roboat_leader.feedforward import FeedForwardTable
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.nmpc import HOLD, Nmpc, NmpcResult
-from roboat_leader.ocp import OcpSpec, offset_wrench_map
+from roboat_leader.ocp import OcpSpec, followers_wrench_map, offset_wrench_map
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
@@ -82,6 +82,7 @@ class LeaderController:
             thrust_max_n=module.thrust_max_n, solver=cfg.solver, qpsol=cfg.qp_solver, max_iter=cfg.max_iter,
             tol_primal=cfg.tol_primal, tol_dual=cfg.tol_dual, rk4_substeps=cfg.rk4_substeps,
             followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
+            follower_input_gain=cfg.follower_input_gain,
             leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
@@ -103,9 +104,14 @@ class LeaderController:
 
     def steady_team_map(self) -> np.ndarray:
         """A: the structure's steady wrench per leader wrench d_1, for the team the NMPC assumes."""
-        if self.cfg.team_share == 1:
-            return offset_wrench_map(tuple(self.cfg.leader_offset))  # the leader alone, at r_1
-        return self.cfg.team_share * np.eye(3)  # equal wrenches everywhere: the moments cancel
+        h1 = offset_wrench_map(tuple(self.cfg.leader_offset))  # the leader's own, at r_1
+        if self.cfg.team_model == "leader_only":
+            return h1
+        if self.cfg.team_model == "team":
+            return self.cfg.robots * np.eye(3)  # equal wrenches everywhere: the moments cancel
+        # consensus: the followers settle at alpha / beta of the leader's wrench (1 at alpha = 1: N I)
+        steady = self.cfg.follower_input_gain / (1.0 - self.cfg.follower_pole)
+        return h1 + steady * followers_wrench_map(tuple(self.cfg.leader_offset), self.cfg.robots - 1)
 
     # -- one period ----------------------------------------------------------------------------
     def is_new(self, stamp_ns: int) -> bool:
@@ -166,5 +172,5 @@ class LeaderController:
         return psi
 
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:
-        lam = self.cfg.follower_pole
-        self.follower_wrench = lam * self.follower_wrench + (1.0 - lam) * (self.B @ thrusts_n)
+        self.follower_wrench = (self.cfg.follower_pole * self.follower_wrench
+                                + self.cfg.follower_input_gain * (self.B @ thrusts_n))

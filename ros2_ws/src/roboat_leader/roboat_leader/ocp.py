@@ -60,6 +60,7 @@ class OcpSpec:
     followers: int = 0  # N - 1 modelled followers with a lag state (team model "consensus"), else 0
     leader_offset: tuple[float, float] = (0.0, 0.0)  # r_1 [m]: where the leader's force acts
     follower_pole: float = 0.0  # lambda of their common mode
+    follower_input_gain: float = 1.0  # b_F: d_F[k+1] = lambda d_F[k] + b_F B f[k]
     qpsol: str = "hpipm"  # QP solver of the sqp solvers: hpipm | qrqp
 
     @property
@@ -219,5 +220,5 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     x, f = ca.SX.sym("x", NQ + NZ), ca.SX.sym("f", NU)
     z = x[NQ:]
     lam = spec.follower_pole
-    x_next = ca.vertcat(rigid(x[:NQ], ca.vertcat(f, z)), lam * z + (1.0 - lam) * (b @ f))
+    x_next = ca.vertcat(rigid(x[:NQ], ca.vertcat(f, z)), lam * z + spec.follower_input_gain * (b @ f))
     return ca.Function("leader_prediction", [x, f], [x_next], ["x", "f"], ["x_next"])
