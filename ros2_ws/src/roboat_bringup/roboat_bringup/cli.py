@@ -1,4 +1,4 @@
-"""roboat: run | scenarios | report DIR | bench  (the replacement for ``ros2 launch``)."""
+"""roboat: run | scenarios | report DIR | compare DIR... | bench  (the replacement for ``ros2 launch``)."""
 
 from __future__ import annotations
 
@@ -40,6 +40,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("scenarios", help="list the scenarios")
     rep = sub.add_parser("report", help="regenerate a recorded run's metrics.json and figures")
     rep.add_argument("dir", type=Path)
+    cmp_ = sub.add_parser("compare", help="recorded runs side by side: what differs, and their key metrics")
+    cmp_.add_argument("dirs", type=Path, nargs="+", metavar="DIR", help="run directories; the first is the baseline")
+    cmp_.add_argument("--keys", help="comma-separated metrics.json keys (default: the tracking, consensus and "
+                      "recording figures)")
     bench = sub.add_parser("bench", help="run the benchmarks and write JSON")
     bench.add_argument("--only", action="append", help="one part (repeatable): nmpc, ekf, follower, plant, team")
     bench.add_argument("--out", type=Path, help="write the JSON here (default: stdout)")
@@ -69,6 +73,18 @@ def main(argv: list[str] | None = None) -> int:
             print(f"roboat report: {args.dir} is not a run directory (no manifest.json)", file=sys.stderr)
             return 2
         print(json.dumps(make_report(args.dir), indent=2))
+        return 0
+    if args.command == "compare":
+        from roboat_bringup.compare import DEFAULT_KEYS, compare_table, load_run
+        from roboat_model.errors import ConfigError
+
+        keys = tuple(k.strip() for k in args.keys.split(",") if k.strip()) if args.keys else DEFAULT_KEYS
+        try:
+            runs = [(d.name, *load_run(d)) for d in args.dirs]
+            print(compare_table(runs, keys))
+        except ConfigError as err:
+            print(f"roboat compare: {err}", file=sys.stderr)
+            return 2
         return 0
     if args.command == "bench":
         from roboat_bringup.bench import run_benchmarks
