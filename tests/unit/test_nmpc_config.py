@@ -38,6 +38,8 @@ def test_defaults_are_the_papers_and_need_a_reference_file():
     ({"team_model": "everyone"}, "leader.team_model"),
     ({"robots": 0}, "leader.robots"),
     ({"bogus": 1}, "leader.bogus"),
+    ({"robots": 65, "follower_model_scale": 1.02}, "leader.follower_model_scale"),
+    ({"robots": 3, "follower_model_scale": 1.5}, "leader.follower_model_scale"),
 ])
 def test_bad_values_name_their_field(values, field):
     with pytest.raises(ConfigError) as err:

@@ -204,6 +204,11 @@ def leader_config(values: Mapping[str, Any]) -> LeaderConfig:
     if abs(v["leader_offset_y_m"]) > v["structure_width_m"] / 2.0:
         raise ConfigError(f"{OWNER}.leader_offset_y_m", f"|{v['leader_offset_y_m']:g}| m lies outside the structure "
                           f"(structure_width_m = {v['structure_width_m']:g} m)")
+    n, alpha = v["robots"], v["follower_model_scale"]
+    if v["team_model"] == "consensus" and n > 1 and alpha >= n / (n - 1):
+        raise ConfigError(f"{OWNER}.follower_model_scale", f"followers with model_scale {alpha:g} >= N/(N-1) = "
+                          f"{n / (n - 1):.4g} diverge: no steady team to predict (set leader.follower_model_scale "
+                          f"below it, or team_model team / leader_only, to run such followers anyway)")
     if v["reference_source"] == "file" and not v["reference_file"]:
         raise ConfigError(f"{OWNER}.reference_file", "required when reference_source is file")
     return LeaderConfig(**v)
