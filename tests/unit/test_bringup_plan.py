@@ -145,8 +145,8 @@ def test_canal65_followers_scale_their_model_and_the_leader_predicts_it(tmp_path
     from roboat_bringup.run_config import build_plan
 
     plan = build_plan(RunOptions(scenario="canal65"), tmp_path)
-    assert plan.params["follower"]["model_scale"] == 0.95
-    assert plan.params["leader"]["follower_model_scale"] == 0.95
+    assert plan.params["follower"]["model_scale"] == 0.9
+    assert plan.params["leader"]["follower_model_scale"] == 0.9
     verbatim = build_plan(RunOptions(scenario="canal65", sets=("follower.model_scale=1.0",)), tmp_path)
     assert verbatim.params["leader"]["follower_model_scale"] == 1.0
     assert build_plan(RunOptions(scenario="parallel3"), tmp_path).params["follower"]["model_scale"] == 1.0

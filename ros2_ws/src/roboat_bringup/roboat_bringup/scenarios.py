@@ -7,7 +7,7 @@
 * ``canal65`` - the paper's simulation: 64 followers in an 8 x 8 array with the leader attached at
   the front, through a narrow canal with a bend that forces the structure to rotate; position,
   heading and velocity all tracked; the canal's walls are data (two polylines). Its followers run
-  the paper's law with model_scale 0.95 (why: at the scenario).
+  the paper's law with model_scale 0.9 (why: at the scenario).
 
 Every reference describes the structure's centre of mass (the leader of the 3-module presets sits
 there; for canal65 the leader refers its estimate to the centre with its known offset).
@@ -118,11 +118,12 @@ SCENARIOS: dict[str, Scenario] = {
             "canal65",
             "paper simulation: 8 x 8 followers + the leader at the front through a canal with a 90 deg bend",
             "canal65", canal_trajectory().duration_s, canal_trajectory, canal_walls(),
-            # 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. model_scale 0.95: at
+            # 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. model_scale 0.9: at
             # N = 65 the consensus with alpha = 1 leaves the structure near neutral (the followers
             # supply 64/65 of its inertia, late and noisy) and the heading swings (20 deg RMS);
-            # alpha = 0.95 caps that loop gain at 0.935 (README "canal65"); the leader is told
-            params={"plant": {"imu_rate_hz": 20.0}, "follower": {"model_scale": 0.95}},
+            # alpha = 0.9 caps that loop gain at 0.886 (README "canal65": a sweep of alpha); the
+            # leader is told
+            params={"plant": {"imu_rate_hz": 20.0}, "follower": {"model_scale": 0.9}},
         ),
     )
 }
