@@ -6,7 +6,8 @@ import pytest
 
 from roboat_model.layout import parse_layout
 from roboat_follower.closed_loop import Scenario, constant, simulate
-from roboat_follower.consensus import common_pole, convergence_periods, share_gain, steady_fraction
+from roboat_follower.consensus import convergence_periods
+from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
 from roboat_follower.stability import closed_loop_map, spectral_radius
 
 T = 0.1

@@ -11,9 +11,9 @@ from roboat_model.layout import StructureDims, parse_layout
 from roboat_model.structure import composite_structure_model, paper_structure_model
 from roboat_model.vessel import nu_dot
 from roboat_follower.consensus import (
-    ConsensusLaw, alpha_limit, common_pole, disagreement_pole, euler_gain,
-    follower_structure_model, law_rate, share_gain, steady_fraction, structure_wrench_estimate,
+    ConsensusLaw, disagreement_pole, euler_gain, follower_structure_model, law_rate, structure_wrench_estimate,
 )
+from roboat_model.consensus_mode import alpha_limit, common_pole, share_gain, steady_fraction
 from roboat_follower.stability import offset_map
 
 T = 0.1

@@ -58,7 +58,7 @@ def test_follower_pole_matches_the_followers_law():
 def test_followers_with_a_scaled_model_settle_where_their_law_does(module):
     """model_scale alpha: the leader's recursion of the followers' common mode has the pole and the
     steady share of roboat_follower.consensus (the followers' own analysis)."""
-    from roboat_follower.consensus import common_pole, share_gain, steady_fraction
+    from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
 
     for n, alpha in ((3, 1.0), (3, 0.9), (65, 0.95)):
         cfg = leader_config(FILE | {"robots": n, "follower_model_scale": alpha})

@@ -41,3 +41,12 @@ def test_a_non_finite_pose_ends_the_run_even_with_the_bound_off():
 def test_a_bad_bound_stops_the_plan(tmp_path, bad):
     with pytest.raises(ConfigError, match="max_error"):
         build_plan(RunOptions(max_position_error_m=bad), tmp_path)
+
+
+def test_the_last_error_checked_is_kept_for_the_progress_line():
+    dog = TrackingWatchdog(REFERENCE, max_position_error_m=0.0)
+    assert dog.last_error_m is None
+    dog.check(1.0, [1.0, 2.3, 0.0])
+    assert dog.last_error_m == pytest.approx(0.3)
+    dog.check(1.0, [math.nan, 2.0, 0.0])  # a non-finite pose leaves the last good figure
+    assert dog.last_error_m == pytest.approx(0.3)

@@ -207,7 +207,7 @@ class Team:
                     self.ended_wall = time.monotonic()
                     raise TeamError(self.abort_reason)
             if progress is not None:
-                progress.update(sim_t, None if truth is None else watchdog.position_error_m(truth[0], truth[1]))
+                progress.update(sim_t, watchdog.last_error_m)
             if sim_t is not None and sim_t >= self.plan.duration_s - 1e-6:
                 self.ended_wall = time.monotonic()
                 return True

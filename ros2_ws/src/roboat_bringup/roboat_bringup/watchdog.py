@@ -21,6 +21,7 @@ class TrackingWatchdog:
     def __init__(self, reference: Trajectory, max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M) -> None:
         self.reference = reference
         self.max_position_error_m = float(max_position_error_m)
+        self.last_error_m: float | None = None  # at the last finite pose checked (the progress line shows it)
 
     @property
     def enabled(self) -> bool:
@@ -34,10 +35,8 @@ class TrackingWatchdog:
         """Why the run must end at this ground-truth pose, or None."""
         if not all(math.isfinite(float(v)) for v in (t_s, *eta[:3])):
             return f"ground truth is not finite at t = {t_s} s: {list(eta[:3])}"
-        if not self.enabled:
-            return None
-        error = self.position_error_m(t_s, eta)
-        if error > self.max_position_error_m:
+        error = self.last_error_m = self.position_error_m(t_s, eta)
+        if self.enabled and error > self.max_position_error_m:
             return (f"the structure is {error:.2f} m from its reference at t = {t_s:.1f} s "
                     f"(more than --max-error {self.max_position_error_m:g} m): run aborted")
         return None

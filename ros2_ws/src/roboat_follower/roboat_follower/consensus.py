@@ -32,7 +32,8 @@ the same "share" update, d_i moving a fraction g of the way to its share S_i / N
   followers agree after one period.
 
 Analysis (N - 1 followers, constant leader wrench d_L, followers' model = alpha x the plant's, ideal
-measurement S[k] = alpha sum_j d_j[k-1]; rho = (N - 1) / N, beta = N - alpha (N - 1)):
+measurement S[k] = alpha sum_j d_j[k-1]; rho = (N - 1) / N, beta = N - alpha (N - 1); the common-mode
+formulas live in ``roboat_model.consensus_mode``, which the leader's NMPC reads too):
 
 * disagreement between followers: pole 1 - g (exp(-N T) for ``paper``; 0 for g = 1);
 * common mode (the followers' distance to their steady wrench): pole lambda = 1 - g beta / N,
@@ -70,13 +71,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from roboat_model.consensus_mode import LAWS, common_pole, share_gain
 from roboat_model.integrators import linear_decay_step
 from roboat_model.layout import StructureDims
 from roboat_model.params import ModuleParams
 from roboat_model.structure import moment_corrected_model, paper_structure_model
 from roboat_model.vessel import Dof3Model, coriolis_matrix, damping_matrix, mass_matrix, module_model
 
-LAWS = ("paper", "discrete")
 FOLLOWER_MODELS = ("paper", "modules")
 
 
@@ -114,15 +115,6 @@ def law_rate(d_i: np.ndarray, s_i: np.ndarray, robots: int) -> np.ndarray:
     return np.asarray(s_i, dtype=float) - robots * np.asarray(d_i, dtype=float)
 
 
-def share_gain(law: str, robots: int, dt_s: float, period_s: float, convergence_gain: float) -> float:
-    """g of the share update over a step of dt_s."""
-    if law == "paper":
-        return 1.0 - math.exp(-robots * dt_s)
-    if law == "discrete":
-        return 1.0 - (1.0 - convergence_gain) ** (dt_s / period_s)
-    raise ValueError(f"unknown law {law!r} (use one of {', '.join(LAWS)})")
-
-
 def euler_gain(robots: int, dt_s: float) -> float:
     """g that an explicit Euler step of the continuous law amounts to (for comparison only)."""
     return robots * dt_s
@@ -130,21 +122,6 @@ def euler_gain(robots: int, dt_s: float) -> float:
 
 def disagreement_pole(gain: float) -> float:
     return 1.0 - gain
-
-
-def common_pole(gain: float, robots: int, alpha: float = 1.0) -> float:
-    beta = robots - alpha * (robots - 1)
-    return 1.0 - gain * beta / robots
-
-
-def steady_fraction(robots: int, alpha: float) -> float:
-    """Follower's steady wrench over the leader's, alpha / (N - alpha (N - 1)) (stable cases only)."""
-    return alpha / (robots - alpha * (robots - 1))
-
-
-def alpha_limit(robots: int) -> float:
-    """The share update (any gain in (0, 2)) is stable for 0 < alpha < N / (N - 1)."""
-    return robots / (robots - 1)
 
 
 def convergence_periods(gain: float, robots: int, tolerance: float = 0.05) -> int:

@@ -16,7 +16,8 @@ from roboat_model.errors import ConfigError
 from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
 from roboat_model.paramspec import ParamSpec, resolve
 
-from roboat_follower.consensus import FOLLOWER_MODELS, LAWS, alpha_limit
+from roboat_follower.consensus import FOLLOWER_MODELS
+from roboat_model.consensus_mode import LAWS, alpha_limit
 
 BASELINES = ("none", "oracle", "passive")
 OWNER = "follower"

@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass
 
-from roboat_follower.consensus import common_pole, convergence_periods
+from roboat_follower.consensus import convergence_periods
+from roboat_model.consensus_mode import common_pole
 from roboat_follower.controller import FollowerController
 
 

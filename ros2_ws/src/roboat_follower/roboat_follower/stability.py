@@ -32,7 +32,8 @@ from roboat_model.params import ModuleParams
 from roboat_model.structure import composite_structure_model, paper_structure_model
 from roboat_model.vessel import Dof3Model, damping_matrix, mass_matrix
 
-from roboat_follower.consensus import follower_structure_model, share_gain
+from roboat_follower.consensus import follower_structure_model
+from roboat_model.consensus_mode import share_gain
 
 
 def plant_structure_model(module: ModuleParams, layout: Layout, kind: str) -> Dof3Model:

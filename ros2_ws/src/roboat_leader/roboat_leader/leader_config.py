@@ -7,12 +7,12 @@ parameters cannot hold matrices, so the (diagonal) weights are lists: ``q_m_diag
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
 
+from roboat_model.consensus_mode import LAWS, alpha_limit, common_input_gain, common_pole, share_gain, steady_fraction
 from roboat_model.errors import ConfigError
 from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
 from roboat_model.paramspec import ParamSpec, resolve
@@ -20,7 +20,6 @@ from roboat_model.structure import STRUCTURE_MODELS
 
 OWNER = "leader"
 TEAM_MODELS = ("team", "consensus", "leader_only")
-FOLLOWER_LAWS = ("paper", "discrete")
 SOLVERS = ("sqp", "sqp_exact", "fatrop", "ipopt")
 QP_SOLVERS = ("hpipm", "qrqp")
 REFERENCE_SOURCES = ("file", "topic")
@@ -56,7 +55,7 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "whose wrench follows the leader's through the consensus law's discrete lag (follower_law); "
               "leader_only = B f", choices=TEAM_MODELS),
     ParamSpec("follower_law", "paper", "team_model consensus: the followers' law (their 'law' parameter): paper "
-              "= share gain g = 1 - exp(-N T), discrete = follower_convergence_gain", choices=FOLLOWER_LAWS),
+              "= share gain g = 1 - exp(-N T), discrete = follower_convergence_gain", choices=LAWS),
     ParamSpec("follower_convergence_gain", 1.0, "team_model consensus with follower_law discrete: the followers' "
               "convergence_gain g", min=1e-6, max=1.0),
     ParamSpec("follower_model_scale", 1.0, "team_model consensus: the followers' model_scale alpha (their model "
@@ -157,22 +156,26 @@ class LeaderConfig:
     @property
     def follower_share_gain(self) -> float:
         """g of the followers' share update d_i += g (S_i / N - d_i), S_i the wrench of the period just ended."""
-        n = self.robots
-        return 1.0 - math.exp(-n * self.period_s) if self.follower_law == "paper" else self.follower_convergence_gain
+        return share_gain(self.follower_law, self.robots, self.period_s, self.period_s,
+                          self.follower_convergence_gain)
 
     @property
     def follower_pole(self) -> float:
         """lambda of the followers' common mode d_F[k+1] = lambda d_F[k] + b_F B f[k]. Their model is
         alpha x the structure's (``follower_model_scale``), so S = alpha (B f + (N - 1) d_F) and
         lambda = 1 - g beta / N with beta = N - alpha (N - 1) (= 1 - g / N at alpha = 1)."""
-        n, alpha = self.robots, self.follower_model_scale
-        return 1.0 - self.follower_share_gain * (n - alpha * (n - 1)) / n
+        return common_pole(self.follower_share_gain, self.robots, self.follower_model_scale)
 
     @property
     def follower_input_gain(self) -> float:
         """b_F = g alpha / N: the followers' steady wrench is b_F / (1 - lambda) = alpha / beta of the
         leader's (1 at alpha = 1)."""
-        return self.follower_share_gain * self.follower_model_scale / self.robots
+        return common_input_gain(self.follower_share_gain, self.robots, self.follower_model_scale)
+
+    @property
+    def follower_steady_fraction(self) -> float:
+        """alpha / beta: the followers' steady wrench over the leader's."""
+        return steady_fraction(self.robots, self.follower_model_scale)
 
 def _weights(values: Mapping[str, Any], name: str, size: int, positive: bool) -> tuple[float, ...]:
     items = values[name]
@@ -205,9 +208,9 @@ def leader_config(values: Mapping[str, Any]) -> LeaderConfig:
         raise ConfigError(f"{OWNER}.leader_offset_y_m", f"|{v['leader_offset_y_m']:g}| m lies outside the structure "
                           f"(structure_width_m = {v['structure_width_m']:g} m)")
     n, alpha = v["robots"], v["follower_model_scale"]
-    if v["team_model"] == "consensus" and n > 1 and alpha >= n / (n - 1):
+    if v["team_model"] == "consensus" and n > 1 and alpha >= alpha_limit(n):
         raise ConfigError(f"{OWNER}.follower_model_scale", f"followers with model_scale {alpha:g} >= N/(N-1) = "
-                          f"{n / (n - 1):.4g} diverge: no steady team to predict (set leader.follower_model_scale "
+                          f"{alpha_limit(n):.4g} diverge: no steady team to predict (set leader.follower_model_scale "
                           f"below it, or team_model team / leader_only, to run such followers anyway)")
     if v["reference_source"] == "file" and not v["reference_file"]:
         raise ConfigError(f"{OWNER}.reference_file", "required when reference_source is file")

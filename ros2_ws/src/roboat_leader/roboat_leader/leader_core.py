@@ -110,8 +110,8 @@ class LeaderController:
         if self.cfg.team_model == "team":
             return self.cfg.robots * np.eye(3)  # equal wrenches everywhere: the moments cancel
         # consensus: the followers settle at alpha / beta of the leader's wrench (1 at alpha = 1: N I)
-        steady = self.cfg.follower_input_gain / (1.0 - self.cfg.follower_pole)
-        return h1 + steady * followers_wrench_map(tuple(self.cfg.leader_offset), self.cfg.robots - 1)
+        followers = followers_wrench_map(tuple(self.cfg.leader_offset), self.cfg.robots - 1)
+        return h1 + self.cfg.follower_steady_fraction * followers
 
     # -- one period ----------------------------------------------------------------------------
     def is_new(self, stamp_ns: int) -> bool:
@@ -172,5 +172,6 @@ class LeaderController:
         return psi
 
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:
-        self.follower_wrench = (self.cfg.follower_pole * self.follower_wrench
-                                + self.cfg.follower_input_gain * (self.B @ thrusts_n))
+        spec = self.nmpc.spec  # the recursion the NMPC predicts with (computed once, from the config)
+        self.follower_wrench = (spec.follower_pole * self.follower_wrench
+                                + spec.follower_input_gain * (self.B @ thrusts_n))
