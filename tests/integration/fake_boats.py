@@ -48,7 +48,7 @@ class FakeBoats(Node):
                      for k in range(n)]
         for k in range(n):
             self.create_subscription(JointState, contract.topic_name("thrust_command", k + 1),
-                                     lambda m, k=k: self._on_command(k, m), qos_profile("command", role="reader"))
+                                     lambda m, k=k: self._on_command(k, m), qos_profile("command"))
         self.create_timer(self.dt, self._step)
 
     def _on_command(self, k: int, msg: JointState) -> None:

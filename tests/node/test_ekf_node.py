@@ -35,8 +35,8 @@ class Player:
         self.estimates: list[Odometry] = []
         self.accels: list[AccelWithCovarianceStamped] = []
         self.diagnostics: list[DiagnosticArray] = []
-        node.create_subscription(Odometry, "/r2/ekf/odom", self.estimates.append, qos_profile("state", role="reader"))
-        node.create_subscription(AccelWithCovarianceStamped, "/r2/ekf/accel", self.accels.append, qos_profile("state", role="reader"))
+        node.create_subscription(Odometry, "/r2/ekf/odom", self.estimates.append, qos_profile("state"))
+        node.create_subscription(AccelWithCovarianceStamped, "/r2/ekf/accel", self.accels.append, qos_profile("state"))
         node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, qos_profile("diagnostics"))
         self.node = node
 

@@ -20,7 +20,7 @@ def test_flush_waits_for_a_live_subscriber(ros):
     from roboat_model.contract import topic
     from roboat_model.ros.qos import qos_profile
 
-    sink.create_subscription(WrenchStamped, "/r2/wrench", got.append, qos_profile(topic("wrench").qos, role="reader"))
+    sink.create_subscription(WrenchStamped, "/r2/wrench", got.append, qos_profile(topic("wrench").qos))
     assert ros.spin_until(lambda: pub.get_subscription_count() == 1)
     for _ in range(5):
         pub.publish(WrenchStamped())

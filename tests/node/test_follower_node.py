@@ -30,7 +30,7 @@ class Harness:
         self.accel = self.node.create_publisher(AccelWithCovarianceStamped, "/r2/ekf/accel", state)
         self.oracle = self.node.create_publisher(WrenchStamped, "/baseline/leader_wrench", state)
         self.commands, self.wrenches = [], []
-        self.node.create_subscription(JointState, "/r2/thrusters/command", self.commands.append, qos_profile("command", role="reader"))
+        self.node.create_subscription(JointState, "/r2/thrusters/command", self.commands.append, qos_profile("command"))
         self.node.create_subscription(WrenchStamped, "/r2/wrench", self.wrenches.append, state)
         # stamps near the node clock (wall time here), on period boundaries
         self.t0 = (self.node.get_clock().now().nanoseconds // T_NS) * T_NS

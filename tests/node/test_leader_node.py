@@ -37,9 +37,9 @@ class FakeTeam:
         self.wrenches: list[WrenchStamped] = []
         self.paths: list[Path] = []
         self.diagnostics: list[DiagnosticArray] = []
-        node.create_subscription(JointState, "/r1/thrusters/command", self.commands.append, qos_profile("command", role="reader"))
-        node.create_subscription(WrenchStamped, "/r1/wrench", self.wrenches.append, qos_profile("state", role="reader"))
-        node.create_subscription(Path, "/r1/nmpc/path", self.paths.append, qos_profile("state", role="reader"))
+        node.create_subscription(JointState, "/r1/thrusters/command", self.commands.append, qos_profile("command"))
+        node.create_subscription(WrenchStamped, "/r1/wrench", self.wrenches.append, qos_profile("state"))
+        node.create_subscription(Path, "/r1/nmpc/path", self.paths.append, qos_profile("state"))
         node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, qos_profile("diagnostics"))
         self.node = node
 
@@ -151,7 +151,7 @@ def test_topic_reference_rejects_malformed_and_tracks_a_valid_one(ros):
     team = FakeTeam(ros)
     ref_pub = team.node.create_publisher(MultiDOFJointTrajectory, "/r1/reference", qos_profile("latched"))
     oracle: list[WrenchStamped] = []
-    team.node.create_subscription(WrenchStamped, "/baseline/leader_wrench", oracle.append, qos_profile("state", role="reader"))
+    team.node.create_subscription(WrenchStamped, "/baseline/leader_wrench", oracle.append, qos_profile("state"))
     team.wait_connected(leader)
     assert ros.spin_until(lambda: leader.pub_oracle.get_subscription_count() > 0, 10.0)
     assert list(team.tick(0).effort) == [0.0] * 4  # no reference yet: hold

@@ -33,14 +33,3 @@ def test_per_robot_topics_resolve_into_the_robots_namespace():
     assert contract.topic_name("clock") == "/clock"
     with pytest.raises(ValueError):
         contract.topic_name("imu")
-
-
-def test_robot_outputs_keep_history_for_a_late_recorder_but_run_readers_are_live_only():
-    for key in ("state", "command"):
-        spec = contract.QOS[key]
-        assert spec.durability_for("writer") == "transient_local"
-        assert spec.durability_for("reader") == "volatile"
-    assert contract.QOS["latched"].durability_for("reader") == "transient_local"  # a late reader wants the last value
-    assert contract.QOS["sensor"].durability_for("writer") == "volatile"  # a driver's sensors are its own
-    with pytest.raises(ValueError, match="role"):
-        contract.QOS["state"].durability_for("recorder")

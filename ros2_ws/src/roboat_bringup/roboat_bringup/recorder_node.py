@@ -41,9 +41,8 @@ class RecorderNode(ContractNode):
         self.create_service(Trigger, "~/ready", self._on_ready)
 
     def _on_ready(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        """Success once every expected topic's subscription has matched a publisher (the
-        orchestrator asks before starting the plant). This is our side's match only: a writer can
-        match us later, which is why the robots' outputs are transient_local and we ask for it."""
+        """Success once every expected topic's subscription has matched a publisher, so nothing
+        published after the start is lost (the orchestrator asks before starting the plant)."""
         waiting = [name for name, _ in self.config.topics
                    if name in self._subs and self._subs[name].get_publisher_count() == 0]
         response.success = not waiting
@@ -56,8 +55,6 @@ class RecorderNode(ContractNode):
             return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.config.queue_depth,
                               reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         key = next((t.qos for t in contract.TOPICS if _matches(t, name)), "state")
-        # the writers' durability, not the run's readers': from a transient_local writer we get
-        # what it published before it matched us
         spec = contract.QOS[key]
         return QoSProfile(
             history=HistoryPolicy.KEEP_LAST,

@@ -35,18 +35,8 @@ def base_frame(robot_index: int) -> str:
 @dataclass(frozen=True)
 class QosSpec:
     reliability: str  # "reliable" | "best_effort"
-    durability: str  # "volatile" | "transient_local": what the publishers offer
+    durability: str  # "volatile" | "transient_local"
     depth: int  # keep_last depth
-    # what the run's own subscribers request; None = ``durability``. A transient_local writer
-    # keeps its last ``depth`` samples for a late-joining reader that asks for them (the
-    # recorder); controllers and drivers subscribe volatile and get live samples only.
-    reader_durability: str | None = None
-
-    def durability_for(self, role: str) -> str:
-        """``role`` "writer" or "reader"."""
-        if role not in ("writer", "reader"):
-            raise ValueError(f"role must be writer or reader, not {role!r}")
-        return self.durability if role == "writer" or self.reader_durability is None else self.reader_durability
 
 
 QOS = {
@@ -55,15 +45,9 @@ QOS = {
     # Depths: a reliable keep_last writer drops what a slow reader has not acknowledged once its
     # history is full; 500 samples cover the recorder's lag in a 65-robot run on two cores (at
     # depth 100 it lost ~0.05 % of the IMU samples there).
-    # The robots' outputs (state, command) are transient_local for the recorder: the ROS graph
-    # (what the orchestrator waits for) can show a subscription before the publisher's own DDS
-    # writer has matched it, and a volatile writer drops what it publishes in between (a pool run
-    # lost the first 1.3 s of every robot topic that way). A late-matching recorder now gets them
-    # from the writer's history. The plant's sensors stay volatile: the plant waits for its own
-    # writers' matches before it starts (start_min_subscribers), and a driver's sensors are its own.
     "sensor": QosSpec("reliable", "volatile", 500),
-    "command": QosSpec("reliable", "transient_local", 100, reader_durability="volatile"),
-    "state": QosSpec("reliable", "transient_local", 500, reader_durability="volatile"),
+    "command": QosSpec("reliable", "volatile", 100),
+    "state": QosSpec("reliable", "volatile", 500),
     "latched": QosSpec("reliable", "transient_local", 1),
     "clock": QosSpec("reliable", "volatile", 100),
     "diagnostics": QosSpec("reliable", "volatile", 100),
@@ -245,8 +229,7 @@ def markdown_table() -> str:
     for t in TOPICS:
         name = t.name if not t.per_robot else ("/r1/" if t.scope == "leader" else "/r<k>/") + t.name
         q = QOS[t.qos]
-        readers = f" (readers {q.reader_durability})" if q.reader_durability not in (None, q.durability) else ""
-        qos = f"{t.qos}: {q.reliability}, {q.durability}{readers}, depth {q.depth}"
+        qos = f"{t.qos}: {q.reliability}, {q.durability}, depth {q.depth}"
         frame = t.frame.replace("{ns}", "r<k>") or "—"
         rows.append(
             f"| `{name}` | `{t.msg_type}` | {t.scope} | {qos} | `{frame}` | {t.rate} | "

@@ -32,14 +32,14 @@ class RunMonitor:
         self.sim_time_s: float | None = None  # since the first stamp
         self.truth: tuple[float, list[float]] | None = None  # (time since the first stamp, eta)
         if follow_clock:
-            self.node.create_subscription(Clock, "/clock", self._on_clock, qos_profile("clock", role="reader"))
+            self.node.create_subscription(Clock, "/clock", self._on_clock, qos_profile("clock"))
         if follow_truth:
             self.node.create_subscription(
-                Odometry, contract.topic_name("truth_structure"), self._on_truth, qos_profile("state", role="reader")
+                Odometry, contract.topic_name("truth_structure"), self._on_truth, qos_profile("state")
             )
         if not (follow_truth or follow_clock):
             self.node.create_subscription(
-                Odometry, contract.topic_name("ekf_odom", 1), self._on_estimate, qos_profile("state", role="reader")
+                Odometry, contract.topic_name("ekf_odom", 1), self._on_estimate, qos_profile("state")
             )
         self._start = self.node.create_client(Trigger, "/sim/start")
         self._recorder_ready = self.node.create_client(Trigger, "/recorder/ready")

@@ -102,7 +102,7 @@ class ContractNode(Node):
         spec = topic(key)
         return self.create_subscription(
             message_class(spec.msg_type), self._topic_name(key, robot_index), callback,
-            qos_profile(spec.qos, reliability, role="reader"),
+            qos_profile(spec.qos, reliability),
         )
 
     def on_shutdown(self) -> None:

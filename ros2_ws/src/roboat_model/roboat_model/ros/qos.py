@@ -10,17 +10,17 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from roboat_model.contract import QOS, QosSpec, TopicSpec
 
 
-def qos_profile(spec: QosSpec | str, reliability: str | None = None, role: str = "writer") -> QoSProfile:
-    """The profile a publisher (``role`` "writer") or a subscription ("reader") of the run uses."""
+def qos_profile(spec: QosSpec | str, reliability: str | None = None) -> QoSProfile:
     if isinstance(spec, str):
         spec = QOS[spec]
     rel = reliability or spec.reliability
-    durable = spec.durability_for(role) == "transient_local"
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
         depth=spec.depth,
         reliability=ReliabilityPolicy.RELIABLE if rel == "reliable" else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if durable else DurabilityPolicy.VOLATILE,
+        durability=(
+            DurabilityPolicy.TRANSIENT_LOCAL if spec.durability == "transient_local" else DurabilityPolicy.VOLATILE
+        ),
     )
 
 
