@@ -150,3 +150,26 @@ def test_canal65_followers_scale_their_model_and_the_leader_predicts_it(tmp_path
     verbatim = build_plan(RunOptions(scenario="canal65", sets=("follower.model_scale=1.0",)), tmp_path)
     assert verbatim.params["leader"]["follower_model_scale"] == 1.0
     assert build_plan(RunOptions(scenario="parallel3"), tmp_path).params["follower"]["model_scale"] == 1.0
+
+
+def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):
+    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team import graph_expectations, own_topics, unmatched_publishers
+
+    plan = build_plan(RunOptions(scenario="parallel3"), tmp_path)
+    expect, own = graph_expectations(plan), own_topics(plan)
+    assert "/r2/imu" in own and "/clock" in own and "/r2/wrench" in own
+    full = {"/sim/plant": {t: expect[t][1] for t in own if not t.startswith("/r")}}
+    for k in (1, 2, 3):
+        full[f"/r{k}/ekf"] = {t: expect[t][1] for t in own if t.startswith(f"/r{k}/")}
+    assert unmatched_publishers(expect, own, full) == []
+    # the graph lists the recorder on /r2/wrench, but r2's writer has matched nobody yet
+    late = {node: dict(counts) for node, counts in full.items()}
+    late["/r2/ekf"]["/r2/wrench"] = 0
+    assert unmatched_publishers(expect, own, late) == ["/r2/wrench: a publisher matched 0/1 subscriptions"]
+    silent = {node: counts for node, counts in full.items() if node != "/r3/ekf"}  # r3 has not reported yet
+    assert any(line.startswith("/r3/wrench: 0/1 publishers") for line in unmatched_publishers(expect, own, silent))
+    # with --plant none the drivers publish the sensors and /clock: they report nothing, and are not waited for
+    drivers = build_plan(RunOptions(scenario="parallel3", plant="none"), tmp_path)
+    assert not {"/r1/imu", "/r1/lidar/odom", "/clock"} & own_topics(drivers)
+    assert "/r1/thrusters/command" in own_topics(drivers)

@@ -31,7 +31,7 @@ from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exi
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler
 from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
-from roboat_bringup.team import graph_expectations, process_specs
+from roboat_bringup.team import graph_expectations, own_topics, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_model.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
@@ -156,24 +156,31 @@ class Team:
                 raise TeamError(f"[{p.name}] ended unexpectedly ({describe_exit(code)}); see {p.log_path}")
 
     def wait_ready(self, timeout_s: float = 90.0) -> None:
-        """Until every expected publisher and subscriber shows in the graph."""
+        """Until every expected publisher and subscriber shows in the graph, the recorder's
+        subscriptions have matched, and our publishers' writers have matched as many
+        subscriptions as the graph shows (their publisher_matches reports)."""
         expectations = graph_expectations(self.plan)
         end = time.monotonic() + timeout_s
+        self._wait_for(f"graph not ready after {timeout_s:.0f} s", end, lambda: self.monitor.missing(expectations))
+        if self.options.record:
+            ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
+            if not ok:
+                raise TeamError(f"the recorder did not match every publisher: {message}")
+        own = own_topics(self.plan)
+        self._wait_for(f"publishers not matched after {timeout_s:.0f} s", end,
+                       lambda: unmatched_publishers(expectations, own, self.monitor.publisher_matches()))
+
+    def _wait_for(self, what: str, end: float, gaps: Callable[[], list[str]]) -> None:
         missing: list[str] = []
         while time.monotonic() < end:
             self._check_children()
-            missing = self.monitor.missing(expectations)
+            missing = gaps()
             if not missing:
-                if self.options.record:
-                    ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
-                    if not ok:
-                        raise TeamError(f"the recorder did not match every publisher: {message}")
-                time.sleep(0.5)  # let the other participants' own matching settle
                 return
             if self._stop.is_set():
-                raise TeamError("stopped while waiting for the graph")
+                raise TeamError(f"stopped while waiting: {what}")
             time.sleep(0.2)
-        raise TeamError(f"graph not ready after {timeout_s:.0f} s: {len(missing)} missing, e.g. {missing[:3]}")
+        raise TeamError(f"{what}: {len(missing)} missing, e.g. {missing[:3]}")
 
     def start_plant(self, timeout_s: float = 30.0) -> None:
         if not self.plan.with_plant:

@@ -64,3 +64,31 @@ def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
     elif plan.lockstep:
         expect[contract.topic_name("clock")] = (1, 0)  # the external plant must serve /clock
     return expect
+
+
+def own_topics(plan: RunPlan) -> set[str]:
+    """The topics of ``graph_expectations`` that processes of this run publish (with --plant none
+    the sensors and /clock come from outside and report nothing)."""
+    external = set()
+    if not plan.with_plant:
+        external = {contract.topic_name(key, k) for key in ("imu", "lidar_odom") for k in range(1, plan.layout.robots + 1)}
+        external.add(contract.topic_name("clock"))
+    return set(graph_expectations(plan)) - external
+
+
+def unmatched_publishers(expectations: dict[str, tuple[int, int]], own: set[str],
+                         reports: dict[str, dict[str, int]]) -> list[str]:
+    """Our topics whose publishers DDS has not yet matched with as many subscriptions as the graph
+    expects, from the nodes' publisher_matches reports, as 'topic: ...' lines (empty = ready).
+
+    The graph is not enough: it can list a subscription before the publisher's writer matched it,
+    and what a volatile writer sends in between is lost."""
+    gaps = []
+    for name in sorted(own):
+        pubs, subs = expectations[name]
+        counts = [by_topic[name] for by_topic in reports.values() if name in by_topic]
+        if len(counts) < pubs:
+            gaps.append(f"{name}: {len(counts)}/{pubs} publishers reported")
+        elif min(counts, default=subs) < subs:
+            gaps.append(f"{name}: a publisher matched {min(counts)}/{subs} subscriptions")
+    return gaps

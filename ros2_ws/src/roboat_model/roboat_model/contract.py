@@ -155,6 +155,15 @@ TOPICS: tuple[TopicSpec, ...] = (
         "Health, rates, rejected-message counts, solve times.",
     ),
     TopicSpec(
+        "publisher_matches", "/roboat/publisher_matches", "diagnostic_msgs/msg/DiagnosticStatus", "global",
+        "latched", "", "on every change of a publisher's matched subscriptions",
+        "values: topic -> matched subscriptions (count)",
+        "every node", ("orchestrator", "recorder"),
+        "Each node's publishers as DDS matched them (name = the node). The ROS graph can list a "
+        "subscription before the publishing writer matched it, and a volatile writer drops what it "
+        "sends in between: the orchestrator starts the plant only once these counts reach the graph's.",
+    ),
+    TopicSpec(
         "truth_structure", "/sim/structure/odom", "nav_msgs/msg/Odometry", "sim", "state", "map",
         "control_rate_hz", "pose of the centre of mass in map; twist in child_frame_id structure",
         "plant", ("recorder", "orchestrator"),

@@ -7,6 +7,7 @@ import threading
 import time
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -17,6 +18,8 @@ from std_srvs.srv import Trigger
 from roboat_model import contract
 from roboat_model.ros.convert import pose_to_eta, to_sec
 from roboat_model.ros.qos import qos_profile
+
+MATCHES_QUEUE = 5000  # a 65-robot team's nodes report a few thousand changes while discovering
 
 
 class RunMonitor:
@@ -41,6 +44,12 @@ class RunMonitor:
             self.node.create_subscription(
                 Odometry, contract.topic_name("ekf_odom", 1), self._on_estimate, qos_profile("state")
             )
+        self._matches: dict[str, dict[str, int]] = {}  # node -> {topic: matched subscriptions}
+        # latched, and deep: one sample per writer (node) arrives at once, the depth is per reader
+        matches_qos = qos_profile("latched")
+        matches_qos.depth = MATCHES_QUEUE
+        self.node.create_subscription(DiagnosticStatus, contract.topic_name("publisher_matches"),
+                                      self._on_matches, matches_qos)
         self._start = self.node.create_client(Trigger, "/sim/start")
         self._recorder_ready = self.node.create_client(Trigger, "/recorder/ready")
         self._executor = SingleThreadedExecutor(context=self.context)
@@ -75,6 +84,16 @@ class RunMonitor:
     def _on_truth(self, msg: Odometry) -> None:
         with self._lock:
             self.truth = (self._elapsed(to_sec(msg.header.stamp)), pose_to_eta(msg.pose.pose).tolist())
+
+    def _on_matches(self, msg: DiagnosticStatus) -> None:
+        counts = {kv.key: int(kv.value) for kv in msg.values if kv.value.isdigit()}
+        with self._lock:
+            self._matches[msg.name] = counts
+
+    def publisher_matches(self) -> dict[str, dict[str, int]]:
+        """The latest report of every node: node -> {topic: subscriptions DDS matched}."""
+        with self._lock:
+            return {node: dict(counts) for node, counts in self._matches.items()}
 
     def latest(self) -> tuple[float | None, tuple[float, list[float]] | None]:
         with self._lock:

@@ -7,7 +7,9 @@ import time
 from collections import Counter
 from typing import Any, Callable, Sequence
 
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 
 from roboat_model.contract import topic
@@ -50,6 +52,7 @@ class ContractNode(Node):
         super().__init__(node_name, namespace=namespace or "", **kwargs)
         self.published: Counter[str] = Counter()
         self._counted: list[CountedPublisher] = []
+        self._matches_pub: Any = None
 
     def declare_specs(self, specs: Sequence[ParamSpec]) -> dict[str, Any]:
         return declare_parameters(self, specs, owner=self.get_name())
@@ -72,11 +75,24 @@ class ContractNode(Node):
         namespace unless ``robot_index`` names another robot (the plant serves every robot)."""
         spec = topic(key)
         pub = self.create_publisher(
-            message_class(spec.msg_type), self._topic_name(key, robot_index), qos_profile(spec.qos)
+            message_class(spec.msg_type), self._topic_name(key, robot_index), qos_profile(spec.qos),
+            event_callbacks=PublisherEventCallbacks(matched=lambda _status: self.report_matches()),
         )
         counted = CountedPublisher(pub, self.published)
         self._counted.append(counted)
+        self.report_matches()
         return counted
+
+    def report_matches(self) -> None:
+        """Publish (latched) how many subscriptions DDS matched to each contract publisher: the
+        orchestrator starts the plant once these reach what the graph shows."""
+        if self._matches_pub is None:
+            spec = topic("publisher_matches")
+            self._matches_pub = self.create_publisher(message_class(spec.msg_type), spec.name, qos_profile(spec.qos))
+        self._matches_pub.publish(DiagnosticStatus(
+            level=DiagnosticStatus.OK, name=self.get_fully_qualified_name(), message="publisher matches",
+            values=[KeyValue(key=p.topic_name, value=str(p.get_subscription_count())) for p in self._counted],
+        ))
 
     def flush_publishers(self, timeout_s: float = 3.0) -> bool:
         """Wait until every reliable subscriber acknowledged what we sent (a process that exits
