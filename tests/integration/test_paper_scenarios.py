@@ -73,11 +73,13 @@ def test_the_same_seed_gives_the_same_metrics(tmp_path):
         assert proc.returncode == 0, proc.stderr[-3000:]
         runs.append({k: v for k, v in json.loads((out / "metrics.json").read_text()).items() if k not in TIMING})
     assert [r["lockstep_timeouts"] for r in runs] == [0, 0]  # a late command breaks reproducibility
-    # The plant's /diagnostics also runs on its wall clock (a stalled lockstep still reports), so
-    # that topic's count, and the total, follow the wall time; every other stream must be equal.
+    # The plant's /diagnostics also runs on its wall clock (a stalled lockstep still reports), and
+    # /roboat/publisher_matches has one report per DDS match change, so those counts, and the
+    # total, follow the wall time and the discovery; every other stream must be equal.
     for r in runs:
         r.pop("messages_recorded")
         assert r["messages_recorded_by_topic"].pop("/diagnostics") > 0
+        assert r["messages_recorded_by_topic"].pop("/roboat/publisher_matches") > 0
     assert len(runs[0]["messages_recorded_by_topic"]) > 20  # the sim-time streams are compared
     differ = {k: (v, runs[1].get(k)) for k, v in runs[0].items() if v != runs[1].get(k)}
     assert not differ, differ

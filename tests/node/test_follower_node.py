@@ -100,7 +100,8 @@ def test_subscribes_only_its_own_namespace(ros):
     assert all(s.startswith("/r2/") or s in ALLOWED_GLOBAL for s in subs), subs
     pubs = {name for name, _ in follower.get_publisher_names_and_types_by_node("follower", "/r2")}
     assert {"/r2/thrusters/command", "/r2/wrench", "/diagnostics"} <= pubs
-    assert all(p.startswith("/r2/") or p in {"/diagnostics", "/rosout", "/parameter_events"} for p in pubs), pubs
+    assert all(p.startswith("/r2/") or p in {"/diagnostics", "/rosout", "/parameter_events", "/roboat/publisher_matches"}
+               for p in pubs), pubs
 
 
 def test_oracle_baseline_subscribes_the_leaders_wrench_and_applies_it(ros):

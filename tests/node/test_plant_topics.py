@@ -34,7 +34,8 @@ def test_the_running_plants_topics_and_types_match_the_contract(ros, repo):
     subscribed = {n: t for n, t in subscribed.items() if n not in IGNORED}
 
     want_pub = {n: t for n, t in expected.items()
-                if scopes[n] == "sim" or n in ("/clock", "/diagnostics") or n.endswith(("/imu", "/lidar/odom"))}
+                if scopes[n] == "sim" or n in ("/clock", "/diagnostics", "/roboat/publisher_matches")
+                or n.endswith(("/imu", "/lidar/odom"))}
     want_sub = {n: t for n, t in expected.items() if n.endswith("/thrusters/command")}
     want_sub["/clock"] = expected["/clock"]  # rclpy's time source under use_sim_time (harmless for the plant)
     assert {n: t for n, (t, *_) in published.items()} == want_pub
