@@ -51,8 +51,10 @@ def main(argv: list[str] | None = None) -> None:
     profile_dir = os.environ.get("ROBOAT_PROFILE_DIR")
     if profile_dir:  # developers: cProfile every process of a run (pstats files per process)
         import cProfile
+        import time
 
-        profiler = cProfile.Profile()
+        # CPU time: on the wall clock a node's profile is mostly its wait in spin_once
+        profiler = cProfile.Profile(time.process_time)
         code = profiler.runcall(run_nodes, builders, args.name, args=["host", *ros_args], executor=args.executor)
         profiler.dump_stats(os.path.join(profile_dir, f"{args.name}.pstats"))
         sys.exit(code)
