@@ -36,6 +36,15 @@ def check_run(run_dir, metrics):
         assert sum(1 for _ in reader.messages()) == metrics["messages_recorded"]
         assert reader.message_count == metrics["messages_recorded"] == sum(metrics["messages_recorded_by_topic"].values())
         recorded = {c.topic: c.msgtype for c in reader.connections}
+        # every robot's outputs from the first period on: a writer that matched the recorder only
+        # after the plant started would have lost its first samples (the start-up waits for that)
+        first: dict[str, float] = {}
+        wanted = [c for c in reader.connections if c.topic.endswith(("/lidar/odom", "/ekf/odom"))]
+        for conn, _t, raw in reader.messages(connections=wanted):
+            if conn.topic not in first:
+                stamp = reader.deserialize(raw, conn.msgtype).header.stamp
+                first[conn.topic] = stamp.sec + stamp.nanosec * 1e-9
+    assert len(first) == 6 and len(set(first.values())) == 1, first
     for name, msg_type in contract.expected_topics(3).items():
         if name.startswith("/baseline"):
             continue
