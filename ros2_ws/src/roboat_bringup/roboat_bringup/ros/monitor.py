@@ -19,7 +19,7 @@ from roboat_model import contract
 from roboat_model.ros.convert import pose_to_eta, to_sec
 from roboat_model.ros.qos import qos_profile
 
-MATCHES_QUEUE = 5000  # a 65-robot team's nodes report a few thousand changes while discovering
+MATCHES_QUEUE = 5000  # one report per node and match change: a canal65 run recorded 724 of them
 
 
 class RunMonitor:
