@@ -173,3 +173,5 @@ def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subs
     drivers = build_plan(RunOptions(scenario="parallel3", plant="none"), tmp_path)
     assert not {"/r1/imu", "/r1/lidar/odom", "/clock"} & own_topics(drivers)
     assert "/r1/thrusters/command" in own_topics(drivers)
+    planner = build_plan(RunOptions(scenario="parallel3", sets=("leader.reference_source=topic",)), tmp_path)
+    assert "/r1/reference" in own and "/r1/reference" not in own_topics(planner)  # a planner publishes it

@@ -67,12 +67,15 @@ def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
 
 
 def own_topics(plan: RunPlan) -> set[str]:
-    """The topics of ``graph_expectations`` that processes of this run publish (with --plant none
-    the sensors and /clock come from outside and report nothing)."""
-    external = set()
-    if not plan.with_plant:
-        external = {contract.topic_name(key, k) for key in ("imu", "lidar_odom") for k in range(1, plan.layout.robots + 1)}
-        external.add(contract.topic_name("clock"))
+    """The topics of ``graph_expectations`` that processes of this run publish. The others report
+    nothing: with --plant none what the contract has the plant publish (the sensors, /clock) comes
+    from the drivers, and with leader.reference_source topic the reference from a planner."""
+    external: set[str] = set()
+    for spec in contract.TOPICS:
+        from_drivers = spec.publisher.startswith("plant") and not plan.with_plant
+        from_planner = spec.key == "reference" and plan.params["leader"]["reference_source"] == "topic"
+        if from_drivers or from_planner:
+            external |= {spec.resolve(k) for k in range(1, plan.layout.robots + 1)} if spec.per_robot else {spec.name}
     return set(graph_expectations(plan)) - external
 
 
