@@ -40,6 +40,13 @@ def builder(kind: str, namespace: str, files: list[str]) -> Callable[[], object]
     return build
 
 
+def profile_file(profile_dir: str, process_name: str) -> str:
+    """Where a process's profile goes, the directory made first: a bad path fails before the run,
+    not after it (the profile of a whole run lost)."""
+    os.makedirs(profile_dir, exist_ok=True)
+    return os.path.join(profile_dir, f"{process_name}.pstats")
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="roboat_host")
     parser.add_argument("--name", required=True, help="process name (logs, stats)")
@@ -55,8 +62,9 @@ def main(argv: list[str] | None = None) -> None:
 
         # CPU time: on the wall clock a node's profile is mostly its wait in spin_once
         profiler = cProfile.Profile(time.process_time)
+        out = profile_file(profile_dir, args.name)
         code = profiler.runcall(run_nodes, builders, args.name, args=["host", *ros_args], executor=args.executor)
-        profiler.dump_stats(os.path.join(profile_dir, f"{args.name}.pstats"))
+        profiler.dump_stats(out)
         sys.exit(code)
     sys.exit(run_nodes(builders, args.name, args=["host", *ros_args], executor=args.executor))
 
