@@ -4,6 +4,7 @@ window, the warm start."""
 import math
 
 import numpy as np
+import pytest
 
 from roboat_leader.bench import team_config
 from roboat_leader.closed_loop import SimulatedTeam, run_closed_loop
@@ -174,3 +175,47 @@ def test_the_composite_nmpc_model_is_the_rigid_body_of_the_layout(module):
     assert LeaderController(cfg, module).model == composite_structure_model(module, layout)
     paper = LeaderController(leader_config({**cfg_values(cfg), "structure_model": "paper"}), module).model
     assert paper.d11 < composite_structure_model(module, layout).d11 / 5  # the paper's drag: the front row only
+
+
+def test_the_moment_state_lags_the_followers_answers_to_a_rotation(module):
+    """follower_moment_lag_s > 0: the NMPC predicts with the structure's full yaw inertia and carries
+    the moment of the followers' answers to a rotation as a state m that moves toward
+    kappa_m r_dot + kappa_d r with the pole exp(-T / lag), and acts as a yaw torque."""
+    from roboat_model.structure import moment_corrected_model, rotation_answer_gains
+
+    instant = LeaderController(team_config(3, module, follower_moment_correction=True), module)
+    lagged = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.5),
+                              module)
+    assert instant.nmpc.ocp.nx == 9 and lagged.nmpc.ocp.nx == 10
+    full = lagged.model
+    assert instant.model == moment_corrected_model(full, module, lagged.cfg.dims)
+    assert full.m33 > instant.model.m33  # the lag model keeps the whole inertia
+    kappa_m, kappa_d = rotation_answer_gains(full, module, lagged.cfg.dims)
+    assert lagged.nmpc.spec.moment_gains == (kappa_m, kappa_d) and kappa_m > 0.0 and kappa_d > 0.0
+    dt = lagged.cfg.period_s
+    a = math.exp(-dt / 0.5)
+    x = np.r_[0.0, 0.0, 0.0, 0.0, 0.0, 0.2, np.zeros(3), 0.4]
+    nxt = lagged.nmpc.ocp.propagate(x, np.zeros(4))
+    r_dot = (nxt[5] - x[5]) / dt
+    assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * (kappa_m * r_dot + kappa_d * nxt[5]), rel=1e-12)
+    # m is a yaw torque on the structure: more m, faster turn
+    turned = lagged.nmpc.ocp.propagate(np.r_[np.zeros(9), 2.0], np.zeros(4))[5]
+    still = lagged.nmpc.ocp.propagate(np.zeros(10), np.zeros(4))[5]
+    assert still == 0.0 and turned == pytest.approx(2.0 * dt / full.m33, rel=0.05)
+
+
+def test_the_leader_observes_the_moment_state_from_its_yaw_rate_estimates(module):
+    """The leader's m follows the same recursion on its estimated yaw rate: at a constant yaw rate
+    it settles at kappa_d r, and the NMPC starts from it."""
+    ctrl = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.3),
+                            module)
+    ctrl.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
+    r = 0.05
+    for k in range(40):
+        ctrl.step(k * ctrl.cfg.period_ns, np.array([0.0, 0.0, r * k * 0.1]), np.array([0.0, 0.0, r]), k * 0.1)
+    _, kappa_d = ctrl.nmpc.spec.moment_gains
+    assert ctrl.follower_moment == pytest.approx(kappa_d * r, rel=1e-4)
+    plain = LeaderController(team_config(3, module, follower_moment_correction=True), module)
+    plain.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
+    plain.step(0, np.zeros(3), np.array([0.0, 0.0, r]), 0.0)
+    assert plain.follower_moment == 0.0  # no moment state: nothing observed

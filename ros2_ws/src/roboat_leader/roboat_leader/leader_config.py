@@ -64,6 +64,10 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("follower_moment_correction", True, "team_model consensus: the followers correct their yaw row for "
               "the moment of their answers to a rotation (their 'moment_correction'); the NMPC's model then "
               "has the team's corrected yaw dynamics (roboat_model.structure.moment_corrected_model)"),
+    ParamSpec("follower_moment_lag_s", 0.0, "team_model consensus with follower_moment_correction: 0 = the "
+              "followers' answers to a rotation act at once (the corrected yaw model); > 0 = they reach the NMPC's "
+              "model as a yaw moment lagging by this time constant (the full structure's yaw inertia otherwise)",
+              "s", min=0.0),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),
     ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; "
@@ -116,6 +120,7 @@ class LeaderConfig:
     follower_convergence_gain: float
     follower_model_scale: float
     follower_moment_correction: bool
+    follower_moment_lag_s: float
     thrust_feedforward: bool
     solver: str
     qp_solver: str

@@ -35,7 +35,7 @@ from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
 from roboat_model.params import ModuleParams
-from roboat_model.structure import moment_corrected_model, structure_model_from_dims
+from roboat_model.structure import moment_corrected_model, rotation_answer_gains, structure_model_from_dims
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
 
@@ -69,7 +69,9 @@ class LeaderController:
         self.module = module
         dims = cfg.dims
         self.model: Dof3Model = structure_model_from_dims(cfg.structure_model, module, dims)
-        if cfg.team_model == "consensus" and cfg.follower_moment_correction:
+        moment_state = cfg.team_model == "consensus" and cfg.follower_moment_correction and cfg.follower_moment_lag_s > 0
+        gains = rotation_answer_gains(self.model, module, dims)
+        if cfg.team_model == "consensus" and cfg.follower_moment_correction and not moment_state:
             # the yaw dynamics of a team whose followers sense omega x r_i and correct for its moment
             self.model = moment_corrected_model(self.model, module, dims)
         self.B = thrust_matrix(module)
@@ -83,6 +85,8 @@ class LeaderController:
             tol_primal=cfg.tol_primal, tol_dual=cfg.tol_dual, rk4_substeps=cfg.rk4_substeps,
             followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
             follower_input_gain=cfg.follower_input_gain,
+            moment_state=moment_state, moment_gains=gains,
+            moment_pole=float(np.exp(-cfg.period_s / cfg.follower_moment_lag_s)) if moment_state else 0.0,
             leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
@@ -93,6 +97,8 @@ class LeaderController:
         # team model "consensus": the followers' common wrench d_F, observed without communication
         # by running their law's common mode on the leader's own commands (from rest at start).
         self.follower_wrench = np.zeros(3)
+        self.follower_moment = 0.0  # m, with the moment state: the followers' answers to a rotation
+        self._r_prev: float | None = None
 
     # -- reference -----------------------------------------------------------------------------
     def set_reference(self, traj: Trajectory, start_s: float) -> None:
@@ -143,7 +149,10 @@ class LeaderController:
         q0 = self.structure_state(eta_1, nu_1)
         q0[2] = self._continuous_heading(float(q0[2]))
         window = self.reference.at(t_s, float(q0[2]))
+        self._observe_rotation(float(q0[5]))
         x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.followers else q0
+        if self.nmpc.spec.moment_state:
+            x0 = np.r_[x0, self.follower_moment]
         result = self.nmpc.solve(x0, window.q_ref, window.f_ref)
         f = result.thrusts_n
         self._observe_followers(f)
@@ -170,6 +179,17 @@ class LeaderController:
             psi = self._psi_prev + float(wrap_angle(psi - self._psi_prev))
         self._psi_prev = psi
         return psi
+
+    def _observe_rotation(self, r: float) -> None:
+        """m <- a m + (1 - a) (kappa_m r_dot + kappa_d r) from the estimated yaw rate (the same
+        recursion the NMPC predicts with)."""
+        spec = self.nmpc.spec
+        if spec.moment_state:
+            r_dot = 0.0 if self._r_prev is None else (r - self._r_prev) / self.cfg.period_s
+            kappa_m, kappa_d = spec.moment_gains
+            a = spec.moment_pole
+            self.follower_moment = a * self.follower_moment + (1.0 - a) * (kappa_m * r_dot + kappa_d * r)
+        self._r_prev = r
 
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:
         spec = self.nmpc.spec  # the recursion the NMPC predicts with (computed once, from the config)

@@ -40,6 +40,7 @@ from roboat_model.vessel import Dof3Model
 
 NQ, NU = 6, 4  # centre-of-mass state, thrusts
 NZ = 3  # modelled followers' common wrench d_F
+NM = 1  # modelled moment of the followers' answers to a rotation
 
 
 @dataclass(frozen=True)
@@ -62,10 +63,15 @@ class OcpSpec:
     follower_pole: float = 0.0  # lambda of their common mode
     follower_input_gain: float = 1.0  # b_F: d_F[k+1] = lambda d_F[k] + b_F B f[k]
     qpsol: str = "hpipm"  # QP solver of the sqp solvers: hpipm | qrqp
+    # the followers' answers to a rotation as a lagged yaw moment m (a state; with followers only):
+    # m[k+1] = moment_pole m[k] + (1 - moment_pole) (kappa_m r_dot + kappa_d r)
+    moment_state: bool = False
+    moment_pole: float = 0.0
+    moment_gains: tuple[float, float] = (0.0, 0.0)  # kappa_m [kg m^2], kappa_d [kg m^2/s]
 
     @property
     def nx(self) -> int:
-        return NQ + (NZ if self.followers else 0)
+        return NQ + (NZ if self.followers else 0) + (NM if self.followers and self.moment_state else 0)
 
 
 def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, dict[str, Any]]:
@@ -211,14 +217,23 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     # tau = H_1^T B f + (N - 1) d_F - r_1 x F_F), then d_F moves one period along the consensus
     # common mode.
     ode = structure_ode(model)
-    q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ)
+    nm = NM if spec.moment_state else 0
+    q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ + nm)
     b = ca.DM(thrust_matrix)
     followers_map = followers_wrench_map(spec.leader_offset, spec.followers)
-    tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_map) @ fz[NU:]
+    tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_map) @ fz[NU:NU + NZ]
+    if nm:
+        tau = tau + ca.vertcat(0.0, 0.0, fz[NU + NZ])
     driven = ca.Function("structure_with_followers", [q, fz], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
-    x, f = ca.SX.sym("x", NQ + NZ), ca.SX.sym("f", NU)
-    z = x[NQ:]
+    x, f = ca.SX.sym("x", spec.nx), ca.SX.sym("f", NU)
+    z = x[NQ:NQ + NZ]
     lam = spec.follower_pole
-    x_next = ca.vertcat(rigid(x[:NQ], ca.vertcat(f, z)), lam * z + spec.follower_input_gain * (b @ f))
-    return ca.Function("leader_prediction", [x, f], [x_next], ["x", "f"], ["x_next"])
+    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:]))
+    parts = [q_next, lam * z + spec.follower_input_gain * (b @ f)]
+    if nm:
+        m, a = x[NQ + NZ], spec.moment_pole
+        kappa_m, kappa_d = spec.moment_gains
+        r_dot = (q_next[5] - x[5]) / spec.dt
+        parts.append(a * m + (1.0 - a) * (kappa_m * r_dot + kappa_d * q_next[5]))
+    return ca.Function("leader_prediction", [x, f], [ca.vertcat(*parts)], ["x", "f"], ["x_next"])

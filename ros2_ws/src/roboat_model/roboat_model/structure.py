@@ -125,6 +125,14 @@ def layout_second_moments(module: ModuleParams, dims: StructureDims) -> tuple[fl
     return n * max(dims.length_m**2 - a * a, 0.0) / 12.0, n * max(dims.width_m**2 - b * b, 0.0) / 12.0
 
 
+def rotation_answer_gains(model: Dof3Model, module: ModuleParams, dims: StructureDims) -> tuple[float, float]:
+    """(kappa_m, kappa_d): the moment of the followers' answers to a rotation is kappa_m r_dot +
+    kappa_d r once their law has settled (``moment_corrected_model`` says why)."""
+    sx2, sy2 = layout_second_moments(module, dims)
+    n = float(dims.robots)
+    return (model.m11 * sy2 + model.m22 * sx2) / n, (model.d11 * sy2 + model.d22 * sx2) / n
+
+
 def moment_corrected_model(model: Dof3Model, module: ModuleParams, dims: StructureDims) -> Dof3Model:
     """The structure model with its yaw row corrected for what local sensing adds to it.
 
@@ -140,10 +148,7 @@ def moment_corrected_model(model: Dof3Model, module: ModuleParams, dims: Structu
     then has. The second moments come from Assumption 1 (``layout_second_moments``): no robot
     needs its position.
     """
-    sx2, sy2 = layout_second_moments(module, dims)
-    n = float(dims.robots)
-    kappa_m = (model.m11 * sy2 + model.m22 * sx2) / n
-    kappa_d = (model.d11 * sy2 + model.d22 * sx2) / n
+    kappa_m, kappa_d = rotation_answer_gains(model, module, dims)
     return Dof3Model(
         model.m11, model.m22, max(model.m33 - kappa_m, MOMENT_CORRECTION_FLOOR * model.m33),
         model.d11, model.d22, max(model.d33 - kappa_d, MOMENT_CORRECTION_FLOOR * model.d33),
