@@ -197,7 +197,12 @@ def test_the_moment_state_lags_the_followers_answers_to_a_rotation(module):
     x = np.r_[0.0, 0.0, 0.0, 0.0, 0.0, 0.2, np.zeros(3), 0.4]
     nxt = lagged.nmpc.ocp.propagate(x, np.zeros(4))
     r_dot = (nxt[5] - x[5]) / dt
-    assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * (kappa_m * r_dot + kappa_d * nxt[5]), rel=1e-12)
+    m_inst = kappa_m * r_dot + kappa_d * nxt[5]
+    assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * m_inst, rel=1e-12)
+    # the followers' torque rows subtract m_inst at once while m lags: their common mode reads m - m_inst
+    spec = lagged.nmpc.spec
+    assert nxt[8] == pytest.approx(spec.follower_input_gain * (0.4 - m_inst), rel=1e-12)
+    assert np.allclose(nxt[6:8], 0.0)
     # m is a yaw torque on the structure: more m, faster turn
     turned = lagged.nmpc.ocp.propagate(np.r_[np.zeros(9), 2.0], np.zeros(4))[5]
     still = lagged.nmpc.ocp.propagate(np.zeros(10), np.zeros(4))[5]
@@ -206,7 +211,7 @@ def test_the_moment_state_lags_the_followers_answers_to_a_rotation(module):
 
 def test_the_leader_observes_the_moment_state_from_its_yaw_rate_estimates(module):
     """The leader's m follows the same recursion on its estimated yaw rate: at a constant yaw rate
-    it settles at kappa_d r, and the NMPC starts from it."""
+    it settles at kappa_d r; d_F's yaw row takes the followers' reading of m - m_inst."""
     ctrl = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.3),
                             module)
     ctrl.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
@@ -215,6 +220,15 @@ def test_the_leader_observes_the_moment_state_from_its_yaw_rate_estimates(module
         ctrl.step(k * ctrl.cfg.period_ns, np.array([0.0, 0.0, r * k * 0.1]), np.array([0.0, 0.0, r]), k * 0.1)
     _, kappa_d = ctrl.nmpc.spec.moment_gains
     assert ctrl.follower_moment == pytest.approx(kappa_d * r, rel=1e-4)
+    # one observation by hand: m moves toward m_inst, and d_F's yaw takes b_F (m - m_inst)
+    ctrl.follower_wrench[:] = 0.0
+    ctrl.follower_moment, ctrl._r_prev = 0.0, 0.0
+    ctrl._observe_rotation(0.1)
+    kappa_m, _ = ctrl.nmpc.spec.moment_gains
+    m_inst = kappa_m * 0.1 / ctrl.cfg.period_s + kappa_d * 0.1
+    a = ctrl.nmpc.spec.moment_pole
+    assert ctrl.follower_moment == pytest.approx((1.0 - a) * m_inst, rel=1e-12)
+    assert ctrl.follower_wrench[2] == pytest.approx(-ctrl.nmpc.spec.follower_input_gain * m_inst, rel=1e-12)
     plain = LeaderController(team_config(3, module, follower_moment_correction=True), module)
     plain.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
     plain.step(0, np.zeros(3), np.array([0.0, 0.0, r]), 0.0)

@@ -22,7 +22,7 @@
     follower_convergence_gain: 1.0  # [-] consensus model with follower_law discrete: the followers' convergence_gain
     follower_model_scale: 1.0       # [-] consensus model: the followers' model_scale alpha (sets their lag and steady share)
     follower_moment_correction: true  # [bool] consensus model: the followers correct their yaw row (their moment_correction); the NMPC then models the corrected team yaw
-    follower_moment_lag_s: 0.0      # [s] consensus model with the moment correction: 0 = the followers' answers to a rotation act at once; > 0 = a yaw moment state lagging by this time constant
+    follower_moment_lag_s: 0.0      # [s] consensus model with the moment correction: 0 = the followers' answers to a rotation act at once; > 0 = a yaw-moment state lagging by this time constant (0.6 best for 3 modules, worse for canal65: roboat_leader README)
     thrust_feedforward: true        # [bool] penalise f - f_ref (the reference's steady thrust) instead of f
     solver: sqp                     # [-] sqp (Gauss-Newton SQP) | sqp_exact | fatrop | ipopt
     qp_solver: hpipm                # [-] QP solver of sqp / sqp_exact: hpipm | qrqp

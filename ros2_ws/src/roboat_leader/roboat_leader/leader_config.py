@@ -66,7 +66,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "has the team's corrected yaw dynamics (roboat_model.structure.moment_corrected_model)"),
     ParamSpec("follower_moment_lag_s", 0.0, "team_model consensus with follower_moment_correction: 0 = the "
               "followers' answers to a rotation act at once (the corrected yaw model); > 0 = they reach the NMPC's "
-              "model as a yaw moment lagging by this time constant (the full structure's yaw inertia otherwise)",
+              "model as a yaw-moment state lagging by this time constant, over the structure's whole yaw inertia "
+              "(0.6 s tracks the 3-module structures best; canal65 worse: roboat_leader README)",
               "s", min=0.0),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),

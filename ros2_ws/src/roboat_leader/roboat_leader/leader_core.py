@@ -17,7 +17,9 @@ thrust limits.
 
 Team model "consensus": the NMPC predicts the followers' common wrench d_F too (``roboat_leader.ocp``).
 The leader observes it without communication by running the followers' law (common mode) on its
-own commands: d_F <- lambda d_F + (1 - lambda) B f, from rest when the leader starts.
+own commands: d_F <- lambda d_F + (1 - lambda) B f, from rest when the leader starts. With the
+moment state (``follower_moment_lag_s`` > 0) it runs that state's recursions on its estimated yaw
+rate too (``_observe_rotation``).
 """
 
 from __future__ import annotations
@@ -181,14 +183,17 @@ class LeaderController:
         return psi
 
     def _observe_rotation(self, r: float) -> None:
-        """m <- a m + (1 - a) (kappa_m r_dot + kappa_d r) from the estimated yaw rate (the same
-        recursion the NMPC predicts with)."""
+        """m <- a m + (1 - a) m_inst, m_inst = kappa_m r_dot + kappa_d r from the estimated yaw
+        rate, and d_F's yaw += b_F (m - m_inst): the recursions the NMPC predicts with."""
         spec = self.nmpc.spec
         if spec.moment_state:
             r_dot = 0.0 if self._r_prev is None else (r - self._r_prev) / self.cfg.period_s
             kappa_m, kappa_d = spec.moment_gains
             a = spec.moment_pole
-            self.follower_moment = a * self.follower_moment + (1.0 - a) * (kappa_m * r_dot + kappa_d * r)
+            m_inst = kappa_m * r_dot + kappa_d * r
+            # the followers' torque rows read m - m_inst on top of the leader's wrench (ocp)
+            self.follower_wrench[2] += spec.follower_input_gain * (self.follower_moment - m_inst)
+            self.follower_moment = a * self.follower_moment + (1.0 - a) * m_inst
         self._r_prev = r
 
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:

@@ -10,7 +10,11 @@ once into a CasADi NLP solver.
           leader alone). With modelled followers (team model "consensus") the state grows by their
           common wrench d_F (3), held over each period like the followers hold theirs:
               tau_k = B f_k + (N - 1) d_F,k,   d_F,k+1 = lambda d_F,k + (1 - lambda) B f_k
-          (the consensus law's discrete common mode; lambda from ``LeaderConfig.follower_pole``)
+          (the consensus law's discrete common mode; lambda from ``LeaderConfig.follower_pole``).
+          Optionally (``moment_state``, the leader's follower_moment_lag_s > 0) one more: the yaw
+          moment m of the followers' answers to a rotation, lagging m_inst = kappa_m r_dot + kappa_d r,
+              m_k+1 = a m_k + (1 - a) m_inst,k+1,   tau_k += [0, 0, m_k],
+              d_F,k+1 += b_F [0, 0, m_k - m_inst,k+1]   (their yaw rows subtract m_inst at once)
   cost    sum_{k<H} e_k' Q e_k + (f_k - f_ref_k)' R (f_k - f_ref_k) + e_H' Q_N e_H,
           e = q - q_r,  Q = N Q_m,  R = R_m,  Q_N = N Q_Nm   (eq. StageCostFunction; f_ref = 0 is
           the paper's cost, f_ref = the feed-forward removes the steady offset)
@@ -230,10 +234,17 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     z = x[NQ:NQ + NZ]
     lam = spec.follower_pole
     q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:]))
-    parts = [q_next, lam * z + spec.follower_input_gain * (b @ f)]
+    sensed = b @ f  # what the followers' law reads as the leader's part of the measured wrench
+    parts = [q_next]
     if nm:
+        # The followers' yaw rows subtract the settled moment m_inst = kappa_m r_dot + kappa_d r at
+        # once, while the moment m their forces apply lags it: their torque rows read m - m_inst too.
         m, a = x[NQ + NZ], spec.moment_pole
         kappa_m, kappa_d = spec.moment_gains
         r_dot = (q_next[5] - x[5]) / spec.dt
-        parts.append(a * m + (1.0 - a) * (kappa_m * r_dot + kappa_d * q_next[5]))
+        m_inst = kappa_m * r_dot + kappa_d * q_next[5]
+        sensed = sensed + ca.vertcat(0.0, 0.0, m - m_inst)
+        parts += [lam * z + spec.follower_input_gain * sensed, a * m + (1.0 - a) * m_inst]
+    else:
+        parts.append(lam * z + spec.follower_input_gain * sensed)
     return ca.Function("leader_prediction", [x, f], [ca.vertcat(*parts)], ["x", "f"], ["x_next"])
