@@ -233,3 +233,15 @@ def test_the_leader_observes_the_moment_state_from_its_yaw_rate_estimates(module
     plain.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
     plain.step(0, np.zeros(3), np.array([0.0, 0.0, r]), 0.0)
     assert plain.follower_moment == 0.0  # no moment state: nothing observed
+
+
+def test_followers_with_a_scaled_model_answer_a_scaled_moment(module):
+    """model_scale alpha: the followers' forces answer alpha m_inst, and the moment state settles there."""
+    ctrl = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.5,
+                                        follower_model_scale=0.9), module)
+    kappa_m, kappa_d = ctrl.nmpc.spec.moment_gains
+    x = np.r_[np.zeros(5), 0.2, np.zeros(3), 0.4]
+    nxt = ctrl.nmpc.ocp.propagate(x, np.zeros(4))
+    m_inst = kappa_m * (nxt[5] - 0.2) / ctrl.cfg.period_s + kappa_d * nxt[5]
+    a = ctrl.nmpc.spec.moment_pole
+    assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * 0.9 * m_inst, rel=1e-12)

@@ -71,9 +71,10 @@ class LeaderController:
         self.module = module
         dims = cfg.dims
         self.model: Dof3Model = structure_model_from_dims(cfg.structure_model, module, dims)
-        moment_state = cfg.team_model == "consensus" and cfg.follower_moment_correction and cfg.follower_moment_lag_s > 0
+        corrected = cfg.team_model == "consensus" and cfg.follower_moment_correction
+        moment_state = corrected and cfg.follower_moment_lag_s > 0
         gains = rotation_answer_gains(self.model, module, dims)
-        if cfg.team_model == "consensus" and cfg.follower_moment_correction and not moment_state:
+        if corrected and not moment_state:
             # the yaw dynamics of a team whose followers sense omega x r_i and correct for its moment
             self.model = moment_corrected_model(self.model, module, dims)
         self.B = thrust_matrix(module)
@@ -87,7 +88,7 @@ class LeaderController:
             tol_primal=cfg.tol_primal, tol_dual=cfg.tol_dual, rk4_substeps=cfg.rk4_substeps,
             followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
             follower_input_gain=cfg.follower_input_gain,
-            moment_state=moment_state, moment_gains=gains,
+            moment_state=moment_state, moment_gains=gains, moment_answer_scale=cfg.follower_model_scale,
             moment_pole=float(np.exp(-cfg.period_s / cfg.follower_moment_lag_s)) if moment_state else 0.0,
             leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
         )
@@ -183,8 +184,8 @@ class LeaderController:
         return psi
 
     def _observe_rotation(self, r: float) -> None:
-        """m <- a m + (1 - a) m_inst, m_inst = kappa_m r_dot + kappa_d r from the estimated yaw
-        rate, and d_F's yaw += b_F (m - m_inst): the recursions the NMPC predicts with."""
+        """m <- a m + (1 - a) alpha m_inst, m_inst = kappa_m r_dot + kappa_d r from the estimated
+        yaw rate, and d_F's yaw += b_F (m - m_inst): the recursions the NMPC predicts with."""
         spec = self.nmpc.spec
         if spec.moment_state:
             r_dot = 0.0 if self._r_prev is None else (r - self._r_prev) / self.cfg.period_s
@@ -193,7 +194,7 @@ class LeaderController:
             m_inst = kappa_m * r_dot + kappa_d * r
             # the followers' torque rows read m - m_inst on top of the leader's wrench (ocp)
             self.follower_wrench[2] += spec.follower_input_gain * (self.follower_moment - m_inst)
-            self.follower_moment = a * self.follower_moment + (1.0 - a) * m_inst
+            self.follower_moment = a * self.follower_moment + (1.0 - a) * spec.moment_answer_scale * m_inst
         self._r_prev = r
 
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:

@@ -13,7 +13,7 @@ once into a CasADi NLP solver.
           (the consensus law's discrete common mode; lambda from ``LeaderConfig.follower_pole``).
           Optionally (``moment_state``, the leader's follower_moment_lag_s > 0) one more: the yaw
           moment m of the followers' answers to a rotation, lagging m_inst = kappa_m r_dot + kappa_d r,
-              m_k+1 = a m_k + (1 - a) m_inst,k+1,   tau_k += [0, 0, m_k],
+              m_k+1 = a m_k + (1 - a) alpha m_inst,k+1,   tau_k += [0, 0, m_k],
               d_F,k+1 += b_F [0, 0, m_k - m_inst,k+1]   (their yaw rows subtract m_inst at once)
   cost    sum_{k<H} e_k' Q e_k + (f_k - f_ref_k)' R (f_k - f_ref_k) + e_H' Q_N e_H,
           e = q - q_r,  Q = N Q_m,  R = R_m,  Q_N = N Q_Nm   (eq. StageCostFunction; f_ref = 0 is
@@ -72,6 +72,7 @@ class OcpSpec:
     moment_state: bool = False
     moment_pole: float = 0.0
     moment_gains: tuple[float, float] = (0.0, 0.0)  # kappa_m [kg m^2], kappa_d [kg m^2/s]
+    moment_answer_scale: float = 1.0  # alpha: followers with alpha x the model answer alpha m_inst
 
     @property
     def nx(self) -> int:
@@ -244,7 +245,7 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
         r_dot = (q_next[5] - x[5]) / spec.dt
         m_inst = kappa_m * r_dot + kappa_d * q_next[5]
         sensed = sensed + ca.vertcat(0.0, 0.0, m - m_inst)
-        parts += [lam * z + spec.follower_input_gain * sensed, a * m + (1.0 - a) * m_inst]
+        parts += [lam * z + spec.follower_input_gain * sensed, a * m + (1.0 - a) * spec.moment_answer_scale * m_inst]
     else:
         parts.append(lam * z + spec.follower_input_gain * sensed)
     return ca.Function("leader_prediction", [x, f], [ca.vertcat(*parts)], ["x", "f"], ["x_next"])
