@@ -229,6 +229,11 @@ def test_the_leader_observes_the_moment_state_from_its_yaw_rate_estimates(module
     a = ctrl.nmpc.spec.moment_pole
     assert ctrl.follower_moment == pytest.approx((1.0 - a) * m_inst, rel=1e-12)
     assert ctrl.follower_wrench[2] == pytest.approx(-ctrl.nmpc.spec.follower_input_gain * m_inst, rel=1e-12)
+    # a hold breaks the yaw-rate history: the next r_dot is not a difference across the gap
+    ctrl.step(41 * ctrl.cfg.period_ns, np.full(3, np.nan), np.zeros(3), 4.1)
+    moment = ctrl.follower_moment
+    ctrl.step(60 * ctrl.cfg.period_ns, np.zeros(3), np.array([0.0, 0.0, 0.5]), 6.0)
+    assert ctrl.follower_moment == pytest.approx(a * moment + (1.0 - a) * kappa_d * 0.5, rel=1e-12)
     plain = LeaderController(team_config(3, module, follower_moment_correction=True), module)
     plain.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
     plain.step(0, np.zeros(3), np.array([0.0, 0.0, r]), 0.0)
@@ -245,3 +250,13 @@ def test_followers_with_a_scaled_model_answer_a_scaled_moment(module):
     m_inst = kappa_m * (nxt[5] - 0.2) / ctrl.cfg.period_s + kappa_d * nxt[5]
     a = ctrl.nmpc.spec.moment_pole
     assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * 0.9 * m_inst, rel=1e-12)
+
+
+def test_a_leader_alone_has_no_moment_state_to_model(module):
+    """N = 1: no followers, so no moment state even when asked for; the solve still runs."""
+    ctrl = LeaderController(team_config(1, module, follower_moment_correction=True, follower_moment_lag_s=0.5),
+                            module)
+    assert ctrl.nmpc.ocp.nx == 6 and not ctrl.nmpc.spec.models_moment
+    ctrl.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
+    cmd = ctrl.step(0, np.zeros(3), np.array([0.0, 0.0, 0.05]), 0.0)
+    assert cmd.outcome == "solved"

@@ -154,7 +154,7 @@ class LeaderController:
         window = self.reference.at(t_s, float(q0[2]))
         self._observe_rotation(float(q0[5]))
         x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.followers else q0
-        if self.nmpc.spec.moment_state:
+        if self.nmpc.spec.models_moment:
             x0 = np.r_[x0, self.follower_moment]
         result = self.nmpc.solve(x0, window.q_ref, window.f_ref)
         f = result.thrusts_n
@@ -171,6 +171,7 @@ class LeaderController:
         self.stats.holds[reason] += 1
         self.nmpc.reset()
         self._psi_prev = None
+        self._r_prev = None  # no yaw-rate difference across a hold
         zero = np.zeros(4)
         self._observe_followers(zero)
         return LeaderCommand(stamp_ns, zero, np.zeros(3), HOLD, reason, np.zeros((0, 3)), None, 0.0, 0.0)
@@ -187,7 +188,7 @@ class LeaderController:
         """m <- a m + (1 - a) alpha m_inst, m_inst = kappa_m r_dot + kappa_d r from the estimated
         yaw rate, and d_F's yaw += b_F (m - m_inst): the recursions the NMPC predicts with."""
         spec = self.nmpc.spec
-        if spec.moment_state:
+        if spec.models_moment:
             r_dot = 0.0 if self._r_prev is None else (r - self._r_prev) / self.cfg.period_s
             kappa_m, kappa_d = spec.moment_gains
             a = spec.moment_pole

@@ -68,15 +68,19 @@ class OcpSpec:
     follower_input_gain: float = 1.0  # b_F: d_F[k+1] = lambda d_F[k] + b_F B f[k]
     qpsol: str = "hpipm"  # QP solver of the sqp solvers: hpipm | qrqp
     # the followers' answers to a rotation as a lagged yaw moment m (a state; with followers only):
-    # m[k+1] = moment_pole m[k] + (1 - moment_pole) (kappa_m r_dot + kappa_d r)
+    # m[k+1] = moment_pole m[k] + (1 - moment_pole) alpha (kappa_m r_dot + kappa_d r)
     moment_state: bool = False
     moment_pole: float = 0.0
     moment_gains: tuple[float, float] = (0.0, 0.0)  # kappa_m [kg m^2], kappa_d [kg m^2/s]
     moment_answer_scale: float = 1.0  # alpha: followers with alpha x the model answer alpha m_inst
 
     @property
+    def models_moment(self) -> bool:
+        return bool(self.followers and self.moment_state)
+
+    @property
     def nx(self) -> int:
-        return NQ + (NZ if self.followers else 0) + (NM if self.followers and self.moment_state else 0)
+        return NQ + (NZ if self.followers else 0) + (NM if self.models_moment else 0)
 
 
 def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, dict[str, Any]]:
@@ -222,7 +226,7 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     # tau = H_1^T B f + (N - 1) d_F - r_1 x F_F), then d_F moves one period along the consensus
     # common mode.
     ode = structure_ode(model)
-    nm = NM if spec.moment_state else 0
+    nm = NM if spec.models_moment else 0
     q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ + nm)
     b = ca.DM(thrust_matrix)
     followers_map = followers_wrench_map(spec.leader_offset, spec.followers)
