@@ -62,8 +62,9 @@ def pool_trajectory() -> Trajectory:
     measurements' omega x r (metrics.json has the consensus error per phase). Except the third:
     the pool's width leaves it 2 s at speed, less than the law's 3.4 s (5 %) at N = 3, so the
     followers are still catching up when it ends (series3, 2.7 m long, crosses the pool lengthwise
-    there). Holds of 3 s between the legs were tried: the force consensus worsens (seed 1,
-    0.16 -> 0.18 parallel3, 0.19 -> 0.21 series3), each hold being a stop and a start more."""
+    there). Holds of 3 s between the legs were tried (``.hold(3.0)`` between the ``.path`` calls,
+    ``./scripts/roboat run --scenario S --seed 1``): the force consensus worsens, 0.16 -> 0.18
+    parallel3, 0.19 -> 0.21 series3, each hold being a stop and a start more."""
     return (
         TrajectoryBuilder((2.0, 1.2, 0.0))
         .hold(2.0)

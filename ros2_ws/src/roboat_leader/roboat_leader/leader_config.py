@@ -7,6 +7,7 @@ parameters cannot hold matrices, so the (diagonal) weights are lists: ``q_m_diag
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -177,6 +178,12 @@ class LeaderConfig:
         """b_F = g alpha / N: the followers' steady wrench is b_F / (1 - lambda) = alpha / beta of the
         leader's (1 at alpha = 1)."""
         return common_input_gain(self.follower_share_gain, self.robots, self.follower_model_scale)
+
+    @property
+    def follower_moment_pole(self) -> float:
+        """a = exp(-T / follower_moment_lag_s) of the NMPC's moment state (0 without one)."""
+        lag = self.follower_moment_lag_s
+        return math.exp(-self.period_s / lag) if lag > 0 else 0.0
 
     @property
     def follower_steady_fraction(self) -> float:

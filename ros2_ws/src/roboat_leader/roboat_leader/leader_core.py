@@ -89,7 +89,7 @@ class LeaderController:
             followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
             follower_input_gain=cfg.follower_input_gain,
             moment_state=moment_state, moment_gains=gains, moment_answer_scale=cfg.follower_model_scale,
-            moment_pole=float(np.exp(-cfg.period_s / cfg.follower_moment_lag_s)) if moment_state else 0.0,
+            moment_pole=cfg.follower_moment_pole if moment_state else 0.0,
             leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
