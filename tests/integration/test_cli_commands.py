@@ -1,5 +1,6 @@
 """The rest of ./scripts/roboat as a user types it: scenarios, report, bench, a run with
---no-record on a chosen --domain-id stopped by SIGTERM, and a run the tracking watchdog ends."""
+--no-record on a chosen --domain-id stopped by SIGTERM, a run the tracking watchdog ends, and a
+run on the user's own --trajectory file."""
 
 from __future__ import annotations
 
@@ -7,11 +8,16 @@ import json
 import shutil
 import signal
 
+import numpy as np
+import pytest
 from rosbags.highlevel import AnyReader
 
 from teamkit import interrupt_run, orphans, roboat_command
+from roboat_bringup.run_data import read_run
 from roboat_bringup.scenarios import SCENARIOS
 from roboat_model.domain import lease_domain
+from roboat_model.trajectory import TrajectoryBuilder
+from roboat_model.trajectory_io import save_csv
 
 TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
 
@@ -89,3 +95,25 @@ def test_compare_puts_recorded_runs_side_by_side(parallel3_run, tmp_path):
     assert rows[2].startswith(f"| {parallel3_run.run_dir.name} | (baseline) |")
     assert rows[3].startswith("| discrete | follower.law=discrete | 0.5 |")
     assert roboat_command("compare", str(tmp_path), timeout_s=60).returncode == 2  # not a run directory
+
+
+def test_a_run_follows_the_users_trajectory_file_from_its_first_pose(tmp_path):
+    # a side step with a turn, far from the pool trajectory's start (2, 1.2, 0)
+    mine = TrajectoryBuilder((8.0, 3.0, 1.0)).hold(1.0).move(-1.5, 0.8, 0.4, 6.0).hold(1.0).build()
+    csv = tmp_path / "my_pool.csv"
+    save_csv(mine, csv)
+    out = tmp_path / "mine"
+    proc = roboat_command("run", "--scenario", "series3", "--trajectory", str(csv), "--out", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert f"(reference {csv})" in proc.stdout
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["duration_s"] == pytest.approx(8.0, abs=0.11) and metrics["scenario"] == "series3"
+    # tracked: the structure started at the file's first pose and followed it
+    assert metrics["max_position_error_m"] < 0.3 and metrics["abort_reason"] is None
+    run = read_run(out)
+    times = np.arange(0.0, 8.0, 0.5)
+    assert run.reference.sample_many(times)[0] == pytest.approx(mine.sample_many(times)[0], abs=1e-6)
+    end = run.truth_eta[np.searchsorted(run.truth_t, 7.9)]
+    assert end[:2] == pytest.approx([6.5, 3.8], abs=0.3)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["trajectory_file"] == str(csv) and manifest["parameters"]["plant"]["initial_pose"] == [8.0, 3.0, 1.0]

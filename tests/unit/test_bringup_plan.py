@@ -175,3 +175,43 @@ def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subs
     assert "/r1/thrusters/command" in own_topics(drivers)
     planner = build_plan(RunOptions(scenario="parallel3", sets=("leader.reference_source=topic",)), tmp_path)
     assert "/r1/reference" in own and "/r1/reference" not in own_topics(planner)  # a planner publishes it
+
+
+def test_a_trajectory_file_replaces_the_scenarios_reference_and_keeps_its_layout_and_walls(tmp_path):
+    from roboat_bringup.manifest import trajectory_source
+    from roboat_bringup.run_config import build_plan
+    from roboat_model.trajectory_io import save_csv
+
+    mine = TrajectoryBuilder((3.0, 2.0, 0.5)).hold(1.0).move(2.0, 1.0, 0.3, 6.0).build()
+    path = tmp_path / "mine.csv"
+    save_csv(mine, path)
+    plan = build_plan(RunOptions(scenario="series3", trajectory_file=str(path)), tmp_path / "run")
+    assert plan.duration_s == pytest.approx(7.0)
+    assert plan.params["plant"]["initial_pose"] == pytest.approx([3.0, 2.0, 0.5])
+    assert plan.scenario.walls == get_scenario("series3").walls and plan.layout.name == "series3"
+    ref = plan.scenario.trajectory()
+    assert ref.sample(4.0).eta == pytest.approx(mine.sample(4.0).eta, abs=1e-6)  # what the leader is given
+    assert build_plan(RunOptions(trajectory_file=str(path), duration_s=3.0), tmp_path / "run").duration_s == 3.0
+    assert get_scenario("series3").duration_s > 60  # the registry's own scenario is untouched
+    source = trajectory_source(str(path))
+    assert source["trajectory_file"] == str(path.resolve()) and len(source["trajectory_sha256"]) == 64
+    assert trajectory_source("") == {"trajectory_file": None, "trajectory_sha256": None}
+
+
+@pytest.mark.parametrize("content, problem", [
+    ("t,x,y\n0,1,2\n", "header must be"),
+    ("t,x,y,psi,u,v,r\n1,0,0,0,0,0,0\n2,1,0,0,0,0,0\n", "must start at t = 0 s"),
+    ("t,x,y,psi,u,v,r\n0,0,0,0,0,0,0\n1,nan,0,0,0,0,0\n", "non-finite"),
+    ("t,x,y,psi,u,v,r\n0,0,0,0,0,0,0\n0,1,0,0,0,0,0\n", "increase strictly"),
+    ("t,x,y,psi,u,v,r\n0,0,0,0,0,0\n", "expected 7 columns"),
+])
+def test_a_bad_trajectory_file_stops_the_run_naming_the_option(tmp_path, content, problem):
+    from roboat_bringup.run_config import build_plan
+
+    path = tmp_path / "bad.csv"
+    path.write_text(content)
+    with pytest.raises(ConfigError) as err:
+        build_plan(RunOptions(trajectory_file=str(path)), tmp_path / "run")
+    assert err.value.field == "trajectory" and problem in str(err.value) and "\n" not in str(err.value)
+    with pytest.raises(ConfigError, match="trajectory: cannot read"):
+        build_plan(RunOptions(trajectory_file=str(tmp_path / "missing.csv")), tmp_path / "run")

@@ -43,3 +43,9 @@ def test_unknown_metrics_and_unfinished_runs_are_refused(tmp_path):
     (tmp_path / "manifest.json").write_text(json.dumps(manifest()))
     with pytest.raises(ConfigError, match="no metrics.json"):
         load_run(tmp_path)
+
+
+def test_a_run_on_another_trajectory_file_says_so():
+    base, other = manifest(), manifest()
+    other["trajectory_file"] = "/data/my_pool.csv"
+    assert differences(configuration(base), configuration(other)) == "trajectory_file=/data/my_pool.csv"

@@ -35,6 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-error", type=float, dest="max_position_error_m", default=DEFAULT_MAX_POSITION_ERROR_M,
                      metavar="M", help="end the run (exit 1) once the structure is more than M m from its "
                      f"reference (default {DEFAULT_MAX_POSITION_ERROR_M:g}; 0 = never)")
+    run.add_argument("--trajectory", dest="trajectory_file", default="", metavar="CSV",
+                     help="reference of the centre of mass (header t,x,y,psi,u,v,r; from t = 0) in place of "
+                          "the scenario's; the scenario still gives the layout and walls")
     run.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
 
     sub.add_parser("scenarios", help="list the scenarios")
@@ -59,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
 
         fields = {k: getattr(args, k) for k in (
             "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "out", "domain_id", "plant",
-            "record", "robots_per_process", "module_params_file", "max_position_error_m")}
+            "record", "robots_per_process", "module_params_file", "max_position_error_m", "trajectory_file")}
         options = RunOptions(**fields, sets=tuple(args.sets))
         return run(options, argv=["roboat", *argv], echo=sys.stdout, quiet=args.quiet)
     if args.command == "scenarios":

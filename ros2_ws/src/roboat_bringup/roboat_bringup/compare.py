@@ -1,8 +1,9 @@
 """``./scripts/roboat compare DIR [DIR ...]``: recorded runs side by side (pure: reads JSON only).
 
-One row per run: what differs from the first run's configuration (scenario, seed, noise, mode and
-every node parameter from ``manifest.json``) and the key figures of its ``metrics.json``, as a
-Markdown table, so that comparing controllers is one command and the table says what was changed.
+One row per run: what differs from the first run's configuration (scenario, trajectory file, seed,
+noise, mode and every node parameter from ``manifest.json``) and the key figures of its
+``metrics.json``, as a Markdown table, so that comparing controllers is one command and the table
+says what was changed.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from roboat_model.errors import ConfigError
 DEFAULT_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "consensus_force_rel_error",
                 "consensus_torque_rel_error", "follower_force_share", "min_wall_clearance_m", "messages_dropped",
                 "rtf")
-RUN_FIELDS = ("scenario", "seed", "noise", "mode", "plant")
+RUN_FIELDS = ("scenario", "trajectory_file", "seed", "noise", "mode", "plant")
 # set by the orchestrator for every run, so they differ between any two runs and say nothing
 PER_RUN_PARAMETERS = {"output_dir", "reference_file", "topics"}
 _ABSENT = object()

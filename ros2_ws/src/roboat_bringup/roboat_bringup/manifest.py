@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import platform
 import subprocess
@@ -36,6 +37,15 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
+def trajectory_source(trajectory_file: str) -> dict[str, str | None]:
+    """Where the reference came from: null for the scenario's own, else the file and its hash (a
+    file edited after the run no longer matches; reference.csv beside the bag is what ran)."""
+    if not trajectory_file:
+        return {"trajectory_file": None, "trajectory_sha256": None}
+    path = Path(trajectory_file).resolve()
+    return {"trajectory_file": str(path), "trajectory_sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+
+
 def write_manifest(path: Path, plan: RunPlan, argv: list[str], domain_id: int, processes: list[dict[str, Any]]) -> dict[str, Any]:
     o = plan.options
     data = {
@@ -49,6 +59,7 @@ def write_manifest(path: Path, plan: RunPlan, argv: list[str], domain_id: int, p
         "noise": o.noise,
         "plant": o.plant,
         "duration_s": plan.duration_s,
+        **trajectory_source(o.trajectory_file),
         "max_position_error_m": o.max_position_error_m,
         "ros_domain_id": domain_id,
         "module_params": plan.module.as_dict(),

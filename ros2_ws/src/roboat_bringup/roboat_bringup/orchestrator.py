@@ -330,7 +330,8 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
         signal.signal(sig, on_signal)
     progress = Progress(team.plan.duration_s, stream=echo)
     try:
-        print(f"roboat run: {team.plan.scenario.name}, {team.plan.layout.robots} robots "
+        reference = f" (reference {options.trajectory_file})" if options.trajectory_file else ""
+        print(f"roboat run: {team.plan.scenario.name}{reference}, {team.plan.layout.robots} robots "
               f"({'x'.join(map(str, (team.plan.layout.l, team.plan.layout.w)))}), seed {options.seed}, "
               f"{options.mode}, noise {options.noise} -> {team.run_dir}", file=echo, flush=True)
         team.start()

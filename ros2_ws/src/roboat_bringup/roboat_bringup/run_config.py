@@ -19,13 +19,14 @@ from typing import Any
 import yaml
 
 from roboat_bringup.node_types import NODE_TYPES
-from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario
+from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, with_trajectory
 from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
 from roboat_model import contract
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, parse_layout, rectangle_layout
 from roboat_model.params import ModuleParams, load_module_params
 from roboat_model.paramspec import resolve, ros_parameters
+from roboat_model.trajectory_io import load_csv
 
 MODES = ("lockstep", "realtime")
 PLANTS = ("sim", "none")
@@ -49,6 +50,7 @@ class RunOptions:
     robots_per_process: int | None = None
     module_params_file: str = ""
     max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M  # the watchdog's bound; 0 = off
+    trajectory_file: str = ""  # a reference CSV (roboat_model.trajectory_io) in place of the scenario's
 
 
 @dataclass
@@ -180,6 +182,8 @@ def build_plan(options: RunOptions, run_dir: Path) -> RunPlan:
     if not (math.isfinite(options.max_position_error_m) and options.max_position_error_m >= 0):
         raise ConfigError("max_error", f"must be >= 0 m (0 = no watchdog), got {options.max_position_error_m}")
     scenario = get_scenario(options.scenario)
+    if options.trajectory_file:
+        scenario = with_trajectory(scenario, load_csv(options.trajectory_file, "trajectory"), options.trajectory_file)
     module = load_module_params(options.module_params_file or None)
     layout = layout_for(options, scenario)
     plan = RunPlan(options, scenario, layout, module, options.duration_s or scenario.duration_s)

@@ -11,12 +11,13 @@
 
 Every reference describes the structure's centre of mass (the leader of the 3-module presets sits
 there; for canal65 the leader refers its estimate to the centre with its known offset).
+``--trajectory FILE`` replaces a scenario's reference with the user's (:func:`with_trajectory`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any, Callable
 
@@ -134,6 +135,15 @@ SCENARIOS: dict[str, Scenario] = {
 }
 
 DEFAULT_SCENARIO = "parallel3"
+
+
+def with_trajectory(scenario: Scenario, trajectory: Trajectory, source: str) -> Scenario:
+    """``scenario`` with its reference replaced: the same layout, walls and parameters; the
+    duration and the start pose are the trajectory's, which must start at t = 0."""
+    if abs(float(trajectory.t[0])) > 1e-9:
+        raise ConfigError("trajectory", f"{source}: must start at t = 0 s, starts at {trajectory.t[0]:g} s")
+    return replace(scenario, description=f"{scenario.description}; reference from {source}",
+                   duration_s=float(trajectory.t[-1]), trajectory=lambda: trajectory)
 
 
 def get_scenario(name: str) -> Scenario:
