@@ -65,7 +65,16 @@ def pool_trajectory() -> Trajectory:
     followers are still catching up when it ends (series3, 2.7 m long, crosses the pool lengthwise
     there). Holds of 3 s between the legs were tried (``.hold(3.0)`` between the ``.path`` calls,
     ``./scripts/roboat run --scenario S --seed 1``): the force consensus worsens, 0.16 -> 0.18
-    parallel3, 0.19 -> 0.21 series3, each hold being a stop and a start more."""
+    parallel3, 0.19 -> 0.21 series3, each hold being a stop and a start more. Two other
+    trajectories were run with ``--trajectory`` (seed 1, force consensus parallel3 / series3):
+
+    * the third leg 6.6 m diagonally back across the pool, astern and sideways:
+      ``.path((("line", math.hypot(6.3, 2.0), 0.0),), speed=0.4, ramp_s=3.0,
+      heading_offset=math.pi / 2 + math.atan2(2.0, 6.3))`` in place of the third ``.path``:
+      0.12 / 0.16 (series3 moves sideways there; its sideways legs' cruise error is 0.11-0.15);
+    * a loop, ``TrajectoryBuilder((1.6, 1.0, 0.0)).hold(2.0).path((("line", 7.0, 0.0), ("arc",
+      2.0, math.pi), ("line", 7.0, 0.0)), speed=0.4, ramp_s=3.0).hold(3.0)``: 0.16 / 0.16, with
+      series3's heading at 3.2 deg RMS (35 % of the run turning)."""
     return (
         TrajectoryBuilder((2.0, 1.2, 0.0))
         .hold(2.0)
