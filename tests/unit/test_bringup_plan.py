@@ -215,3 +215,17 @@ def test_a_bad_trajectory_file_stops_the_run_naming_the_option(tmp_path, content
     assert err.value.field == "trajectory" and problem in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(ConfigError, match="trajectory: cannot read"):
         build_plan(RunOptions(trajectory_file=str(tmp_path / "missing.csv")), tmp_path / "run")
+
+
+def test_small_teams_get_the_fast_heartbeat_profile_unless_the_user_has_one():
+    import xml.etree.ElementTree as ET
+
+    from roboat_bringup.orchestrator import FASTDDS_PROFILES_ENV, dds_profile_env
+
+    env = dds_profile_env(3, {})
+    profile = ET.parse(env[FASTDDS_PROFILES_ENV]).getroot()  # the file exists and is well-formed
+    ns = {"dds": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    period = profile.find("dds:profiles/dds:data_writer/dds:times/dds:heartbeatPeriod", ns)
+    assert float(period.find("dds:sec", ns).text) + 1e-9 * float(period.find("dds:nanosec", ns).text) == 0.5
+    assert dds_profile_env(65, {}) == {}  # heartbeats cost a 65-robot team's RTF
+    assert dds_profile_env(3, {FASTDDS_PROFILES_ENV: "/my/profiles.xml"}) == {}

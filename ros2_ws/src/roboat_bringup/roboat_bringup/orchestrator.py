@@ -35,6 +35,7 @@ from roboat_bringup.team import graph_expectations, own_topics, process_specs, u
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_model.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
+from roboat_model.paths import package_config
 from roboat_model.run_stats import STATS_DIR_ENV
 from roboat_model.trajectory_io import save_csv
 
@@ -43,6 +44,21 @@ REPO_ROOT = Path(__file__).resolve().parents[4]
 STOP_ORDER = ("plant", "robots", "recorder")
 # the recorder drains what is still queued before it closes the bag: it gets longer
 RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
+FASTDDS_PROFILES_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x reads its default XML profile here
+# teams up to this size get config/fastdds_profiles.xml (a 0.5 s heartbeat): see dds_profile_env
+FAST_HEARTBEAT_MAX_ROBOTS = 12
+
+
+def dds_profile_env(robots: int, env: dict[str, str]) -> dict[str, str]:
+    """The Fast DDS profile for a team's processes: config/fastdds_profiles.xml (reliable writers
+    heartbeat every 0.5 s, not 3 s) for teams up to FAST_HEARTBEAT_MAX_ROBOTS, unless the user set
+    their own profile file. Every process waits at exit until its last samples are acknowledged,
+    which happens in answer to a heartbeat: stopping a parallel3 team took 3.6 s with 3 s, 1.9 s
+    with 0.5 s. The pool runs' RTF did not change (5.43 against 5.41, five runs each); canal65's
+    did (0.59-0.62 against 0.63-0.64, 40 s runs), so large teams keep Fast DDS's default."""
+    if FASTDDS_PROFILES_ENV in env or robots > FAST_HEARTBEAT_MAX_ROBOTS:
+        return {}
+    return {FASTDDS_PROFILES_ENV: str(package_config("roboat_bringup", "fastdds_profiles.xml"))}
 
 
 class TeamError(RuntimeError):
@@ -124,6 +140,7 @@ class Team:
             "PYTHONUNBUFFERED": "1",
             "RCUTILS_COLORIZED_OUTPUT": "0",
         })
+        env.update(dds_profile_env(self.plan.layout.robots, env))
         return env
 
     def start(self) -> None:
