@@ -13,7 +13,7 @@ from roboat_bringup.metrics import PHASES
 from roboat_bringup.scenarios import get_scenario
 from roboat_model import contract
 
-PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png")
+PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png", "consensus.png")
 TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
 
 

@@ -229,3 +229,11 @@ def test_small_teams_get_the_fast_heartbeat_profile_unless_the_user_has_one():
     assert float(period.find("dds:sec", ns).text) + 1e-9 * float(period.find("dds:nanosec", ns).text) == 0.5
     assert dds_profile_env(65, {}) == {}  # heartbeats cost a 65-robot team's RTF
     assert dds_profile_env(3, {FASTDDS_PROFILES_ENV: "/my/profiles.xml"}) == {}
+
+
+def test_the_consensus_figure_shades_each_run_of_a_phase():
+    from roboat_bringup.figures import _runs
+
+    t = np.arange(8.0)
+    assert _runs(t, np.array([0, 1, 1, 0, 0, 1, 0, 1], dtype=bool)) == [(1.0, 2.0), (5.0, 5.0), (7.0, 7.0)]
+    assert _runs(t, np.zeros(8, dtype=bool)) == []

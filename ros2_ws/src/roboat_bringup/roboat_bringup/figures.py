@@ -1,4 +1,4 @@
-"""The paper's figures for one run (matplotlib, headless)."""
+"""The paper's figures for one run (matplotlib, headless), and the consensus error over time."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from roboat_bringup.geometry import module_corners  # noqa: E402
+from roboat_bringup.metrics import CONSENSUS_FROM_S, per_period_errors, reference_phases  # noqa: E402
 from roboat_bringup.run_data import RunData  # noqa: E402
 
 LEADER = dict(color="black", linewidth=2.2, label="leader R1")
@@ -95,3 +96,39 @@ def forces(data: RunData, path: Path) -> Path:
     axes[0].set_title("Forces and torques (bold: leader; thin: followers)")
     axes[-1].set_xlabel("t [s]")
     return _save(fig, path)
+
+
+PHASE_COLOURS = {"turning": "tab:blue", "transition": "tab:orange"}  # cruise: no shading
+
+
+def consensus(data: RunData, path: Path) -> Path:
+    """The consensus errors of metrics.json over time: per control period, the mean over followers
+    of ||F_i - F_1|| / (||F_1|| + 1 N) and of the torque's, on the reference's phases; the
+    metrics' medians are over t >= CONSENSUS_FROM_S (left of it greyed)."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    if 1 in data.wrench and len(data.wrench) > 1:
+        t, force, torque = per_period_errors(data.wrench, t_from=float("-inf"))
+        phases = reference_phases(t, data.reference) if data.reference is not None and len(t) else None
+        counted = t >= CONSENSUS_FROM_S
+        for ax, err, name in zip(axes, (force, torque), ("force", "torque")):
+            ax.plot(t, err, color="black", linewidth=0.8)
+            if counted.any():
+                med = float(np.median(err[counted]))
+                ax.axhline(med, color="tab:red", linestyle="--", linewidth=1.0,
+                           label=f"median over t >= {CONSENSUS_FROM_S:g} s: {med:.3f}")
+                ax.legend(loc="upper right", fontsize=8)
+            ax.set_ylim(0.0, min(2.0, 1.05 * float(err.max())) if len(err) else 1.0)
+            ax.axvspan(t[0] if len(t) else 0.0, CONSENSUS_FROM_S, color="0.85", zorder=0)
+            for phase, colour in PHASE_COLOURS.items() if phases is not None else ():
+                for start, end in _runs(t, phases == phase):
+                    ax.axvspan(start, end, color=colour, alpha=0.15, zorder=0, linewidth=0)
+            ax.set_ylabel(f"{name} error [-]")
+    axes[0].set_title("Consensus error per period (blue: turning, orange: ramps and holds, grey: not counted)")
+    axes[-1].set_xlabel("t [s]")
+    return _save(fig, path)
+
+
+def _runs(t: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
+    """The [start, end] times of each run of True in ``mask``."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    return [(float(t[a]), float(t[b - 1])) for a, b in zip(edges[::2], edges[1::2])]

@@ -68,8 +68,8 @@ def _matched(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float):
                 yield k, w, w1[k]
 
 
-def _per_period_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def per_period_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: float = CONSENSUS_FROM_S
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(leader period times, force error, torque error): the mean over followers, per period."""
     force: dict[int, list[float]] = {}
     torque: dict[int, list[float]] = {}
@@ -90,7 +90,7 @@ def consensus_errors(wrench: dict[int, tuple[np.ndarray, np.ndarray]], t_from: f
         out |= {key: {p: None for p in PHASES} for key in BY_PHASE_KEYS}
     if 1 not in wrench or len(wrench) < 2:
         return out
-    t, force, torque = _per_period_errors(wrench, t_from)
+    t, force, torque = per_period_errors(wrench, t_from)
     if not len(t):
         return out
     out["consensus_force_rel_error"] = float(np.median(force))

@@ -91,4 +91,5 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     figures.orientation(data, out / "orientation.png")
     figures.velocities(data, out / "velocities.png")
     figures.forces(data, out / "forces.png")
+    figures.consensus(data, out / "consensus.png")
     return metrics
