@@ -52,20 +52,27 @@ def gauss_legendre2_step(
     y = np.asarray(y, dtype=float)
     n = y.size
     J = jac(t, y) if jac is not None else numerical_jacobian(f, t, y)
-    # Newton matrix of the stage equations G(K) = K - f(t + c h, y + h A K) = 0, J frozen.
-    newton = np.eye(2 * n) - h * np.kron(GL2_A, J)
+    # Newton matrix of the stage equations G(K) = K - f(t + c h, y + h A K) = 0, J frozen:
+    # I - h kron(A, J), built block by block (np.kron costs more than the rest of a plant step)
+    newton = np.eye(2 * n)
+    for i in range(2):
+        for j in range(2):
+            newton[i * n:(i + 1) * n, j * n:(j + 1) * n] -= h * (GL2_A[i, j] * J)
     lu = np.linalg.inv(newton)  # 12 x 12 for the plant: an explicit inverse is cheapest here
     k0 = f(t, y)
     K = np.concatenate([k0, k0])
-    scale = 1.0 + np.max(np.abs(K))
+    scale = 1.0 + np.abs(K).max()
+    t1, t2 = t + GL2_C[0] * h, t + GL2_C[1] * h
+    G = np.empty(2 * n)
     for _ in range(max_iter):
         K1, K2 = K[:n], K[n:]
         y1 = y + h * (GL2_A[0, 0] * K1 + GL2_A[0, 1] * K2)
         y2 = y + h * (GL2_A[1, 0] * K1 + GL2_A[1, 1] * K2)
-        G = K - np.concatenate([f(t + GL2_C[0] * h, y1), f(t + GL2_C[1] * h, y2)])
+        G[:n] = K1 - f(t1, y1)
+        G[n:] = K2 - f(t2, y2)
         dK = lu @ G
         K = K - dK
-        if np.max(np.abs(dK)) <= tol * scale:
+        if np.abs(dK).max() <= tol * scale:
             break
     else:
         raise ConvergenceError(f"Gauss-Legendre stages did not converge in {max_iter} iterations (h={h:g})")
