@@ -212,13 +212,14 @@ class PlantNode(ContractNode):
 
     # -- output -----------------------------------------------------------------------------------
     def _publish(self, out: PeriodOutput) -> None:
-        for sample in out.samples:
-            if isinstance(sample, ImuSample):
-                for i, pub in enumerate(self._imu_pubs):
-                    pub.publish(self._sensor_msgs.imu_msg(i, sample))
-            else:
-                for i, pub in enumerate(self._odom_pubs):
-                    pub.publish(self._sensor_msgs.odom_msg(i, sample))
+        # robot by robot, the leader first: its estimate and NMPC solve are the longest chain of a
+        # lockstep period, and each robot can start once its own samples are out
+        for i, (imu_pub, odom_pub) in enumerate(zip(self._imu_pubs, self._odom_pubs)):
+            for sample in out.samples:
+                if isinstance(sample, ImuSample):
+                    imu_pub.publish(self._sensor_msgs.imu_msg(i, sample))
+                else:
+                    odom_pub.publish(self._sensor_msgs.odom_msg(i, sample))
         truth = out.truth
         self._truth_pubs["truth_structure"].publish(msgs.structure_odom(truth))
         self._truth_pubs["truth_structure_accel"].publish(msgs.structure_accel(truth))
