@@ -75,7 +75,7 @@ def own_topics(plan: RunPlan) -> set[str]:
         from_drivers = spec.publisher.startswith("plant") and not plan.with_plant
         from_planner = spec.key == "reference" and plan.params["leader"]["reference_source"] == "topic"
         if from_drivers or from_planner:
-            external |= {spec.resolve(k) for k in range(1, plan.layout.robots + 1)} if spec.per_robot else {spec.name}
+            external |= set(spec.names(plan.layout.robots))
     return set(graph_expectations(plan)) - external
 
 

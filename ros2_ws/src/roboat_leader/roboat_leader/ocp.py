@@ -240,7 +240,7 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     lam = spec.follower_pole
     q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:]))
     sensed = b @ f  # what the followers' law reads as the leader's part of the measured wrench
-    parts = [q_next]
+    moment_next = []
     if nm:
         # The followers' yaw rows subtract the settled moment m_inst = kappa_m r_dot + kappa_d r at
         # once, while the moment m their forces apply lags it: their torque rows read m - m_inst too.
@@ -249,7 +249,6 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
         r_dot = (q_next[5] - x[5]) / spec.dt
         m_inst = kappa_m * r_dot + kappa_d * q_next[5]
         sensed = sensed + ca.vertcat(0.0, 0.0, m - m_inst)
-        parts += [lam * z + spec.follower_input_gain * sensed, a * m + (1.0 - a) * spec.moment_answer_scale * m_inst]
-    else:
-        parts.append(lam * z + spec.follower_input_gain * sensed)
-    return ca.Function("leader_prediction", [x, f], [ca.vertcat(*parts)], ["x", "f"], ["x_next"])
+        moment_next = [a * m + (1.0 - a) * spec.moment_answer_scale * m_inst]
+    x_next = ca.vertcat(q_next, lam * z + spec.follower_input_gain * sensed, *moment_next)
+    return ca.Function("leader_prediction", [x, f], [x_next], ["x", "f"], ["x_next"])

@@ -80,6 +80,14 @@ class TopicSpec:
             raise ValueError(f"topic {self.key!r} is per robot: give robot_index")
         return f"/{robot_namespace(robot_index)}/{self.name}"
 
+    def names(self, robots: int) -> list[str]:
+        """The absolute names this topic has in a team of ``robots`` (the leader's on R1 only)."""
+        if self.scope == "leader":
+            return [self.resolve(1)]
+        if self.per_robot:
+            return [self.resolve(k) for k in range(1, robots + 1)]
+        return [self.name]
+
 
 TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(
@@ -222,13 +230,7 @@ def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False)
             continue
         if spec.scope == "baseline" and not baselines:
             continue
-        if spec.scope in ("hardware", "robot"):
-            for k in range(1, robots + 1):
-                names[spec.resolve(k)] = spec.msg_type
-        elif spec.scope == "leader":
-            names[spec.resolve(1)] = spec.msg_type
-        else:
-            names[spec.name] = spec.msg_type
+        names |= {name: spec.msg_type for name in spec.names(robots)}
     return names
 
 
