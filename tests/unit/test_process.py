@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from roboat_bringup.process import ManagedProcess, describe_exit, stop_all
+from roboat_bringup.process import ManagedProcess, describe_exit, describe_stop, stop_all
 
 CHILD = """
 import signal, sys, time
@@ -54,6 +54,9 @@ def test_stop_escalates_to_sigterm_then_sigkill_and_is_safe_twice(tmp_path):
     started = time.monotonic()
     codes = stop_all([no_int, stubborn], timeouts=(0.5, 0.5))
     assert codes == {"no-int": -signal.SIGTERM, "stubborn": -signal.SIGKILL}
+    assert stubborn.killed_by_us and not no_int.killed_by_us
+    assert describe_stop(no_int, codes["no-int"], (0.5, 0.5)) == "killed by SIGTERM"
+    assert describe_stop(stubborn, codes["stubborn"], (0.5, 0.5)).startswith("killed by SIGKILL: it did not exit within 1 s")
     assert time.monotonic() - started < 5.0  # concurrently, not one after the other
     assert stubborn.stop() == -signal.SIGKILL  # second call: same answer, no error
     with pytest.raises(ProcessLookupError):

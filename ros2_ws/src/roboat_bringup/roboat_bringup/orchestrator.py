@@ -27,7 +27,7 @@ import yaml
 
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.manifest import write_manifest
-from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, python_argv, stop_all
+from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler
 from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
@@ -252,7 +252,7 @@ class Team:
         self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
-            timeouts = RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
+            timeouts = self._stop_timeouts(group)
             codes.update(stop_all([p for p in self.processes if self._group(p.name) == group], timeouts))
         self.rss.stop()
         if self.monitor is not None:
@@ -261,6 +261,9 @@ class Team:
         if self.lease is not None:
             self.lease.release()
         return codes
+
+    def _stop_timeouts(self, group: str) -> tuple[float, float]:
+        return RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
 
     def run_to_end(self, on_ready: Callable[["Team"], None] | None = None, ready_timeout_s: float = 90.0,
                    done_timeout_s: float | None = None) -> Summary:
@@ -285,9 +288,11 @@ class Team:
         if self.ended_wall is None:
             self.ended_wall = time.monotonic()
         codes = self.stop()
+        by_name = {p.name: p for p in self.processes}
         for name, code in codes.items():
             if code != 0:
-                self.failures.append(f"[{name}] {describe_exit(code)}")
+                process = by_name[name]
+                self.failures.append(f"[{name}] {describe_stop(process, code, self._stop_timeouts(self._group(name)))}")
         stats = self._run_stats(codes)
         (self.run_dir / "run_stats.json").write_text(json.dumps(stats, indent=2))
         metrics: dict[str, Any] = {}

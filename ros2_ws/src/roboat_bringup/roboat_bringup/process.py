@@ -38,6 +38,7 @@ class ManagedProcess:
         self._echo = echo
         self._lock = threading.Lock()
         self.stopped_by_us = False
+        self.killed_by_us = False  # stop() had to send SIGKILL: SIGINT and SIGTERM did not end it
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         self._log = open(self.log_path, "w", buffering=1)
         self.proc = subprocess.Popen(
@@ -94,6 +95,7 @@ class ManagedProcess:
                     except subprocess.TimeoutExpired:
                         continue
                 if self.proc.poll() is None:
+                    self.killed_by_us = True
                     self._signal(signal.SIGKILL)
                     self.proc.wait()
             # the group may hold grandchildren even after the leader exited
@@ -125,6 +127,16 @@ def stop_all(processes: Sequence[ManagedProcess], timeouts: tuple[float, float] 
 
 def python_argv(module: str, *args: str) -> list[str]:
     return [sys.executable, "-m", module, *args]
+
+
+def describe_stop(process: ManagedProcess, code: int | None, timeouts: tuple[float, float] = STOP_TIMEOUTS_S) -> str:
+    """``describe_exit``, and for a process stop() had to kill, how long it was given and where its
+    stacks are (the nodes' runner dumps them to its log at SIGTERM)."""
+    text = describe_exit(code)
+    if process.killed_by_us:
+        text += (f": it did not exit within {sum(timeouts):g} s of SIGINT; the stacks it dumped at SIGTERM "
+                 f"are in {process.log_path}")
+    return text
 
 
 def describe_exit(code: int | None) -> str:

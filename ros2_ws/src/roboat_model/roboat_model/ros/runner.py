@@ -3,12 +3,15 @@
 * A bad configuration (ConfigError while building) prints one line and exits 2, before any node
   spins.
 * SIGINT and SIGTERM stop the spin loop; every node's ``on_shutdown`` runs, nodes are destroyed,
-  the context shuts down, exit 0. A second signal during shutdown is ignored (safe twice).
+  the context shuts down, exit 0. A second signal during shutdown does not stop the clean-up
+  (safe twice); SIGTERM then dumps every thread's stack to stderr, so a process the orchestrator
+  has to kill has said in its log where its shutdown hung.
 * An exception in a callback ends the process with exit 1 after the same clean-up.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import signal
 import sys
 import threading
@@ -73,8 +76,7 @@ def run_nodes(
             traceback.print_exc()
             code = 1
         finally:
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+            ignore_stop_requests()
         if code == 0:
             drain(ex, nodes)
     for node in nodes:
@@ -91,6 +93,14 @@ def run_nodes(
         node.destroy_node()
     rclpy.try_shutdown()
     return code
+
+
+def ignore_stop_requests() -> None:
+    """From here on the clean-up runs to its end: SIGINT is ignored, and SIGTERM (the
+    orchestrator's next step when SIGINT did not end us in time) only dumps every thread's stack
+    to stderr, the process's log, before SIGKILL comes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    faulthandler.register(signal.SIGTERM, file=sys.stderr, all_threads=True, chain=False)
 
 
 DRAIN_IDLE_S = 0.5  # a node that wants draining is done when it got nothing for this long
