@@ -1,5 +1,6 @@
 """The nodes' process runner (roboat_model.ros.runner.run_nodes) under the orchestrator's stop:
-SIGINT ends the spin and runs the clean-up; a clean-up that hangs says where when SIGTERM comes."""
+SIGINT ends the spin and runs the clean-up, which leaves its marker; a process that hangs says
+where when SIGTERM comes."""
 
 from __future__ import annotations
 
@@ -8,14 +9,16 @@ import signal
 import sys
 import time
 
-from roboat_bringup.process import ManagedProcess, describe_stop
+from roboat_bringup.orchestrator import exit_problem
+from roboat_bringup.process import ManagedProcess
+from roboat_model.run_stats import STATS_DIR_ENV, cleanup_exit_code
 
 CHILD = """
 import sys, time
 from rclpy.node import Node
 from roboat_model.ros.runner import run_nodes
 
-HANG = sys.argv[1] == "hang"
+MODE = sys.argv[1]
 
 
 class Probe(Node):
@@ -25,11 +28,17 @@ class Probe(Node):
 
     def on_shutdown(self):
         print("on_shutdown ran", flush=True)
-        if HANG:
-            time.sleep(60)  # stands for a teardown that never returns
+        if MODE == "hang-in-clean-up":
+            time.sleep(60)  # stands for a clean-up that never returns
+
+    def destroy_node(self):
+        if MODE == "hang-in-teardown":
+            print("tearing down", flush=True)
+            time.sleep(60)  # stands for a DDS teardown that never returns
+        super().destroy_node()
 
 
-sys.exit(run_nodes([Probe], "runner_probe", args=[]))
+sys.exit(run_nodes([Probe], MODE, args=[]))
 """
 
 
@@ -43,29 +52,49 @@ def _wait_for(log, text: str, timeout_s: float = 30.0) -> bool:
 
 
 def _spawn(tmp_path, mode: str) -> ManagedProcess:
-    p = ManagedProcess(mode, [sys.executable, "-c", CHILD, mode], dict(os.environ), tmp_path / f"{mode}.log")
+    env = dict(os.environ) | {STATS_DIR_ENV: str(tmp_path / "stats")}
+    p = ManagedProcess(mode, [sys.executable, "-c", CHILD, mode], env, tmp_path / f"{mode}.log")
     assert _wait_for(p.log_path, "ready"), p.log_path.read_text()
     return p
 
 
-def test_sigint_runs_the_clean_up_and_exits_zero(tmp_path):
+def _interrupt_and_kill(p: ManagedProcess, reached: str, timeouts=(0.5, 3.0)) -> tuple[int, str]:
+    os.killpg(p.pid, signal.SIGINT)
+    assert _wait_for(p.log_path, reached), p.log_path.read_text()
+    code = p.stop(timeouts=timeouts)  # its SIGINT is ignored now; SIGTERM dumps; SIGKILL ends it
+    return code, p.log_path.read_text()
+
+
+def test_sigint_runs_the_clean_up_marks_it_and_exits_zero(tmp_path):
     p = _spawn(tmp_path, "clean")
     code = p.stop(timeouts=(15.0, 3.0))  # generous: a loaded machine must not turn SIGINT into SIGTERM
     log = p.log_path.read_text()
     assert code == 0 and not p.killed_by_us, log
     assert "on_shutdown ran" in log
+    assert cleanup_exit_code(tmp_path / "stats", "clean") == 0
+    assert exit_problem(p, code, (15.0, 3.0), 0) is None
 
 
-def test_a_hung_clean_up_dumps_its_stacks_at_sigterm_and_is_killed(tmp_path):
-    p = _spawn(tmp_path, "hang")
-    os.killpg(p.pid, signal.SIGINT)
-    assert _wait_for(p.log_path, "on_shutdown ran"), p.log_path.read_text()
-    timeouts = (0.5, 3.0)
-    code = p.stop(timeouts=timeouts)  # its SIGINT is ignored now; SIGTERM dumps; SIGKILL ends it
-    log = p.log_path.read_text()
+def test_a_hung_clean_up_dumps_its_stacks_at_sigterm_and_fails_the_run(tmp_path):
+    p = _spawn(tmp_path, "hang-in-clean-up")
+    code, log = _interrupt_and_kill(p, "on_shutdown ran")
     assert code == -signal.SIGKILL and p.killed_by_us, log
     # faulthandler's dump: the hanging frame, inside the runner's clean-up
     assert "most recent call first" in log and "in on_shutdown" in log and "in run_nodes" in log, log
-    message = describe_stop(p, code, timeouts)
-    assert message.startswith("killed by SIGKILL: it did not exit within 3.5 s of SIGINT")
+    marker = cleanup_exit_code(tmp_path / "stats", "hang-in-clean-up")
+    assert marker is None  # it never finished its clean-up: its last samples may be missing
+    kind, message = exit_problem(p, code, (0.5, 3.0), marker)
+    assert kind == "failure"
+    assert message.startswith("[hang-in-clean-up] killed by SIGKILL: it did not exit within 3.5 s of SIGINT")
     assert str(p.log_path) in message
+
+
+def test_a_hang_in_teardown_after_the_clean_up_is_only_a_warning(tmp_path):
+    p = _spawn(tmp_path, "hang-in-teardown")
+    code, log = _interrupt_and_kill(p, "tearing down")
+    assert code == -signal.SIGKILL and p.killed_by_us, log
+    assert "in destroy_node" in log, log
+    marker = cleanup_exit_code(tmp_path / "stats", "hang-in-teardown")
+    assert marker == 0
+    kind, message = exit_problem(p, code, (0.5, 3.0), marker)
+    assert kind == "warning" and "the run's data is complete" in message

@@ -62,3 +62,17 @@ def test_stop_escalates_to_sigterm_then_sigkill_and_is_safe_twice(tmp_path):
     with pytest.raises(ProcessLookupError):
         os.kill(stubborn.pid, 0)
     assert describe_exit(-signal.SIGKILL) == "killed by SIGKILL" and describe_exit(3) == "exit code 3"
+
+
+def test_only_a_kill_after_a_clean_exit_0_clean_up_is_a_warning(tmp_path):
+    from types import SimpleNamespace
+
+    from roboat_bringup.orchestrator import exit_problem
+
+    killed = SimpleNamespace(name="r1", killed_by_us=True, log_path=tmp_path / "r1.log")
+    crashed = SimpleNamespace(name="r2", killed_by_us=False, log_path=tmp_path / "r2.log")
+    assert exit_problem(killed, 0, (5.0, 3.0), 0) is None
+    assert exit_problem(killed, -signal.SIGKILL, (5.0, 3.0), 0)[0] == "warning"
+    assert exit_problem(killed, -signal.SIGKILL, (5.0, 3.0), 1)[0] == "failure"  # a callback had crashed
+    assert exit_problem(killed, -signal.SIGKILL, (5.0, 3.0), None)[0] == "failure"  # clean-up never finished
+    assert exit_problem(crashed, 1, (5.0, 3.0), 0) == ("failure", "[r2] exit code 1")

@@ -36,7 +36,7 @@ from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_model.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
 from roboat_model.paths import package_config
-from roboat_model.run_stats import STATS_DIR_ENV
+from roboat_model.run_stats import STATS_DIR_ENV, cleanup_exit_code
 from roboat_model.trajectory_io import save_csv
 
 REPO_ROOT = Path(__file__).resolve().parents[4]
@@ -73,10 +73,25 @@ class Summary:
     failures: list[str]
     interrupted: bool
     metrics: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)  # noticed, the run still counts
 
     @property
     def ok(self) -> bool:
         return not self.failures
+
+
+def exit_problem(process: ManagedProcess, code: int, timeouts: tuple[float, float],
+                 cleanup_code: int | None) -> tuple[str, str] | None:
+    """None for exit 0; else ("failure" | "warning", the line to print). A process we had to kill
+    after its clean-up was done with exit 0 (``cleanup_code``, the runner's marker) hung in DDS
+    teardown: its exit flush and message counts are in, so the run's data is complete: a warning."""
+    if code == 0:
+        return None
+    message = f"[{process.name}] {describe_stop(process, code, timeouts)}"
+    if process.killed_by_us and cleanup_code == 0:
+        return "warning", (f"{message} (in DDS teardown: its clean-up, exit flush and message counts were done, so "
+                           "the run's data is complete)")
+    return "failure", message
 
 
 def _die_with_parent() -> None:
@@ -107,6 +122,7 @@ class Team:
         self.plant_started_wall: float | None = None
         self.ended_wall: float | None = None
         self.failures: list[str] = []
+        self.warnings: list[str] = []
         self.interrupted = False
         self.abort_reason: str | None = None  # the watchdog's, when it ended the run
         self._stop = threading.Event()
@@ -290,9 +306,10 @@ class Team:
         codes = self.stop()
         by_name = {p.name: p for p in self.processes}
         for name, code in codes.items():
-            if code != 0:
-                process = by_name[name]
-                self.failures.append(f"[{name}] {describe_stop(process, code, self._stop_timeouts(self._group(name)))}")
+            problem = exit_problem(by_name[name], code, self._stop_timeouts(self._group(name)),
+                                   cleanup_exit_code(self.run_dir / "stats", name))
+            if problem is not None:
+                (self.warnings if problem[0] == "warning" else self.failures).append(problem[1])
         stats = self._run_stats(codes)
         (self.run_dir / "run_stats.json").write_text(json.dumps(stats, indent=2))
         metrics: dict[str, Any] = {}
@@ -308,7 +325,8 @@ class Team:
                 metrics = make_report(self.run_dir)
             except Exception as err:  # noqa: BLE001 - a report failure must not hide the run
                 self.failures.append(f"[report] {type(err).__name__}: {err}")
-        self._finished = Summary(self.run_dir, codes, list(self.failures), self.interrupted, metrics)
+        self._finished = Summary(self.run_dir, codes, list(self.failures), self.interrupted, metrics,
+                                 list(self.warnings))
         return self._finished
 
     def _run_stats(self, codes: dict[str, int]) -> dict[str, Any]:
@@ -384,6 +402,8 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
 def print_summary(summary: Summary, echo: IO[str]) -> None:
     for failure in summary.failures:
         print(f"roboat run: FAILED {failure}", file=sys.stderr)
+    for warning in summary.warnings:
+        print(f"roboat run: WARNING {warning}", file=sys.stderr)
     m = summary.metrics
     if m:
         keys = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "consensus_force_rel_error",

@@ -27,3 +27,22 @@ def write_stats(name: str, data: Any) -> Path | None:
     tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
     tmp.replace(path)
     return path
+
+
+# <stats dir>/<process>.cleanup.json, written by the nodes' runner once on_shutdown, the exit flush
+# and the message counts are done, just before DDS is torn down: {"exit_code": what it will return}.
+CLEANUP_MARKER = "cleanup"
+
+
+def write_cleanup_marker(process_name: str, exit_code: int) -> Path | None:
+    return write_stats(f"{process_name}.{CLEANUP_MARKER}", {"exit_code": int(exit_code)})
+
+
+def cleanup_exit_code(directory: Path, process_name: str) -> int | None:
+    """The exit code a process was about to return when its clean-up was done; None if it never
+    got that far (or the marker is unreadable)."""
+    try:
+        data = json.loads((Path(directory) / f"{process_name}.{CLEANUP_MARKER}.json").read_text())
+        return int(data["exit_code"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None

@@ -5,7 +5,8 @@
 * SIGINT and SIGTERM stop the spin loop; every node's ``on_shutdown`` runs, nodes are destroyed,
   the context shuts down, exit 0. A second signal during shutdown does not stop the clean-up
   (safe twice); SIGTERM then dumps every thread's stack to stderr, so a process the orchestrator
-  has to kill has said in its log where its shutdown hung.
+  has to kill has said in its log where its shutdown hung. ``<stats dir>/<process>.cleanup.json``
+  (the exit code it is about to return) marks the clean-up as done before DDS is torn down.
 * An exception in a callback ends the process with exit 1 after the same clean-up.
 """
 
@@ -25,7 +26,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from roboat_model.errors import ConfigError
-from roboat_model.run_stats import write_stats
+from roboat_model.run_stats import write_cleanup_marker, write_stats
 
 EXECUTORS = ("single", "events")
 
@@ -89,6 +90,8 @@ def run_nodes(
         if code == 0 and hasattr(node, "flush_publishers"):
             node.flush_publishers()
     write_publish_counts(nodes, process_name)
+    # What is left is DDS teardown: a process killed after this marker has delivered its data.
+    write_cleanup_marker(process_name, code)
     for node in nodes:
         node.destroy_node()
     rclpy.try_shutdown()
