@@ -77,7 +77,7 @@ def run_nodes(
             traceback.print_exc()
             code = 1
         finally:
-            ignore_stop_requests()
+            guard_clean_up()
         if code == 0:
             drain(ex, nodes)
     for node in nodes:
@@ -98,7 +98,7 @@ def run_nodes(
     return code
 
 
-def ignore_stop_requests() -> None:
+def guard_clean_up() -> None:
     """From here on the clean-up runs to its end: SIGINT is ignored, and SIGTERM (the
     orchestrator's next step when SIGINT did not end us in time) only dumps every thread's stack
     to stderr, the process's log, before SIGKILL comes."""
