@@ -98,3 +98,21 @@ def test_a_hang_in_teardown_after_the_clean_up_is_only_a_warning(tmp_path):
     assert marker == 0
     kind, message = exit_problem(p, code, (0.5, 3.0), marker)
     assert kind == "warning" and "the run's data is complete" in message
+
+
+def test_the_clean_up_guard_falls_back_to_ignoring_sigterm_without_a_stderr_descriptor(monkeypatch):
+    import faulthandler
+    import io
+
+    from roboat_model.ros.runner import guard_clean_up
+
+    before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # embedded use: no file descriptor to dump to
+    try:
+        guard_clean_up()
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
+    finally:
+        faulthandler.unregister(signal.SIGTERM)
+        for sig, handler in before.items():
+            signal.signal(sig, handler)

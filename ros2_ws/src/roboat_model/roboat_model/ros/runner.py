@@ -103,7 +103,10 @@ def guard_clean_up() -> None:
     orchestrator's next step when SIGINT did not end us in time) only dumps every thread's stack
     to stderr, the process's log, before SIGKILL comes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    faulthandler.register(signal.SIGTERM, file=sys.stderr, all_threads=True, chain=False)
+    try:
+        faulthandler.register(signal.SIGTERM, file=sys.stderr, all_threads=True, chain=False)
+    except (AttributeError, ValueError, OSError):  # a stderr without a file descriptor (embedded use)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 DRAIN_IDLE_S = 0.5  # a node that wants draining is done when it got nothing for this long
