@@ -72,7 +72,7 @@ def test_sigint_runs_the_clean_up_marks_it_and_exits_zero(tmp_path):
     assert code == 0 and not p.killed_by_us, log
     assert "on_shutdown ran" in log
     assert cleanup_exit_code(tmp_path / "stats", "clean") == 0
-    assert exit_problem(p, code, (15.0, 3.0), 0) is None
+    assert exit_problem(p, code, 0) is None
 
 
 def test_a_hung_clean_up_dumps_its_stacks_at_sigterm_and_fails_the_run(tmp_path):
@@ -83,7 +83,7 @@ def test_a_hung_clean_up_dumps_its_stacks_at_sigterm_and_fails_the_run(tmp_path)
     assert "most recent call first" in log and "in on_shutdown" in log and "in run_nodes" in log, log
     marker = cleanup_exit_code(tmp_path / "stats", "hang-in-clean-up")
     assert marker is None  # it never finished its clean-up: its last samples may be missing
-    kind, message = exit_problem(p, code, (0.5, 3.0), marker)
+    kind, message = exit_problem(p, code, marker)
     assert kind == "failure"
     assert message.startswith("[hang-in-clean-up] killed by SIGKILL: it did not exit within 3.5 s of SIGINT")
     assert str(p.log_path) in message
@@ -96,7 +96,7 @@ def test_a_hang_in_teardown_after_the_clean_up_is_only_a_warning(tmp_path):
     assert "in destroy_node" in log, log
     marker = cleanup_exit_code(tmp_path / "stats", "hang-in-teardown")
     assert marker == 0
-    kind, message = exit_problem(p, code, (0.5, 3.0), marker)
+    kind, message = exit_problem(p, code, marker)
     assert kind == "warning" and "the run's data is complete" in message
 
 

@@ -55,8 +55,8 @@ def test_stop_escalates_to_sigterm_then_sigkill_and_is_safe_twice(tmp_path):
     codes = stop_all([no_int, stubborn], timeouts=(0.5, 0.5))
     assert codes == {"no-int": -signal.SIGTERM, "stubborn": -signal.SIGKILL}
     assert stubborn.killed_by_us and not no_int.killed_by_us
-    assert describe_stop(no_int, codes["no-int"], (0.5, 0.5)) == "killed by SIGTERM"
-    assert describe_stop(stubborn, codes["stubborn"], (0.5, 0.5)).startswith("killed by SIGKILL: it did not exit within 1 s")
+    assert describe_stop(no_int, codes["no-int"]) == "killed by SIGTERM"
+    assert describe_stop(stubborn, codes["stubborn"]).startswith("killed by SIGKILL: it did not exit within 1 s")
     assert time.monotonic() - started < 5.0  # concurrently, not one after the other
     assert stubborn.stop() == -signal.SIGKILL  # second call: same answer, no error
     with pytest.raises(ProcessLookupError):
@@ -69,10 +69,10 @@ def test_only_a_kill_after_a_clean_exit_0_clean_up_is_a_warning(tmp_path):
 
     from roboat_bringup.orchestrator import exit_problem
 
-    killed = SimpleNamespace(name="r1", killed_by_us=True, log_path=tmp_path / "r1.log")
-    crashed = SimpleNamespace(name="r2", killed_by_us=False, log_path=tmp_path / "r2.log")
-    assert exit_problem(killed, 0, (5.0, 3.0), 0) is None
-    assert exit_problem(killed, -signal.SIGKILL, (5.0, 3.0), 0)[0] == "warning"
-    assert exit_problem(killed, -signal.SIGKILL, (5.0, 3.0), 1)[0] == "failure"  # a callback had crashed
-    assert exit_problem(killed, -signal.SIGKILL, (5.0, 3.0), None)[0] == "failure"  # clean-up never finished
-    assert exit_problem(crashed, 1, (5.0, 3.0), 0) == ("failure", "[r2] exit code 1")
+    killed = SimpleNamespace(name="r1", killed_by_us=True, killed_after_s=8.0, log_path=tmp_path / "r1.log")
+    crashed = SimpleNamespace(name="r2", killed_by_us=False, killed_after_s=None, log_path=tmp_path / "r2.log")
+    assert exit_problem(killed, 0, 0) is None
+    assert exit_problem(killed, -signal.SIGKILL, 0)[0] == "warning"
+    assert exit_problem(killed, -signal.SIGKILL, 1)[0] == "failure"  # a callback had crashed
+    assert exit_problem(killed, -signal.SIGKILL, None)[0] == "failure"  # clean-up never finished
+    assert exit_problem(crashed, 1, 0) == ("failure", "[r2] exit code 1")

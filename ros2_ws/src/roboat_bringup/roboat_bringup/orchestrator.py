@@ -80,14 +80,13 @@ class Summary:
         return not self.failures
 
 
-def exit_problem(process: ManagedProcess, code: int, timeouts: tuple[float, float],
-                 cleanup_code: int | None) -> tuple[str, str] | None:
+def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None) -> tuple[str, str] | None:
     """None for exit 0; else ("failure" | "warning", the line to print). A process we had to kill
     after its clean-up was done with exit 0 (``cleanup_code``, the runner's marker) hung in DDS
     teardown: its exit flush and message counts are in, so the run's data is complete: a warning."""
     if code == 0:
         return None
-    message = f"[{process.name}] {describe_stop(process, code, timeouts)}"
+    message = f"[{process.name}] {describe_stop(process, code)}"
     if process.killed_by_us and cleanup_code == 0:
         return "warning", (f"{message} (in DDS teardown: its clean-up, exit flush and message counts were done, so "
                            "the run's data is complete)")
@@ -268,7 +267,7 @@ class Team:
         self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
-            timeouts = self._stop_timeouts(group)
+            timeouts = RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
             codes.update(stop_all([p for p in self.processes if self._group(p.name) == group], timeouts))
         self.rss.stop()
         if self.monitor is not None:
@@ -277,9 +276,6 @@ class Team:
         if self.lease is not None:
             self.lease.release()
         return codes
-
-    def _stop_timeouts(self, group: str) -> tuple[float, float]:
-        return RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
 
     def run_to_end(self, on_ready: Callable[["Team"], None] | None = None, ready_timeout_s: float = 90.0,
                    done_timeout_s: float | None = None) -> Summary:
@@ -306,8 +302,7 @@ class Team:
         codes = self.stop()
         by_name = {p.name: p for p in self.processes}
         for name, code in codes.items():
-            problem = exit_problem(by_name[name], code, self._stop_timeouts(self._group(name)),
-                                   cleanup_exit_code(self.run_dir / "stats", name))
+            problem = exit_problem(by_name[name], code, cleanup_exit_code(self.run_dir / "stats", name))
             if problem is not None:
                 (self.warnings if problem[0] == "warning" else self.failures).append(problem[1])
         stats = self._run_stats(codes)

@@ -38,7 +38,7 @@ class ManagedProcess:
         self._echo = echo
         self._lock = threading.Lock()
         self.stopped_by_us = False
-        self.killed_by_us = False  # stop() had to send SIGKILL: SIGINT and SIGTERM did not end it
+        self.killed_after_s: float | None = None  # stop() sent SIGKILL this long after its SIGINT
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         self._log = open(self.log_path, "w", buffering=1)
         self.proc = subprocess.Popen(
@@ -69,6 +69,11 @@ class ManagedProcess:
                     pass
         self._log.flush()
 
+    @property
+    def killed_by_us(self) -> bool:
+        """stop() had to send SIGKILL: SIGINT and SIGTERM did not end the process."""
+        return self.killed_after_s is not None
+
     def poll(self) -> int | None:
         return self.proc.poll()
 
@@ -95,7 +100,7 @@ class ManagedProcess:
                     except subprocess.TimeoutExpired:
                         continue
                 if self.proc.poll() is None:
-                    self.killed_by_us = True
+                    self.killed_after_s = sum(timeouts)
                     self._signal(signal.SIGKILL)
                     self.proc.wait()
             # the group may hold grandchildren even after the leader exited
@@ -129,13 +134,13 @@ def python_argv(module: str, *args: str) -> list[str]:
     return [sys.executable, "-m", module, *args]
 
 
-def describe_stop(process: ManagedProcess, code: int | None, timeouts: tuple[float, float] = STOP_TIMEOUTS_S) -> str:
+def describe_stop(process: ManagedProcess, code: int | None) -> str:
     """``describe_exit``, and for a process stop() had to kill, how long it was given and where its
     stacks are (the nodes' runner dumps them to its log at SIGTERM)."""
     text = describe_exit(code)
-    if process.killed_by_us:
-        text += (f": it did not exit within {sum(timeouts):g} s of SIGINT; the stacks it dumped at SIGTERM "
-                 f"are in {process.log_path}")
+    if process.killed_after_s is not None:
+        text += (f": it did not exit within {process.killed_after_s:g} s of SIGINT; the stacks it dumped at "
+                 f"SIGTERM are in {process.log_path}")
     return text
 
 
