@@ -30,6 +30,9 @@ def check_run(run_dir, metrics):
     assert metrics["consensus_force_rel_error_by_phase"]["cruise"] <= 0.15
     assert sum(metrics["consensus_phase_share"][p] for p in PHASES) == pytest.approx(1.0, abs=1e-5)  # rounded
     assert metrics["consensus_phase_share"]["cruise"] > 0.3 and metrics["consensus_phase_share"]["turning"] > 0.1
+    # the ideal run of the same reference (exact tracking and sensing) agrees better than the run:
+    # measured 0.04 on both layouts against 0.16 / 0.19
+    assert 0.0 < metrics["consensus_force_rel_error_floor"] < metrics["consensus_force_rel_error"]
     for png in PNGS:
         assert (run_dir / "report" / png).stat().st_size > 10_000
     with AnyReader([run_dir / "bag"]) as reader:

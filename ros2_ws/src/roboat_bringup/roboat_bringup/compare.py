@@ -15,8 +15,8 @@ from typing import Any, Iterable
 from roboat_model.errors import ConfigError
 
 DEFAULT_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "consensus_force_rel_error",
-                "consensus_torque_rel_error", "follower_force_share", "min_wall_clearance_m", "messages_dropped",
-                "rtf")
+                "consensus_force_rel_error_floor", "consensus_torque_rel_error", "follower_force_share",
+                "min_wall_clearance_m", "messages_dropped", "rtf")
 RUN_FIELDS = ("scenario", "trajectory_file", "seed", "noise", "mode", "plant")
 # set by the orchestrator for every run, so they differ between any two runs and say nothing
 PER_RUN_PARAMETERS = {"output_dir", "reference_file", "topics"}

@@ -101,21 +101,30 @@ def forces(data: RunData, path: Path) -> Path:
 PHASE_COLOURS = {"turning": "tab:blue", "transition": "tab:orange"}  # cruise: no shading
 
 
-def consensus(data: RunData, path: Path) -> Path:
+def consensus(data: RunData, path: Path, ideal: dict[int, tuple[np.ndarray, np.ndarray]] | None = None) -> Path:
     """The consensus errors of metrics.json over time: per control period, the mean over followers
     of ||F_i - F_1|| / (||F_1|| + 1 N) and of the torque's, on the reference's phases; the
-    metrics' medians are over t >= CONSENSUS_FROM_S (left of it greyed)."""
+    metrics' medians are over t >= CONSENSUS_FROM_S (left of it greyed). ``ideal``: the same
+    errors of the ideal run's wrenches (``roboat_bringup.consensus_floor``), drawn in green."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     if 1 in data.wrench and len(data.wrench) > 1:
         t, force, torque = per_period_errors(data.wrench, t_from=float("-inf"))
         phases = reference_phases(t, data.reference) if data.reference is not None and len(t) else None
         counted = t >= CONSENSUS_FROM_S
-        for ax, err, name in zip(axes, (force, torque), ("force", "torque")):
+        floor = per_period_errors(ideal, t_from=float("-inf")) if ideal is not None else None
+        for row, (ax, err, name) in enumerate(zip(axes, (force, torque), ("force", "torque"))):
             ax.plot(t, err, color="black", linewidth=0.8)
+            if floor is not None:
+                floor_t, floor_err = floor[0], floor[1 + row]
+                label = "ideal run (exact tracking and sensing)"
+                if counted.any():
+                    label += f", median {float(np.median(floor_err[floor_t >= CONSENSUS_FROM_S])):.3f}"
+                ax.plot(floor_t, floor_err, color="tab:green", linewidth=0.8, label=label)
             if counted.any():
                 med = float(np.median(err[counted]))
                 ax.axhline(med, color="tab:red", linestyle="--", linewidth=1.0,
                            label=f"median over t >= {CONSENSUS_FROM_S:g} s: {med:.3f}")
+            if ax.get_legend_handles_labels()[0]:
                 ax.legend(loc="upper right", fontsize=8)
             ax.set_ylim(0.0, min(2.0, 1.05 * float(err.max())) if len(err) else 1.0)
             ax.axvspan(t[0] if len(t) else 0.0, CONSENSUS_FROM_S, color="0.85", zorder=0)

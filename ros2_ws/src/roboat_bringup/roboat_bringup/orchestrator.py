@@ -314,9 +314,9 @@ class Team:
             if mcaps and not is_complete(mcaps[0]):
                 repair_bag(bag_dir)
                 self.failures.append("[recorder] bag was incomplete and has been repaired")
-            from roboat_bringup.report import make_report
-
             try:
+                from roboat_bringup.report import make_report  # heavy (matplotlib): only when it reports
+
                 metrics = make_report(self.run_dir)
             except Exception as err:  # noqa: BLE001 - a report failure must not hide the run
                 self.failures.append(f"[report] {type(err).__name__}: {err}")

@@ -12,10 +12,15 @@ from typing import Any
 
 import numpy as np
 
+from roboat_follower.stability import plant_structure_model
+from roboat_model.layout import parse_layout
+from roboat_model.params import module_params_from_mapping
+
 from roboat_bringup import figures
+from roboat_bringup.consensus_floor import Wrenches, floor_metrics, ideal_run
 from roboat_bringup.geometry import footprint_clearance
 from roboat_bringup.metrics import consensus_errors, follower_share, percentile, rounded, tracking_errors, velocity_errors
-from roboat_bringup.run_data import read_run
+from roboat_bringup.run_data import RunData, read_run
 from roboat_bringup.scenarios import get_scenario
 
 TIMING_FIELDS = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
@@ -41,6 +46,18 @@ def _lockstep_timeouts(diagnostics: list[tuple[float, str, dict[str, str]]]) -> 
     counts = [int(kv["lockstep_timeouts_count"]) for _t, _name, kv in diagnostics
               if kv.get("lockstep_timeouts_count", "").isdigit()]
     return max(counts) if counts else None
+
+
+def _ideal_run(manifest: dict[str, Any], data: RunData) -> Wrenches | None:
+    """The wrenches of the ideal run (``consensus_floor``) at the run's leader periods."""
+    params = manifest["parameters"]
+    if 1 not in data.wrench or "follower" not in params:
+        return None
+    module = module_params_from_mapping(manifest["module_params"])
+    layout = parse_layout(manifest["layout"]["rows"])
+    # with --plant none the plant is not ours: the floor then assumes the paper's model
+    plant = plant_structure_model(module, layout, params.get("plant", {}).get("structure_model", "paper"))
+    return ideal_run(data.reference, data.wrench[1][0], layout, module, params["follower"], plant)
 
 
 def make_report(run_dir: Path) -> dict[str, Any]:
@@ -69,6 +86,8 @@ def make_report(run_dir: Path) -> dict[str, Any]:
         metrics.update(tracking_errors(data.truth_t, data.truth_eta, data.reference))
         metrics.update(velocity_errors(data.truth_t, data.truth_nu, data.reference))
     metrics.update(consensus_errors(data.wrench, ref=data.reference))
+    ideal = _ideal_run(manifest, data)
+    metrics.update(floor_metrics(ideal, data.reference))
     metrics["follower_force_share"] = follower_share(data.wrench)
     clearance = footprint_clearance(data.modules_eta[::5], *size, walls) if walls else None
     metrics["min_wall_clearance_m"] = clearance
@@ -91,5 +110,5 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     figures.orientation(data, out / "orientation.png")
     figures.velocities(data, out / "velocities.png")
     figures.forces(data, out / "forces.png")
-    figures.consensus(data, out / "consensus.png")
+    figures.consensus(data, out / "consensus.png", ideal)
     return metrics
