@@ -130,3 +130,20 @@ def test_no_floor_without_the_law_a_reference_followers_or_periods(module):
     assert floor_metrics(None, ref) == nothing
     early = ideal_run(ref, times[times < 5.0], layout, module, values, plant)
     assert floor_metrics(early, ref)[FLOOR_KEYS[0]] is None  # nothing at t >= 10 s to compare
+
+
+def test_a_report_of_a_run_whose_follower_parameters_this_version_does_not_know_has_no_floor(module):
+    from roboat_bringup.report import _ideal_run
+    from roboat_bringup.run_data import RunData
+
+    layout = parse_layout("parallel3")
+    ref = straight_run()
+    times = periods(ref)
+    wrench = {robot: (times, np.zeros((times.size, 3))) for robot in (1, 2, 3)}
+    data = RunData(times, np.zeros((times.size, 3)), np.zeros((times.size, 3)), times,
+                   np.zeros((times.size, 3, 3)), wrench, {}, ref, 0, {}, [])
+    manifest = {"module_params": module.as_dict(), "layout": {"rows": layout.to_text()},
+                "parameters": {"plant": {"structure_model": "paper"}, "follower": follower_values(layout, module)}}
+    assert _ideal_run(manifest, data) is not None
+    manifest["parameters"]["follower"]["retired_parameter"] = 1.0
+    assert _ideal_run(manifest, data) is None  # the rest of the report is still made

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from roboat_follower.stability import plant_structure_model
+from roboat_model.errors import ConfigError
 from roboat_model.layout import parse_layout
 from roboat_model.params import module_params_from_mapping
 
@@ -53,11 +54,14 @@ def _ideal_run(manifest: dict[str, Any], data: RunData) -> Wrenches | None:
     params = manifest["parameters"]
     if 1 not in data.wrench or "follower" not in params:
         return None
-    module = module_params_from_mapping(manifest["module_params"])
-    layout = parse_layout(manifest["layout"]["rows"])
-    # with --plant none the plant is not ours: the floor then assumes the paper's model
-    plant = plant_structure_model(module, layout, params.get("plant", {}).get("structure_model", "paper"))
-    return ideal_run(data.reference, data.wrench[1][0], layout, module, params["follower"], plant)
+    try:
+        module = module_params_from_mapping(manifest["module_params"])
+        layout = parse_layout(manifest["layout"]["rows"])
+        # with --plant none the plant is not ours: the floor then assumes the paper's model
+        plant = plant_structure_model(module, layout, params.get("plant", {}).get("structure_model", "paper"))
+        return ideal_run(data.reference, data.wrench[1][0], layout, module, params["follower"], plant)
+    except ConfigError:
+        return None  # a run of an older version whose parameters this one no longer knows: no floor
 
 
 def make_report(run_dir: Path) -> dict[str, Any]:
