@@ -71,6 +71,58 @@ def test_feedforward_is_the_leaders_share_and_flags_unreachable_references(modul
     assert sat[0] and np.all(np.abs(f) <= module.thrust_max_n + 1e-9)
 
 
+def test_feedforward_with_the_followers_lag_gives_the_leader_the_ramp_then_its_share(module):
+    ctrl = LeaderController(team_config(3, module), module)
+    lag = ctrl.feedforward_follower_lag()
+    assert lag is not None  # the default: team model consensus, feedforward_follower_lag on
+    alloc = ThrustAllocator(module)
+    cruise = TrajectoryBuilder().path([("line", 20.0, 0.0)], speed=0.5, ramp_s=4.0).build()
+    steady = FeedForwardTable.build(cruise, ctrl.model, alloc, ctrl.steady_team_map(), 0.1)
+    lagged = FeedForwardTable.build(cruise, ctrl.model, alloc, ctrl.steady_team_map(), 0.1, lag)
+    # while the wrench the ramp needs rises, the followers lag and the leader is asked for more than
+    # its steady share; as it falls (the speed levelling off) they lag the other way: less
+    surge = lambda table, times: (ctrl.B @ table.at(np.asarray(times))[0].T)[0]  # noqa: E731
+    assert np.all(surge(lagged, [0.5, 1.0, 1.5]) > surge(steady, [0.5, 1.0, 1.5]) + 0.05)
+    assert np.all(surge(lagged, [3.0, 3.5]) < surge(steady, [3.0, 3.5]) - 0.05)
+    # ... and at cruise, once they have, it is that share
+    np.testing.assert_allclose(lagged.at(np.array([30.0]))[0], steady.at(np.array([30.0]))[0], atol=1e-4)
+    assert not lagged.saturated.any()
+    assert_team_model_total_is_the_reference(ctrl, cruise, lagged)
+
+
+def assert_team_model_total_is_the_reference(ctrl, traj, table):
+    """The total the NMPC's team model predicts for the table's thrusts is the reference's wrench
+    wherever the leader can reach its share: H_1^T B f + F d_F with ocp's recursion from rest,
+    d_F[k+1] = lambda d_F[k] + b_F B f[k]."""
+    _, nu, nu_dot = traj.sample_many(table.t)
+    tau_r = steady_wrench(ctrl.model, nu, nu_dot)
+    lag = ctrl.feedforward_follower_lag()
+    d_f = np.zeros(3)
+    for k in range(table.t.size):
+        wrench = ctrl.B @ table.thrusts_n[k]
+        if not table.saturated[k]:
+            np.testing.assert_allclose(lag.leader_map @ wrench + lag.followers_map @ d_f, tau_r[k], atol=1e-6)
+        d_f = ctrl.cfg.follower_pole * d_f + ctrl.cfg.follower_input_gain * wrench
+
+
+def test_feedforward_with_the_followers_lag_follows_what_the_leader_can_reach(module):
+    """65 robots turning: the leader alone cannot make up for 64 followers taking up the torque
+    over 6.5 s; its share is scaled into reach, and the modelled followers follow what it applies."""
+    ctrl = LeaderController(team_config(65, module), module)
+    turn = TrajectoryBuilder().hold(1.0).move(0.0, 0.0, math.pi / 8, 9.0).build()
+    table = FeedForwardTable.build(turn, ctrl.model, ThrustAllocator(module), ctrl.steady_team_map(), 0.1,
+                                   ctrl.feedforward_follower_lag())
+    assert table.saturated.any() and not table.saturated.all()
+    assert np.all(np.abs(table.thrusts_n) <= module.thrust_max_n + 1e-9)
+    assert_team_model_total_is_the_reference(ctrl, turn, table)
+
+
+def test_the_feedforward_uses_the_steady_share_when_asked_or_without_modelled_followers(module):
+    assert LeaderController(team_config(3, module, feedforward_follower_lag=False), module) \
+        .feedforward_follower_lag() is None
+    assert LeaderController(team_config(3, module, team_model="team"), module).feedforward_follower_lag() is None
+
+
 def test_feedforward_of_a_leader_alone_at_an_offset_includes_its_moment(module):
     """The front module of three in series (0.9 m ahead of the centre) steering alone: its lateral
     force turns the structure too, so the torque it needs on a turn is tau_r,N - r_1 x F."""

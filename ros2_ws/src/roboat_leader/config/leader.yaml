@@ -24,6 +24,7 @@
     follower_moment_correction: true  # [bool] consensus model: the followers correct their yaw row (their moment_correction); the NMPC then models the corrected team yaw
     follower_moment_lag_s: 0.0      # [s] consensus model with the moment correction: 0 = the followers' answers to a rotation act at once; > 0 = a yaw-moment state lagging by this time constant (0.6 best for 3 modules, worse for canal65: roboat_leader README)
     thrust_feedforward: true        # [bool] penalise f - f_ref (the reference's steady thrust) instead of f
+    feedforward_follower_lag: true  # [bool] consensus model: f_ref is the leader's share while the modelled followers lag (false: the steady share)
     solver: sqp                     # [-] sqp (Gauss-Newton SQP) | sqp_exact | fatrop | ipopt
     qp_solver: hpipm                # [-] QP solver of sqp / sqp_exact: hpipm | qrqp
     max_iter: 20                    # [-] iterations per solve; reaching it is a limited solve (falls back)

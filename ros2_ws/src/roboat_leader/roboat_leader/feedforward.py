@@ -15,6 +15,18 @@ once converged: the moments of equal wrenches cancel, sum r_i = 0), A = H_1^T (e
 the leader's offset r_1, its moment r_1 x F_1 included) for the leader alone. d_1 is allocated to
 the four thrusters with the shared allocator (``roboat_model.allocation``). A share beyond the thrusters' reach is scaled into
 reach and flagged: the reference is then faster than the team can follow.
+
+With the followers' lag (:class:`FollowerLag`: team model "consensus", the leader's
+``feedforward_follower_lag``) the share is the one that makes the total tau_r while the followers'
+common wrench d_F lags as the NMPC predicts it, from rest at the reference's start:
+
+    H_1^T d_1[k] + F d_F[k] = tau_r[k],    d_F[k+1] = lambda d_F[k] + b_F d_1[k]
+
+(F = ``ocp.followers_wrench_map``; lambda, b_F the common mode of ``roboat_model.consensus_mode``).
+While the followers catch up the leader's share is larger than A^-1 tau_r, and it settles to it.
+The steady share instead asks the leader, in every ramp, for less than the reference needs: the
+cost then trades tracking against that thrust. The NMPC's optional moment state is not in this
+recursion (its default, ``follower_moment_lag_s`` 0, has none).
 """
 
 from __future__ import annotations
@@ -41,6 +53,30 @@ def steady_wrench(model: Dof3Model, nu: np.ndarray, nu_dot_ref: np.ndarray) -> n
 
 
 @dataclass(frozen=True)
+class FollowerLag:
+    """The followers' common mode as the NMPC models it (module docstring)."""
+
+    pole: float  # lambda
+    input_gain: float  # b_F
+    leader_map: np.ndarray  # H_1^T (3 x 3)
+    followers_map: np.ndarray  # F (3 x 3)
+
+    def allocate(self, tau_r: np.ndarray, allocator: ThrustAllocator) -> tuple[np.ndarray, np.ndarray]:
+        """(thrusts, saturated) per row of tau_r (one per control period, from rest). The followers
+        take up what the leader's thrusters achieve, so where its share is out of reach they
+        follow the wrench it really applies, as they would."""
+        tau_r = np.atleast_2d(np.asarray(tau_r, dtype=float))
+        thrusts = np.empty((tau_r.shape[0], 4))
+        saturated = np.zeros(tau_r.shape[0], dtype=bool)
+        d_f = np.zeros(3)
+        for k, tau in enumerate(tau_r):
+            alloc = allocator.allocate(np.linalg.solve(self.leader_map, tau - self.followers_map @ d_f))
+            thrusts[k], saturated[k] = alloc.thrusts_n, alloc.saturated
+            d_f = self.pole * d_f + self.input_gain * alloc.wrench
+        return thrusts, saturated
+
+
+@dataclass(frozen=True)
 class FeedForwardTable:
     """f_ref and "out of reach" sampled every ``dt`` over the reference; linear in between."""
 
@@ -50,11 +86,16 @@ class FeedForwardTable:
 
     @classmethod
     def build(cls, traj: Trajectory, model: Dof3Model, allocator: ThrustAllocator, steady_map: np.ndarray,
-              dt: float) -> "FeedForwardTable":
-        """``steady_map``: A (3 x 3), the structure's steady wrench per leader wrench (module docstring)."""
+              dt: float, follower_lag: FollowerLag | None = None) -> "FeedForwardTable":
+        """``steady_map``: A (3 x 3), the structure's steady wrench per leader wrench; with
+        ``follower_lag`` the share follows the followers' lag instead (module docstring). ``dt``
+        is the control period (the lag's recursion steps once per sample)."""
         t = np.arange(traj.t[0], traj.t[-1] + 0.5 * dt, dt)
         _, nu, nu_dot_ref = traj.sample_many(t)
-        wrenches = np.linalg.solve(np.asarray(steady_map, dtype=float), steady_wrench(model, nu, nu_dot_ref).T).T
+        tau_r = steady_wrench(model, nu, nu_dot_ref)
+        if follower_lag is not None:
+            return cls(t, *follower_lag.allocate(tau_r, allocator))
+        wrenches = np.linalg.solve(np.asarray(steady_map, dtype=float), tau_r.T).T
         thrusts = np.empty((t.size, 4))
         saturated = np.zeros(t.size, dtype=bool)
         for k, tau in enumerate(wrenches):  # allocation is per sample; done once per reference

@@ -72,6 +72,9 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "s", min=0.0),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),
+    ParamSpec("feedforward_follower_lag", True, "thrust_feedforward with team_model consensus: f_ref is the "
+              "leader's share while the modelled followers lag (larger in a ramp, as the team then needs), not "
+              "the steady share (roboat_leader.feedforward)"),
     ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; "
               "it leaves out the dynamics' curvature), sqp_exact = the same with the exact Hessian, fatrop, ipopt",
               choices=SOLVERS),
@@ -124,6 +127,7 @@ class LeaderConfig:
     follower_moment_correction: bool
     follower_moment_lag_s: float
     thrust_feedforward: bool
+    feedforward_follower_lag: bool
     solver: str
     qp_solver: str
     max_iter: int

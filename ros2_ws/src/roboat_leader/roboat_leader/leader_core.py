@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from roboat_leader.feedforward import FeedForwardTable
+from roboat_leader.feedforward import FeedForwardTable, FollowerLag
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.nmpc import HOLD, Nmpc, NmpcResult
 from roboat_leader.ocp import OcpSpec, followers_wrench_map, offset_wrench_map
@@ -107,7 +107,8 @@ class LeaderController:
     def set_reference(self, traj: Trajectory, start_s: float) -> None:
         ff = None
         if self.cfg.thrust_feedforward:
-            ff = FeedForwardTable.build(traj, self.model, self.allocator, self.steady_team_map(), self.cfg.period_s)
+            ff = FeedForwardTable.build(traj, self.model, self.allocator, self.steady_team_map(), self.cfg.period_s,
+                                        self.feedforward_follower_lag())
         self.reference = ReferenceWindow(traj, start_s, self.cfg.period_s, self.cfg.horizon_steps, ff)
         self.nmpc.reset()  # the old plan tracked another reference
 
@@ -121,6 +122,14 @@ class LeaderController:
         # consensus: the followers settle at alpha / beta of the leader's wrench (1 at alpha = 1: N I)
         followers = followers_wrench_map(tuple(self.cfg.leader_offset), self.cfg.robots - 1)
         return h1 + self.cfg.follower_steady_fraction * followers
+
+    def feedforward_follower_lag(self) -> FollowerLag | None:
+        """The modelled followers' lag for the feed-forward (None: the steady share)."""
+        if self.cfg.team_model != "consensus" or not self.cfg.feedforward_follower_lag:
+            return None
+        offset = tuple(self.cfg.leader_offset)
+        return FollowerLag(self.cfg.follower_pole, self.cfg.follower_input_gain, offset_wrench_map(offset),
+                           followers_wrench_map(offset, self.cfg.robots - 1))
 
     # -- one period ----------------------------------------------------------------------------
     def is_new(self, stamp_ns: int) -> bool:
