@@ -14,7 +14,7 @@ from roboat_leader.leader_config import leader_config
 from roboat_leader.leader_diagnostics import ERROR, WARN, leader_statuses
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
-from roboat_model.trajectory import TrajectoryBuilder
+from roboat_model.trajectory import Trajectory, TrajectoryBuilder
 from roboat_model.vessel import state_derivative
 
 
@@ -115,6 +115,22 @@ def test_feedforward_with_the_followers_lag_follows_what_the_leader_can_reach(mo
     assert table.saturated.any() and not table.saturated.all()
     assert np.all(np.abs(table.thrusts_n) <= module.thrust_max_n + 1e-9)
     assert_team_model_total_is_the_reference(ctrl, turn, table)
+
+
+def test_a_replacing_reference_starts_the_followers_lag_where_the_leader_believes_they_are(module):
+    ctrl = LeaderController(team_config(3, module), module)
+    t = np.arange(0.0, 10.0, 0.1)
+    cruising = Trajectory(t, np.column_stack([0.5 * t, 0 * t, 0 * t]), np.tile([0.5, 0.0, 0.0], (t.size, 1)))
+    steady = FeedForwardTable.build(cruising, ctrl.model, ThrustAllocator(module), ctrl.steady_team_map(), 0.1)
+    first = lambda table: ctrl.B @ table.thrusts_n[0]  # noqa: E731
+    from_rest = FeedForwardTable.build(cruising, ctrl.model, ThrustAllocator(module), ctrl.steady_team_map(), 0.1,
+                                       ctrl.feedforward_follower_lag())
+    assert first(from_rest)[0] > 2.5 * first(steady)[0]  # followers at rest: the leader pushes for three
+    ctrl.follower_wrench = first(steady).copy()  # its running estimate: the followers already push their share
+    settled = FeedForwardTable.build(cruising, ctrl.model, ThrustAllocator(module), ctrl.steady_team_map(), 0.1,
+                                     ctrl.feedforward_follower_lag())
+    # (the last sample is past the end, where the reference rests: the leader then holds them back)
+    np.testing.assert_allclose(settled.thrusts_n[:-1], steady.thrusts_n[:-1], atol=1e-9)
 
 
 def test_the_feedforward_uses_the_steady_share_when_asked_or_without_modelled_followers(module):

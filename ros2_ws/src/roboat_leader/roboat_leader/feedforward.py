@@ -18,20 +18,23 @@ reach and flagged: the reference is then faster than the team can follow.
 
 With the followers' lag (:class:`FollowerLag`: team model "consensus", the leader's
 ``feedforward_follower_lag``) the share is the one that makes the total tau_r while the followers'
-common wrench d_F lags as the NMPC predicts it, from rest at the reference's start:
+common wrench d_F lags as the NMPC predicts it, from its value when the reference is set (rest
+at a run's start; the leader's running estimate of it for a reference that replaces another):
 
-    H_1^T d_1[k] + F d_F[k] = tau_r[k],    d_F[k+1] = lambda d_F[k] + b_F d_1[k]
+    H_1^T d_1[k] + F d_F[k] = tau_r[k],    d_F[k+1] = lambda d_F[k] + b_F B f[k]
 
-(F = ``ocp.followers_wrench_map``; lambda, b_F the common mode of ``roboat_model.consensus_mode``).
-While the followers catch up the leader's share is larger than A^-1 tau_r, and it settles to it.
-The steady share instead asks the leader, in every ramp, for less than the reference needs: the
-cost then trades tracking against that thrust. The NMPC's optional moment state is not in this
-recursion (its default, ``follower_moment_lag_s`` 0, has none).
+(F = ``ocp.followers_wrench_map``; lambda, b_F the common mode of ``roboat_model.consensus_mode``;
+B f the wrench the allocated thrusts achieve, d_1 where it is within reach). While the wrench the
+reference needs rises the followers lag behind it and the leader's share is larger than
+A^-1 tau_r; while it falls, smaller; it settles to A^-1 tau_r. The steady share instead asks the
+leader, in every ramp, for less than the reference then needs, and the cost trades tracking
+against that thrust. The NMPC's optional moment state is not in this recursion (its default,
+``follower_moment_lag_s`` 0, has none).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -60,15 +63,16 @@ class FollowerLag:
     input_gain: float  # b_F
     leader_map: np.ndarray  # H_1^T (3 x 3)
     followers_map: np.ndarray  # F (3 x 3)
+    initial_wrench: np.ndarray = field(default_factory=lambda: np.zeros(3))  # d_F at the first sample
 
     def allocate(self, tau_r: np.ndarray, allocator: ThrustAllocator) -> tuple[np.ndarray, np.ndarray]:
-        """(thrusts, saturated) per row of tau_r (one per control period, from rest). The followers
-        take up what the leader's thrusters achieve, so where its share is out of reach they
-        follow the wrench it really applies, as they would."""
+        """(thrusts, saturated) per row of tau_r (one per control period). The followers take up
+        what the leader's thrusters achieve, so where its share is out of reach they follow the
+        wrench it really applies, as they would."""
         tau_r = np.atleast_2d(np.asarray(tau_r, dtype=float))
         thrusts = np.empty((tau_r.shape[0], 4))
         saturated = np.zeros(tau_r.shape[0], dtype=bool)
-        d_f = np.zeros(3)
+        d_f = np.asarray(self.initial_wrench, dtype=float).copy()
         for k, tau in enumerate(tau_r):
             alloc = allocator.allocate(np.linalg.solve(self.leader_map, tau - self.followers_map @ d_f))
             thrusts[k], saturated[k] = alloc.thrusts_n, alloc.saturated

@@ -124,12 +124,13 @@ class LeaderController:
         return h1 + self.cfg.follower_steady_fraction * followers
 
     def feedforward_follower_lag(self) -> FollowerLag | None:
-        """The modelled followers' lag for the feed-forward (None: the steady share)."""
+        """The modelled followers' lag for the feed-forward, from their modelled wrench now (None:
+        the steady share)."""
         if self.cfg.team_model != "consensus" or not self.cfg.feedforward_follower_lag:
             return None
         offset = tuple(self.cfg.leader_offset)
         return FollowerLag(self.cfg.follower_pole, self.cfg.follower_input_gain, offset_wrench_map(offset),
-                           followers_wrench_map(offset, self.cfg.robots - 1))
+                           followers_wrench_map(offset, self.cfg.robots - 1), self.follower_wrench.copy())
 
     # -- one period ----------------------------------------------------------------------------
     def is_new(self, stamp_ns: int) -> bool:
