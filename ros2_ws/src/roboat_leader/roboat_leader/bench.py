@@ -139,6 +139,10 @@ def _comparison(module: ModuleParams, robots: int, traj: Trajectory, duration: f
             out.update(_tracking(key, res))
             rms[(team_model, ff)] = (res.position_rms_m, res.heading_rms_rad)
     if not quick:
+        # the feed-forward's steady share instead of the share through the followers' lag
+        cfg = team_config(robots, module, feedforward_follower_lag=False)
+        res = run_closed_loop(cfg, module, traj, duration, team="consensus")
+        out.update(_tracking(f"nmpc.tracking.n{robots}.consensus.ff_steady_share", res))
         cfg = team_config(robots, module)
         # what the paper's model leaves out: the plant is the rigid-body sum of the modules
         res = run_closed_loop(cfg, module, traj, duration, team="consensus",
