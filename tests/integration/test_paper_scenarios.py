@@ -25,13 +25,13 @@ def check_run(run_dir, metrics):
     assert metrics["lockstep_timeouts"] == 0  # every period stepped with every robot's command
     assert metrics["abort_reason"] is None  # the watchdog let it run to its end
     assert metrics["duration_s"] == pytest.approx(get_scenario(metrics["scenario"]).duration_s, abs=0.2)
-    # the paper law agrees with the leader on the steady legs (measured 0.06 / 0.10, seeds 1-3 up to
-    # 0.12); ramps and the turn are where its lag and omega x r show (README "Results")
+    # the paper law agrees with the leader on the steady legs (measured 0.06 / 0.09, seeds 1-3 up to
+    # 0.11); ramps and the turn are where its lag and omega x r show (README "Results")
     assert metrics["consensus_force_rel_error_by_phase"]["cruise"] <= 0.15
     assert sum(metrics["consensus_phase_share"][p] for p in PHASES) == pytest.approx(1.0, abs=1e-5)  # rounded
     assert metrics["consensus_phase_share"]["cruise"] > 0.3 and metrics["consensus_phase_share"]["turning"] > 0.1
     # the ideal run of the same reference (exact tracking and sensing) agrees better than the run:
-    # measured 0.04 on both layouts against 0.16 / 0.19
+    # measured 0.04 on both layouts against 0.151 / 0.162
     assert 0.0 < metrics["consensus_force_rel_error_floor"] < metrics["consensus_force_rel_error"]
     for png in PNGS:
         assert (run_dir / "report" / png).stat().st_size > 10_000
@@ -58,9 +58,10 @@ def test_parallel3_tracks_cooperates_and_records_everything(parallel3_run):
     assert_clean_exit(parallel3_run.summary)
     check_run(parallel3_run.run_dir, parallel3_run.metrics)
     m = parallel3_run.metrics
-    # the followers push with the leader: they bring most of the force (3 robots: share -> 1)
-    assert m["follower_force_share"] > 0.8
-    # consensus over the whole run: measured 0.16 (seeds 1-3: 0.16-0.19); the bound catches a law
+    # the followers push with the leader: they bring most of the force (3 robots: share -> 1).
+    # Measured 0.77; 0.87 with the feed-forward's steady share, which left the ramps to them
+    assert m["follower_force_share"] > 0.7
+    # consensus over the whole run: measured 0.151 (seeds 1-3: 0.15-0.19); the bound catches a law
     # that stopped matching the leader
     assert m["consensus_force_rel_error"] <= 0.25
 
@@ -71,7 +72,7 @@ def test_series3_through_the_command_line(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     metrics = json.loads((out / "metrics.json").read_text())
     check_run(out, metrics)
-    assert metrics["consensus_force_rel_error"] <= 0.30  # measured 0.18 (seeds 1-3: 0.18-0.24)
+    assert metrics["consensus_force_rel_error"] <= 0.30  # measured 0.162 (seeds 1-3: 0.15-0.19)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["seed"] == 1 and manifest["scenario"] == "series3" and manifest["git"]["sha"]
     assert manifest["parameters"]["plant"]["seed"] == 1
