@@ -9,6 +9,7 @@ import pytest
 
 from roboat_bringup.consensus_floor import FLOOR_KEYS, floor_metrics, ideal_run, ideal_wrenches, leader_remainder
 from roboat_bringup.metrics import PHASES, per_period_errors
+from roboat_bringup.run_config import team_params
 from roboat_follower.consensus import follower_structure_model, structure_wrench_estimate
 from roboat_follower.stability import plant_structure_model
 from roboat_model.kinematics import local_velocity, local_velocity_rate
@@ -22,9 +23,7 @@ PERIOD_S = 0.1
 
 def follower_values(layout, module, **overrides):
     """The follower parameters the orchestrator derives from a layout (Assumption 1)."""
-    dims = layout.dims(module)
-    return {"robots": layout.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
-            "structure_second_moments_m2": list(layout.second_moments(module))} | overrides
+    return team_params(layout, module) | overrides
 
 
 def straight_run():

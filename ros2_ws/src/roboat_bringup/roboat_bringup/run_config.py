@@ -132,15 +132,20 @@ def package_defaults(kind: str) -> dict[str, Any]:
     return dict(files.get("/**", {}))
 
 
+def team_params(lay: Layout, module: ModuleParams) -> dict[str, Any]:
+    """What the leader and the followers are told of the structure: Assumption 1, plus its second
+    moments (for a full rectangle they are what the rectangle implies; for any other layout,
+    canal65, the followers' moment correction needs them)."""
+    dims = lay.dims(module)
+    return {"robots": lay.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
+            "structure_second_moments_m2": [round(v, 9) for v in lay.second_moments(module)]}
+
+
 def implied_params(plan: RunPlan, run_dir: Path) -> dict[str, dict[str, Any]]:
     o, lay, module = plan.options, plan.layout, plan.module
-    dims = lay.dims(module)
     offsets = lay.offsets(module)
     common = {"module_params_file": o.module_params_file, "use_sim_time": plan.lockstep}
-    # Assumption 1, plus the structure's second moments: for a full rectangle they are what the
-    # rectangle implies; for any other layout (canal65) the followers' moment correction needs them
-    team = {"robots": lay.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
-            "structure_second_moments_m2": [round(v, 9) for v in lay.second_moments(module)]}
+    team = team_params(lay, module)
     layout_value = {"layout": o.layout or plan.scenario.layout} if (o.layout or o.robots is None) else {
         "layout": f"{lay.l}x{lay.w}"
     }
