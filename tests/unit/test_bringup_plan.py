@@ -152,6 +152,22 @@ def test_canal65_followers_scale_their_model_and_the_leader_predicts_it(tmp_path
     assert build_plan(RunOptions(scenario="parallel3"), tmp_path).params["follower"]["model_scale"] == 1.0
 
 
+def test_the_pool_scenarios_weigh_position_less_and_a_set_or_another_scenario_keeps_its_own(tmp_path):
+    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.scenarios import POOL_LEADER_WEIGHTS
+    from roboat_leader.leader_config import PARAM_SPECS
+
+    paper = next(s.default for s in PARAM_SPECS if s.name == "q_m_diag")
+    for name in ("parallel3", "series3"):
+        leader = build_plan(RunOptions(scenario=name), tmp_path).params["leader"]
+        assert leader["q_m_diag"] == leader["q_nm_diag"] == POOL_LEADER_WEIGHTS["q_m_diag"]
+        assert leader["q_m_diag"][0] < paper[0]
+    mine = build_plan(RunOptions(scenario="series3", sets=("leader.q_m_diag=[20,20,20,40,40,40]",)), tmp_path)
+    assert mine.params["leader"]["q_m_diag"] == [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]  # --set has the last word
+    assert mine.params["leader"]["q_nm_diag"] == POOL_LEADER_WEIGHTS["q_nm_diag"]
+    assert build_plan(RunOptions(scenario="canal65"), tmp_path).params["leader"]["q_m_diag"] == list(paper)
+
+
 def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):
     from roboat_bringup.run_config import build_plan
     from roboat_bringup.team import graph_expectations, own_topics, unmatched_publishers
@@ -175,6 +191,19 @@ def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subs
     assert "/r1/thrusters/command" in own_topics(drivers)
     planner = build_plan(RunOptions(scenario="parallel3", sets=("leader.reference_source=topic",)), tmp_path)
     assert "/r1/reference" in own and "/r1/reference" not in own_topics(planner)  # a planner publishes it
+
+
+def test_the_oracle_baseline_waits_for_its_broadcast_to_match_the_followers_and_the_recorder(tmp_path):
+    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team import graph_expectations, own_topics
+
+    name = "/baseline/leader_wrench"
+    oracle = build_plan(RunOptions(scenario="parallel3", sets=("follower.baseline=oracle",)), tmp_path)
+    assert graph_expectations(oracle)[name] == (1, 2 + 1) and name in own_topics(oracle)
+    unrecorded = build_plan(RunOptions(scenario="parallel3", record=False, sets=("follower.baseline=oracle",)),
+                            tmp_path)
+    assert graph_expectations(unrecorded)[name] == (1, 2)
+    assert name not in graph_expectations(build_plan(RunOptions(scenario="parallel3"), tmp_path))
 
 
 def test_a_trajectory_file_replaces_the_scenarios_reference_and_keeps_its_layout_and_walls(tmp_path):

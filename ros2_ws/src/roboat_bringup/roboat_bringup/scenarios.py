@@ -3,7 +3,8 @@
 * ``parallel3``, ``series3`` - the paper's experiments: three modules side by side / in tandem in a
   12 x 6 m arena of a swimming pool; steady translations forward, sideways and astern, and a
   rotation segment (a turn while translating). The pool's walls are the arena's edges (origin at
-  a corner).
+  a corner). Their leader weighs position less than the paper's canal simulation does
+  (``POOL_LEADER_WEIGHTS``).
 * ``canal65`` - the paper's simulation: 64 followers in an 8 x 8 array with the leader attached at
   the front, through a narrow canal with a bend that forces the structure to rotate; position,
   heading and velocity all tracked; the canal's walls are data (two polylines). Its followers run
@@ -46,6 +47,15 @@ class Scenario:
 
 
 POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
+
+# The pool's NMPC weights Q_m = Q_Nm on (x, y, psi, u, v, r). The paper gives its weights for the
+# canal simulation only (20, 20, 20, 40, 40, 40; the leader's defaults). In the pool a position weight
+# of 3 makes the leader correct the noise's drift over seconds rather than at once, at the pace the
+# followers' law can follow (its common mode takes 1.1 s at N = 3), so the robots' forces agree
+# better; the centre's position RMS rises from 2 to 5 cm, in a 12 x 6 m pool. The heading weight 30
+# keeps series3's heading. README "Results": a table of both and the sweep that chose them.
+POOL_LEADER_WEIGHTS: dict[str, Any] = {"q_m_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0],
+                                       "q_nm_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0]}
 
 
 @lru_cache(maxsize=None)
@@ -123,11 +133,13 @@ SCENARIOS: dict[str, Scenario] = {
             "parallel3",
             "paper experiment: 3 modules in parallel (l=1, w=3) in the 12 x 6 m pool",
             "parallel3", pool_trajectory().duration_s, pool_trajectory, (POOL,),
+            params={"leader": POOL_LEADER_WEIGHTS},
         ),
         Scenario(
             "series3",
             "paper experiment: 3 modules in series (l=3, w=1) in the 12 x 6 m pool",
             "series3", pool_trajectory().duration_s, pool_trajectory, (POOL,),
+            params={"leader": POOL_LEADER_WEIGHTS},
         ),
         Scenario(
             "canal65",

@@ -55,6 +55,10 @@ def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
         expect[contract.topic_name("ekf_accel", k)] = (1, (1 if follower else 0) + rec)
         expect[contract.topic_name("wrench", k)] = (1, rec)
     expect[contract.topic_name("reference", 1)] = (1, rec)
+    if plan.params["leader"].get("publish_oracle_wrench"):
+        # the followers wait for it, and the recorder must have it from the first period on
+        followers = plan.layout.robots - 1 if plan.params["follower"]["baseline"] == "oracle" else 0
+        expect[contract.topic_name("oracle_wrench")] = (1, followers + rec)
     expect[contract.topic_name("nmpc_path", 1)] = (1, rec)
     if plan.with_plant:
         for key in ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust"):
