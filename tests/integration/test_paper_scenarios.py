@@ -25,13 +25,13 @@ def check_run(run_dir, metrics):
     assert metrics["lockstep_timeouts"] == 0  # every period stepped with every robot's command
     assert metrics["abort_reason"] is None  # the watchdog let it run to its end
     assert metrics["duration_s"] == pytest.approx(get_scenario(metrics["scenario"]).duration_s, abs=0.2)
-    # the paper law agrees with the leader on the steady legs (measured 0.06 / 0.09, seeds 1-3 up to
+    # the paper law agrees with the leader on the steady legs (measured 0.05 / 0.08, seeds 1-3 up to
     # 0.11); ramps and the turn are where its lag and omega x r show (README "Results")
     assert metrics["consensus_force_rel_error_by_phase"]["cruise"] <= 0.15
     assert sum(metrics["consensus_phase_share"][p] for p in PHASES) == pytest.approx(1.0, abs=1e-5)  # rounded
     assert metrics["consensus_phase_share"]["cruise"] > 0.3 and metrics["consensus_phase_share"]["turning"] > 0.1
     # the ideal run of the same reference (exact tracking and sensing) agrees better than the run:
-    # measured 0.04 on both layouts against 0.151 / 0.162
+    # measured 0.04 on both layouts against 0.141 / 0.144
     assert 0.0 < metrics["consensus_force_rel_error_floor"] < metrics["consensus_force_rel_error"]
     for png in PNGS:
         assert (run_dir / "report" / png).stat().st_size > 10_000
@@ -59,11 +59,11 @@ def test_parallel3_tracks_cooperates_and_records_everything(parallel3_run):
     check_run(parallel3_run.run_dir, parallel3_run.metrics)
     m = parallel3_run.metrics
     # the followers push with the leader: they bring most of the force (3 robots: share -> 1).
-    # Measured 0.77; 0.87 with the feed-forward's steady share, which left the ramps to them
+    # Measured 0.78; 0.88 with the feed-forward's steady share, which left the ramps to them
     assert m["follower_force_share"] > 0.7
-    # consensus over the whole run: measured 0.151 (seeds 1-3: 0.15-0.19); the bound catches a law
-    # that stopped matching the leader
-    assert m["consensus_force_rel_error"] <= 0.25
+    # issue 7's acceptance on seed 1 (lockstep: the same metrics on every run): measured 0.141 with
+    # the pool's NMPC weights (0.151 with the paper's; seeds 2, 3: 0.153, 0.154)
+    assert m["consensus_force_rel_error"] <= 0.15
 
 
 def test_series3_through_the_command_line(tmp_path):
@@ -72,7 +72,9 @@ def test_series3_through_the_command_line(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     metrics = json.loads((out / "metrics.json").read_text())
     check_run(out, metrics)
-    assert metrics["consensus_force_rel_error"] <= 0.30  # measured 0.162 (seeds 1-3: 0.15-0.19)
+    # issue 7's acceptance on seed 1: measured 0.144 (0.162 with the paper's weights; seeds 2, 3:
+    # 0.182, 0.123)
+    assert metrics["consensus_force_rel_error"] <= 0.15
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["seed"] == 1 and manifest["scenario"] == "series3" and manifest["git"]["sha"]
     assert manifest["parameters"]["plant"]["seed"] == 1

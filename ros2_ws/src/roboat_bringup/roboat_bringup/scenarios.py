@@ -49,11 +49,12 @@ class Scenario:
 POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 
 # The pool's NMPC weights Q_m = Q_Nm on (x, y, psi, u, v, r). The paper gives its weights for the
-# canal simulation only (20, 20, 20, 40, 40, 40; the leader's defaults). In the pool a position weight
-# of 3 makes the leader correct the noise's drift over seconds rather than at once, at the pace the
-# followers' law can follow (its common mode takes 1.1 s at N = 3), so the robots' forces agree
-# better; the centre's position RMS rises from 2 to 5 cm, in a 12 x 6 m pool. The heading weight 30
-# keeps series3's heading. README "Results": a table of both and the sweep that chose them.
+# canal simulation only (20, 20, 20, 40, 40, 40; the leader's defaults). With a position weight of 3
+# the leader corrects the noise's drift more slowly, at a pace the followers' law keeps up with (its
+# common mode takes 1.1 s at N = 3): its force at cruise deviates less from what the reference needs
+# (0.18-0.20 -> 0.10-0.11 N standard deviation), and the force consensus of the seed-1 runs goes
+# 0.151 -> 0.141 (parallel3), 0.162 -> 0.144 (series3). The price: position RMS 2 -> 5 cm, in a
+# 12 x 6 m pool. The heading weight 30 is for series3's heading. README "Results" has the sweep.
 POOL_LEADER_WEIGHTS: dict[str, Any] = {"q_m_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0],
                                        "q_nm_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0]}
 
