@@ -25,8 +25,11 @@ TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rs
 def test_scenarios_lists_every_scenario():
     proc = roboat_command("scenarios", timeout_s=60)
     assert proc.returncode == 0, proc.stderr
-    listed = [line.split()[0] for line in proc.stdout.splitlines() if line.strip()]
-    assert listed == list(SCENARIOS)
+    lines = proc.stdout.splitlines()
+    assert [line.split()[0] for line in lines if line[:1].strip()] == list(SCENARIOS)
+    # the parameters a scenario sets, as --set entries, indented under it
+    canal = lines.index(next(line for line in lines if line.startswith("canal65")))
+    assert lines[canal + 1].split() == ["sets", *SCENARIOS["canal65"].sets]
 
 
 def test_report_regenerates_a_recorded_runs_metrics_and_figures(parallel3_run, tmp_path):

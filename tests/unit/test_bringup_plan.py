@@ -168,6 +168,21 @@ def test_the_pool_scenarios_weigh_position_less_and_a_set_or_another_scenario_ke
     assert build_plan(RunOptions(scenario="canal65"), tmp_path).params["leader"]["q_m_diag"] == list(paper)
 
 
+def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
+    from roboat_bringup.run_config import build_plan
+
+    for scenario in SCENARIOS.values():
+        parsed = [parse_set(entry) for entry in scenario.sets]
+        assert len(parsed) == sum(len(values) for values in scenario.params.values())
+        for kind, key, value in parsed:
+            assert value == scenario.params[kind][key], (scenario.name, key)
+    # typed on a command line they are what the scenario sets: a default team given them matches it
+    canal = get_scenario("canal65")
+    assert "follower.model_scale=0.9" in canal.sets
+    same = build_plan(RunOptions(scenario="parallel3", sets=get_scenario("series3").sets), tmp_path)
+    assert same.params["leader"] == build_plan(RunOptions(scenario="parallel3"), tmp_path).params["leader"]
+
+
 def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):
     from roboat_bringup.run_config import build_plan
     from roboat_bringup.team import graph_expectations, own_topics, unmatched_publishers

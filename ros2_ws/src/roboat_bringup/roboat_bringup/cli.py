@@ -68,6 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "scenarios":
         for s in SCENARIOS.values():
             print(f"{s.name:10s} {s.layout:9s} {s.duration_s:6.1f} s  {s.description}")
+            if s.sets:
+                print(f"{'':10s} sets {' '.join(s.sets)}")
         return 0
     if args.command == "report":
         from roboat_bringup.report import make_report

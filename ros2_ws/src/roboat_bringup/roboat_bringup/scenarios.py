@@ -45,6 +45,18 @@ class Scenario:
     def start_pose(self) -> list[float]:
         return [float(v) for v in self.trajectory().eta[0]]
 
+    @property
+    def sets(self) -> tuple[str, ...]:
+        """The scenario's parameters as ``--set`` entries (what ``roboat scenarios`` lists)."""
+        return tuple(f"{kind}.{key}={_set_text(value)}" for kind, values in self.params.items()
+                     for key, value in values.items())
+
+
+def _set_text(value: Any) -> str:
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(_set_text(v) for v in value) + "]"
+    return format(value, ".15g") if isinstance(value, float) else str(value)
+
 
 POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 
