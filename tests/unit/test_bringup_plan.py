@@ -176,11 +176,12 @@ def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
         assert len(parsed) == sum(len(values) for values in scenario.params.values())
         for kind, key, value in parsed:
             assert value == scenario.params[kind][key], (scenario.name, key)
-    # typed on a command line they are what the scenario sets: a default team given them matches it
+    # typed on a command line they do what the scenario does: canal65's given to a pool team
     canal = get_scenario("canal65")
     assert "follower.model_scale=0.9" in canal.sets
-    same = build_plan(RunOptions(scenario="parallel3", sets=get_scenario("series3").sets), tmp_path)
-    assert same.params["leader"] == build_plan(RunOptions(scenario="parallel3"), tmp_path).params["leader"]
+    pool = build_plan(RunOptions(scenario="parallel3", sets=canal.sets), tmp_path).params
+    assert pool["follower"]["model_scale"] == 0.9 and pool["plant"]["imu_rate_hz"] == 20.0
+    assert pool["leader"]["follower_model_scale"] == 0.9  # and what the scenario implies follows
 
 
 def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):
