@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 from typing import Any, Iterable
 
+from roboat_bringup.set_syntax import set_value_text
 from roboat_model.errors import ConfigError
 
 DEFAULT_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "consensus_force_rel_error",
@@ -47,17 +48,9 @@ def configuration(manifest: dict[str, Any]) -> dict[str, Any]:
 
 
 def differences(base: dict[str, Any], other: dict[str, Any]) -> str:
-    changed = [f"{k}={_short(other[k]) if k in other else '(absent)'}"
+    changed = [f"{k}={set_value_text(other[k], 6) if k in other else '(absent)'}"
                for k in sorted(set(base) | set(other)) if base.get(k, _ABSENT) != other.get(k, _ABSENT)]
     return ", ".join(changed) if changed else "(same configuration)"
-
-
-def _short(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:g}"
-    if isinstance(value, list):
-        return "[" + ",".join(_short(v) for v in value) + "]"
-    return str(value)
 
 
 def _cell(value: Any) -> str:

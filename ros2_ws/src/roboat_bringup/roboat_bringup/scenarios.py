@@ -24,6 +24,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from roboat_bringup.set_syntax import set_value_text
 from roboat_model.errors import ConfigError
 from roboat_model.trajectory import Trajectory, TrajectoryBuilder
 
@@ -48,14 +49,8 @@ class Scenario:
     @property
     def sets(self) -> tuple[str, ...]:
         """The scenario's parameters as ``--set`` entries (what ``roboat scenarios`` lists)."""
-        return tuple(f"{kind}.{key}={_set_text(value)}" for kind, values in self.params.items()
+        return tuple(f"{kind}.{key}={set_value_text(value)}" for kind, values in self.params.items()
                      for key, value in values.items())
-
-
-def _set_text(value: Any) -> str:
-    if isinstance(value, (list, tuple)):
-        return "[" + ",".join(_set_text(v) for v in value) + "]"
-    return format(value, ".15g") if isinstance(value, float) else str(value)
 
 
 POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
