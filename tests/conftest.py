@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from roboat_model.domain import lease_domain
+from roboat_runtime.domain import lease_domain
 from roboat_model.params import ModuleParams, load_module_params
 
 REPO = Path(__file__).resolve().parents[1]

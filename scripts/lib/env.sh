@@ -33,7 +33,7 @@ roboat_stamp() {
     local pkg
     for pkg in $(roboat_packages); do
       echo "$pkg"; cat "$pkg/setup.py" "$pkg/package.xml"
-      ls "$pkg/config" 2>/dev/null
+      ls "$pkg/config" 2>/dev/null || true
     done
   } | sha256sum | cut -d' ' -f1
 }
@@ -49,7 +49,7 @@ roboat_link_ament_index() {
     rm -rf "$share"; mkdir -p "$share"
     touch "$ROBOAT_VENV/share/ament_index/resource_index/packages/$name"
     ln -s "$pkg/package.xml" "$share/package.xml"
-    [ -d "$pkg/config" ] && ln -s "$pkg/config" "$share/config"
+    if [ -d "$pkg/config" ]; then ln -s "$pkg/config" "$share/config"; fi
   done
 }
 
@@ -85,7 +85,7 @@ roboat_setup() {
 roboat_pick_domain() {
   # A free ROS_DOMAIN_ID, held by an flock for the life of this process and its children, so that
   # concurrent runs and test sessions on one machine never share a DDS domain. The Python side
-  # (roboat_model.domain) uses the same lock files.
+  # (roboat_runtime.domain) uses the same lock files.
   [ -n "${ROS_DOMAIN_ID:-}" ] && return 0
   local dir="${ROBOAT_DOMAIN_LOCK_DIR:-/tmp/roboat-domain-locks}" id start i
   mkdir -p "$dir"

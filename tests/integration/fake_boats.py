@@ -19,13 +19,13 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 
-from roboat_model import contract
+from roboat_runtime import contract
 from roboat_model.integrators import rk4_step
 from roboat_model.kinematics import local_specific_force, local_velocity, module_pose
 from roboat_model.layout import parse_layout
 from roboat_model.params import load_module_params
-from roboat_model.ros.convert import set_pose, set_twist, to_stamp
-from roboat_model.ros.qos import qos_profile
+from roboat_runtime.ros.convert import set_pose, set_twist, to_stamp
+from roboat_runtime.ros.qos import qos_profile
 from roboat_model.structure import paper_structure_model, structure_wrench
 from roboat_model.vessel import nu_dot, state_derivative, thrust_matrix
 

@@ -15,7 +15,7 @@ from rosbags.highlevel import AnyReader
 from teamkit import interrupt_run, orphans, roboat_command
 from roboat_bringup.run_data import read_run
 from roboat_bringup.scenarios import SCENARIOS
-from roboat_model.domain import lease_domain
+from roboat_runtime.domain import lease_domain
 from roboat_model.trajectory import TrajectoryBuilder
 from roboat_model.trajectory_io import save_csv
 

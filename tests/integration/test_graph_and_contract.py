@@ -7,7 +7,7 @@ import re
 
 from rosbags.highlevel import AnyReader
 
-from roboat_model import contract
+from roboat_runtime import contract
 
 ROBOT_NODE = re.compile(r"^/r(\d+)/(ekf|leader|follower)$")
 ALLOWED_GLOBAL = {"/clock", "/parameter_events"}

@@ -11,7 +11,7 @@ from rosbags.highlevel import AnyReader
 from teamkit import assert_clean_exit, roboat_command
 from roboat_bringup.metrics import PHASES
 from roboat_bringup.scenarios import get_scenario
-from roboat_model import contract
+from roboat_runtime import contract
 
 PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png", "consensus.png")
 TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")

@@ -14,11 +14,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
 from roboat_model.errors import ConfigError
-from roboat_model.ros.qos import qos_profile
+from roboat_runtime.ros.qos import qos_profile
 from roboat_estimation.ekf_node import EkfNode
-from roboat_estimation.ros.messages import imu_sample_msg, odometry_sample_msg
-from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
-from roboat_estimation.simdata import ImuSample, SimSpec, arrivals, simulate
+from roboat_testbed.ros.sensor_msgs import imu_sample_msg, odometry_sample_msg
+from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
+from roboat_testbed.sensor_data import ImuSample, SimSpec, arrivals, simulate
 
 T = 100_000_000
 FRAME = "r2/base_link"

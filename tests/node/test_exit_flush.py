@@ -1,9 +1,9 @@
-"""A node's exit flush (roboat_model.ros.node.ContractNode.flush_publishers): the last samples of a
+"""A node's exit flush (roboat_runtime.ros.node.ContractNode.flush_publishers): the last samples of a
 process reach the recorder, or the topics that did not are named."""
 
 from __future__ import annotations
 
-from roboat_model.ros.node import FLUSH_MIN_WAIT_S, ContractNode
+from roboat_runtime.ros.node import FLUSH_MIN_WAIT_S, ContractNode
 
 
 def _publisher_node(ros):
@@ -17,8 +17,8 @@ def test_flush_waits_for_a_live_subscriber(ros):
     node, pub = _publisher_node(ros)
     got = []
     sink = ros.node("sink")
-    from roboat_model.contract import topic
-    from roboat_model.ros.qos import qos_profile
+    from roboat_runtime.contract import topic
+    from roboat_runtime.ros.qos import qos_profile
 
     sink.create_subscription(WrenchStamped, "/r2/wrench", got.append, qos_profile(topic("wrench").qos))
     assert ros.spin_until(lambda: pub.get_subscription_count() == 1)

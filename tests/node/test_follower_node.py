@@ -10,9 +10,9 @@ from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from roboat_model.ros.qos import qos_profile
+from roboat_runtime.ros.qos import qos_profile
 from roboat_follower.follower_node import FollowerNode
-from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
+from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
 
 T_NS = 100_000_000
 TEAM = {"robots": 3, "structure_length_m": 2.7, "structure_width_m": 0.45}

@@ -15,9 +15,9 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from roboat_leader.leader_node import LeaderNode
-from roboat_model.ros.convert import set_pose, set_twist
-from roboat_model.ros.qos import qos_profile
-from roboat_model.ros.trajectory_msg import trajectory_to_msg
+from roboat_runtime.ros.convert import set_pose, set_twist
+from roboat_runtime.ros.qos import qos_profile
+from roboat_runtime.ros.trajectory_msg import trajectory_to_msg
 from roboat_model.trajectory import TrajectoryBuilder
 from roboat_model.trajectory_io import save_csv
 

@@ -4,8 +4,8 @@ import pytest
 from rclpy.parameter import Parameter
 
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ParamSpec
-from roboat_model.ros.node import ContractNode
+from roboat_runtime.paramspec import ParamSpec
+from roboat_runtime.ros.node import ContractNode
 
 SPECS = [
     ParamSpec("rate_hz", 10.0, "control rate", "Hz", min=1.0, max=100.0),

@@ -11,7 +11,7 @@ import pytest
 from roboat_model import kinematics
 from roboat_model.layout import parse_layout
 from roboat_model.params import load_module_params
-from roboat_model.ros.convert import pose_to_eta, quaternion_to_yaw, twist_to_nu
+from roboat_runtime.ros.convert import pose_to_eta, quaternion_to_yaw, twist_to_nu
 from roboat_model.structure import paper_structure_model
 
 from test_plant_support import T_NS, command, run_lockstep, stamp_of

@@ -20,8 +20,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from roboat_model.contract import THRUSTER_NAMES, topic, topic_name
-from roboat_model.ros.qos import message_class, qos_profile
+from roboat_runtime.contract import THRUSTER_NAMES, topic, topic_name
+from roboat_runtime.ros.qos import message_class, qos_profile
 
 from roboat_sim.plant_node import PlantNode
 

@@ -10,9 +10,9 @@ import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from roboat_model import contract
+from roboat_runtime import contract
 from roboat_model.errors import ConfigError
-from roboat_model.ros.convert import twist_to_nu
+from roboat_runtime.ros.convert import twist_to_nu
 
 from roboat_sim.plant_node import PlantNode
 from test_plant_support import LockstepResponder, Recorder, call_start, command, run_lockstep, stamp_of

@@ -6,9 +6,9 @@ from __future__ import annotations
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 
-from roboat_model.contract import topic
-from roboat_model.ros.node import ContractNode
-from roboat_model.ros.qos import qos_profile
+from roboat_runtime.contract import topic
+from roboat_runtime.ros.node import ContractNode
+from roboat_runtime.ros.qos import qos_profile
 
 
 def test_a_node_reports_each_publishers_matches_and_a_late_reader_gets_the_latest(ros):

@@ -1,4 +1,4 @@
-"""The nodes' process runner (roboat_model.ros.runner.run_nodes) under the orchestrator's stop:
+"""The nodes' process runner (roboat_runtime.ros.runner.run_nodes) under the orchestrator's stop:
 SIGINT ends the spin and runs the clean-up, which leaves its marker; a process that hangs says
 where when SIGTERM comes."""
 
@@ -11,12 +11,12 @@ import time
 
 from roboat_bringup.orchestrator import exit_problem
 from roboat_bringup.process import ManagedProcess
-from roboat_model.run_stats import STATS_DIR_ENV, cleanup_exit_code
+from roboat_runtime.run_stats import STATS_DIR_ENV, cleanup_exit_code
 
 CHILD = """
 import sys, time
 from rclpy.node import Node
-from roboat_model.ros.runner import run_nodes
+from roboat_runtime.ros.runner import run_nodes
 
 MODE = sys.argv[1]
 
@@ -104,7 +104,7 @@ def test_the_clean_up_guard_falls_back_to_ignoring_sigterm_without_a_stderr_desc
     import faulthandler
     import io
 
-    from roboat_model.ros.runner import guard_clean_up
+    from roboat_runtime.ros.runner import guard_clean_up
 
     before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
     monkeypatch.setattr(sys, "stderr", io.StringIO())  # embedded use: no file descriptor to dump to

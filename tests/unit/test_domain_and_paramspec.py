@@ -1,9 +1,9 @@
 import pytest
 
-from roboat_model.domain import lease_domain
+from roboat_runtime.domain import lease_domain
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ParamSpec, resolve
-from roboat_model.rejects import RejectCounter
+from roboat_runtime.paramspec import ParamSpec, resolve
+from roboat_runtime.rejects import RejectCounter
 
 
 def test_domain_leases_are_exclusive():

@@ -1,6 +1,6 @@
 """Acceptance: consistency (NEES) and accuracy (RMS) on simulated data with known truth.
 
-Scenario (``roboat_estimation.simdata``): the series3 structure maneuvering (surge 0.3-0.8 m/s,
+Scenario (``roboat_testbed.sensor_data``): the series3 structure maneuvering (surge 0.3-0.8 m/s,
 sway, turning at up to ~0.3 rad/s) under a wrench held per control period, the sensors on R2 at
 0.9 m from the centre of mass (so its own velocity differs from the structure's by r x offset),
 the plant's paper noise, IMU 50 Hz, odometry 10 Hz, the EKF's default configuration.
@@ -13,7 +13,7 @@ from scipy.stats import chi2
 from roboat_estimation.ekf_config import ekf_config
 from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.process_model import wrap
-from roboat_estimation.simdata import PAPER_NOISE, SimSpec, arrivals, feed, simulate
+from roboat_testbed.sensor_data import PAPER_NOISE, SimSpec, arrivals, feed, simulate
 
 SEED = 20260101
 RUNS = 6

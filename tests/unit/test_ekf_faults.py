@@ -12,7 +12,7 @@ from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.health import statuses
 from roboat_estimation.measurements import InvalidMeasurement
 from roboat_estimation.process_model import wrap
-from roboat_estimation.simdata import (
+from roboat_testbed.sensor_data import (
     PAPER_COVARIANCE_NOISE, ImuSample, OdomSample, SimSpec, arrivals, simulate, to_measurement,
 )
 

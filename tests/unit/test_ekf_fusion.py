@@ -8,7 +8,7 @@ import pytest
 from roboat_estimation.ekf_config import ekf_config
 from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.health import statuses
-from roboat_estimation.simdata import ImuSample, OdomSample, SimSpec, arrivals, feed, simulate, to_measurement
+from roboat_testbed.sensor_data import ImuSample, OdomSample, SimSpec, arrivals, feed, simulate, to_measurement
 
 T = 100_000_000  # ns
 SEC = 1_000_000_000

@@ -1,11 +1,11 @@
-"""The followers on the structure (roboat_follower.closed_loop): consensus with the leader, the
+"""The followers on the structure (roboat_testbed.follower_loop): consensus with the leader, the
 model-error sensitivity, and the yaw feedback that local measurements add (roboat_follower.stability)."""
 
 import numpy as np
 import pytest
 
 from roboat_model.layout import parse_layout
-from roboat_follower.closed_loop import Scenario, constant, simulate
+from roboat_testbed.follower_loop import Scenario, constant, simulate
 from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
 from roboat_follower.stability import closed_loop_map, spectral_radius

@@ -3,7 +3,7 @@
 import pytest
 
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ros_parameters
+from roboat_runtime.paramspec import ros_parameters
 from roboat_model.paths import package_config
 from roboat_follower.follower_config import PARAM_SPECS, follower_config
 

@@ -5,7 +5,7 @@ position."""
 import numpy as np
 import pytest
 
-from roboat_follower.closed_loop import Scenario, constant, simulate
+from roboat_testbed.follower_loop import Scenario, constant, simulate
 from roboat_follower.stability import closed_loop_map, spectral_radius
 from roboat_model.layout import parse_layout
 

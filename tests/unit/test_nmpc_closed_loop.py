@@ -1,7 +1,7 @@
 """Acceptance: the leader's NMPC tracks a reference in closed loop on the structure model, for
 N = 1, 3 and 65 with the same Q_m, R_m, Q_Nm (the paper's), without ROS.
 
-The plant is the paper's structure model (roboat_leader.closed_loop.SimulatedTeam); the leader
+The plant is the paper's structure model (roboat_testbed.leader_loop.SimulatedTeam); the leader
 sees its own module's pose and twist at its layout offset (canal65: the leader sits at the front,
 so the estimate -> centre-of-mass conversion is exercised).
 
@@ -19,8 +19,8 @@ import math
 import numpy as np
 import pytest
 
-from roboat_leader.bench import team_config
-from roboat_leader.closed_loop import run_closed_loop
+from roboat_testbed.bench.nmpc import team_config
+from roboat_testbed.leader_loop import run_closed_loop
 from roboat_leader.leader_config import PAPER_Q_M, PAPER_R_M
 from roboat_model.trajectory import TrajectoryBuilder
 

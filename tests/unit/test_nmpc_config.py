@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import yaml
 
-from roboat_leader import bench
-from roboat_leader.closed_loop import ClosedLoopResult
+from roboat_testbed.bench import nmpc as bench
+from roboat_testbed.leader_loop import ClosedLoopResult
 from roboat_leader.leader_config import PARAM_SPECS, leader_config
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ros_parameters
+from roboat_runtime.paramspec import ros_parameters
 from roboat_model.paths import package_config
 
 FILE = {"reference_file": "/tmp/reference.csv"}
@@ -82,7 +82,7 @@ def test_yaml_declares_only_known_keys_with_valid_values_and_unit_comments():
 
 
 def test_bench_reports_the_required_keys(module, monkeypatch):
-    """The registry's contract (roboat_bringup.bench): flat keys, the N = 3 and N = 65 timings of the
+    """The registry's contract (roboat_testbed.bench): flat keys, the N = 3 and N = 65 timings of the
     default solver and IPOPT. The closed loop is replaced by a stub: this checks keys, not speed."""
     def fake(cfg, module, traj, duration_s=None, **kwargs):
         n = 20

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from roboat_leader.bench import team_config
-from roboat_leader.closed_loop import SimulatedTeam, run_closed_loop
+from roboat_testbed.bench.nmpc import team_config
+from roboat_testbed.leader_loop import SimulatedTeam, run_closed_loop
 from roboat_leader.feedforward import FeedForwardTable, steady_wrench
 from roboat_leader.leader_core import LeaderController
 from roboat_leader.leader_config import leader_config

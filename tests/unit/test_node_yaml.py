@@ -7,7 +7,7 @@ import pytest
 
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_bringup.run_config import validate_node_params
-from roboat_model.paramspec import ros_parameters
+from roboat_runtime.paramspec import ros_parameters
 
 
 @pytest.mark.parametrize("kind", sorted(NODE_TYPES))

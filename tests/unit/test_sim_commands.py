@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 
-from roboat_model.ros.convert import stamp_to_ns
+from roboat_runtime.ros.convert import stamp_to_ns
 from roboat_sim.command_buffer import CommandBuffer
 from roboat_sim.plant_diagnostics import ClockStats, clock_report, robot_reports
 from roboat_sim.thrust_command import BadCommand, parse_thrusts

@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ros_parameters
+from roboat_runtime.paramspec import ros_parameters
 
 from roboat_sim.plant_config import PARAM_SPECS, plant_config
 

@@ -215,7 +215,7 @@ def test_duration_finishes_and_skip_moves_time_without_integrating():
 
 
 def test_the_benchmark_reports_median_and_p99_per_structure_size():
-    from roboat_sim import bench
+    from roboat_testbed.bench import plant as bench
 
     result = bench.run(quick=True)
     for key in ("plant.step_ms_n3", "plant.step_ms_n3_p99", "plant.step_ms_n65", "plant.step_ms_n65_p99",

@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>roboat_model</exec_depend>
+  <exec_depend>roboat_runtime</exec_depend>
   <exec_depend>roboat_sim</exec_depend>
   <exec_depend>roboat_estimation</exec_depend>
   <exec_depend>roboat_leader</exec_depend>

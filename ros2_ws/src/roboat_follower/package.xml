@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>roboat_model</exec_depend>
+  <exec_depend>roboat_runtime</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -5,8 +5,8 @@
   <version>0.1.0</version>
   <description>
     Shared core of the Roboat team: module parameters, the module and structure models (numpy and
-    CasADi from one definition), layouts, thrust allocation, integrators, trajectories, and the
-    topic contract as data. The roboat_model.ros subpackage holds the thin rclpy helpers.
+    CasADi from one definition), layouts, thrust allocation, integrators and trajectories. No ROS: the
+    runtime lives in roboat_runtime.
   </description>
   <maintainer email="roboat-dev@example.org">Roboat maintainers</maintainer>
   <license>Apache-2.0</license>
@@ -15,15 +15,6 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-casadi</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>rcl_interfaces</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -17,7 +17,7 @@ setup(
     zip_safe=True,
     maintainer="Roboat maintainers",
     maintainer_email="roboat-dev@example.org",
-    description="Shared Roboat model, allocation, integrators and topic contract",
+    description="Shared Roboat vessel model, layouts, allocation, integrators and trajectories",
     license="Apache-2.0",
     entry_points={"console_scripts": []},
 )

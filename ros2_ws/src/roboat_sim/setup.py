@@ -17,7 +17,7 @@ setup(
     zip_safe=True,
     maintainer="Roboat maintainers",
     maintainer_email="roboat-dev@example.org",
-    description="Plant node: integrates the floating structure and serves every module's IMU and LiDAR odometry (the hardware contract of roboat_model.contract).",
+    description="Plant node: integrates the floating structure and serves every module's IMU and LiDAR odometry (the hardware contract of roboat_runtime.contract).",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

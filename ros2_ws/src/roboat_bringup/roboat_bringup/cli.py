@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         return 0
     if args.command == "bench":
-        from roboat_bringup.bench import run_benchmarks
+        from roboat_testbed.bench import run_benchmarks
 
         run_benchmarks(args.only, args.out, quick=args.quick)
         return 0

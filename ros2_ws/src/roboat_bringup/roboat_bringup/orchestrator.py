@@ -33,10 +33,10 @@ from roboat_bringup.resources import RssSampler
 from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
 from roboat_bringup.team import graph_expectations, own_topics, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
-from roboat_model.domain import DomainLease, lease_domain
+from roboat_runtime.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
 from roboat_model.paths import package_config
-from roboat_model.run_stats import STATS_DIR_ENV, cleanup_exit_code
+from roboat_runtime.run_stats import STATS_DIR_ENV, cleanup_exit_code
 from roboat_model.trajectory_io import save_csv
 
 REPO_ROOT = Path(__file__).resolve().parents[4]

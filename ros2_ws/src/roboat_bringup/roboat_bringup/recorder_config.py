@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ParamSpec
+from roboat_runtime.paramspec import ParamSpec
 
 PARAM_SPECS = [
     ParamSpec("output_dir", "", "bag directory to create (rosbag2 layout: metadata.yaml + <dir>_0.mcap)"),

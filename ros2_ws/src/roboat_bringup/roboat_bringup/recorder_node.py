@@ -21,11 +21,11 @@ from std_srvs.srv import Trigger
 from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag.writer import BagWriter
 from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
-from roboat_model import contract
-from roboat_model.ros.node import ContractNode
-from roboat_model.ros.qos import message_class
-from roboat_model.ros.runner import main_single
-from roboat_model.run_stats import write_stats
+from roboat_runtime import contract
+from roboat_runtime.ros.node import ContractNode
+from roboat_runtime.ros.qos import message_class
+from roboat_runtime.ros.runner import main_single
+from roboat_runtime.run_stats import write_stats
 
 class RecorderNode(ContractNode):
     def __init__(self, namespace: str = "", **kwargs: Any) -> None:

@@ -21,11 +21,11 @@ import yaml
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, with_trajectory
 from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
-from roboat_model import contract
+from roboat_runtime import contract
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, parse_layout, rectangle_layout
 from roboat_model.params import ModuleParams, load_module_params
-from roboat_model.paramspec import resolve, ros_parameters
+from roboat_runtime.paramspec import resolve, ros_parameters
 from roboat_model.trajectory_io import load_csv
 
 MODES = ("lockstep", "realtime")

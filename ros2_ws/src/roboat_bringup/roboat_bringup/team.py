@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from roboat_bringup.run_config import RunPlan
-from roboat_model import contract
+from roboat_runtime import contract
 from roboat_model.layout import robot_namespace
 
 

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 
 from roboat_model import paper_noise
 from roboat_model.errors import ConfigError
-from roboat_model.paramspec import ParamSpec, resolve
+from roboat_runtime.paramspec import ParamSpec, resolve
 
 OWNER = "ekf"
 COVARIANCE_SOURCES = ("message", "config")

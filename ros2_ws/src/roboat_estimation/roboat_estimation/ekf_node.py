@@ -13,9 +13,9 @@ from typing import Any
 
 from rclpy.clock import Clock, ClockType
 
-from roboat_model.rejects import RejectCounter
-from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import main_single
+from roboat_runtime.rejects import RejectCounter
+from roboat_runtime.ros.node import ContractNode
+from roboat_runtime.ros.runner import main_single
 from roboat_estimation.ekf_config import PARAM_SPECS, ekf_config
 from roboat_estimation.fusion import EkfFusion, Estimate
 from roboat_estimation.health import statuses

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 from roboat_model.allocation import PRIORITIES
 from roboat_model.errors import ConfigError
 from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
-from roboat_model.paramspec import ParamSpec, resolve
+from roboat_runtime.paramspec import ParamSpec, resolve
 
 from roboat_follower.consensus import FOLLOWER_MODELS
 from roboat_model.consensus_mode import LAWS, alpha_limit

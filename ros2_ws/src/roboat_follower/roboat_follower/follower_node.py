@@ -17,10 +17,10 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 
 from roboat_model.params import load_module_params
-from roboat_model.rejects import RejectCounter
-from roboat_model.ros.convert import thrust_command_msg, wrench_msg
-from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import main_single
+from roboat_runtime.rejects import RejectCounter
+from roboat_runtime.ros.convert import thrust_command_msg, wrench_msg
+from roboat_runtime.ros.node import ContractNode
+from roboat_runtime.ros.runner import main_single
 
 from roboat_follower.controller import Command, FollowerController
 from roboat_follower.follower_config import PARAM_SPECS, follower_config

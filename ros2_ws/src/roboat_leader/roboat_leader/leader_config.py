@@ -16,7 +16,7 @@ import numpy as np
 from roboat_model.consensus_mode import LAWS, alpha_limit, common_input_gain, common_pole, share_gain, steady_fraction
 from roboat_model.errors import ConfigError
 from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
-from roboat_model.paramspec import ParamSpec, resolve
+from roboat_runtime.paramspec import ParamSpec, resolve
 from roboat_model.structure import STRUCTURE_MODELS
 
 OWNER = "leader"

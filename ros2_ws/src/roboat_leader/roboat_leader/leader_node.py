@@ -6,7 +6,7 @@ thrust when it holds), its ``wrench`` and the predicted ``nmpc/path``: in lockst
 waits for that command, so a period is never left without one. With reference_source file the
 reference is loaded at start and published latched on ``reference`` so the run records it.
 ``/diagnostics`` at diagnostics_rate_hz (node clock). On shutdown the solve times go to
-``<stats dir>/nmpc_solve_ms.json`` (roboat_model.run_stats; the run report reads them).
+``<stats dir>/nmpc_solve_ms.json`` (roboat_runtime.run_stats; the run report reads them).
 """
 
 from __future__ import annotations
@@ -21,15 +21,15 @@ from roboat_leader.leader_config import PARAM_SPECS, LeaderConfig, leader_config
 from roboat_leader.leader_core import LeaderCommand, LeaderController
 from roboat_leader.leader_diagnostics import leader_statuses
 from roboat_leader.ros import leader_msgs as msgs
-from roboat_model.contract import WORLD_FRAME
+from roboat_runtime.contract import WORLD_FRAME
 from roboat_model.errors import ConfigError
 from roboat_model.params import load_module_params
-from roboat_model.rejects import RejectCounter
-from roboat_model.run_stats import write_stats
-from roboat_model.ros.convert import stamp_to_ns
-from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import main_single
-from roboat_model.ros.trajectory_msg import trajectory_from_msg, trajectory_to_msg
+from roboat_runtime.rejects import RejectCounter
+from roboat_runtime.run_stats import write_stats
+from roboat_runtime.ros.convert import stamp_to_ns
+from roboat_runtime.ros.node import ContractNode
+from roboat_runtime.ros.runner import main_single
+from roboat_runtime.ros.trajectory_msg import trajectory_from_msg, trajectory_to_msg
 from roboat_model.trajectory_io import load_csv
 
 

@@ -1,1 +1,1 @@
-"""Shared core of the Roboat team (pure Python: no rclpy outside ``roboat_model.ros``)."""
+"""Shared core of the Roboat team (pure Python: no rclpy outside ``roboat_runtime.ros``)."""

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roboat_model.contract import THRUSTER_NAMES
+from roboat_runtime.contract import THRUSTER_NAMES
 
 N_THRUSTERS = len(THRUSTER_NAMES)
 

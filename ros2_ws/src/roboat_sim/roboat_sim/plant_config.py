@@ -15,7 +15,7 @@ from typing import Any, Mapping
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, layout_from_text, parse_layout
 from roboat_model.params import ModuleParams, load_module_params
-from roboat_model.paramspec import ParamSpec, resolve
+from roboat_runtime.paramspec import ParamSpec, resolve
 from roboat_model.structure import STRUCTURE_MODELS
 
 from roboat_sim.noise import NOISE_PRESETS, NoiseSpec, noise_spec

@@ -34,10 +34,10 @@ from std_srvs.srv import Trigger
 
 from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
-from roboat_model.rejects import RejectCounter
-from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
-from roboat_model.ros.node import ContractNode
-from roboat_model.ros.runner import main_single
+from roboat_runtime.rejects import RejectCounter
+from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
+from roboat_runtime.ros.node import ContractNode
+from roboat_runtime.ros.runner import main_single
 
 from roboat_sim import plant_diagnostics as diag
 from roboat_sim.command_buffer import CommandBuffer
@@ -81,7 +81,7 @@ class PlantNode(ContractNode):
         )
 
     def _declare_parameters(self) -> dict[str, Any]:
-        # Workaround: roboat_model.ros.params declares an empty-list default as a type together with
+        # Workaround: roboat_runtime.ros.params declares an empty-list default as a type together with
         # a dynamic_typing descriptor, which rclpy refuses; declare those as typed arrays here.
         empty = [s for s in PARAM_SPECS if s.kind is list and not s.default]
         values = self.declare_specs([s for s in PARAM_SPECS if s not in empty])

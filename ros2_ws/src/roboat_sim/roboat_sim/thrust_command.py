@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from roboat_model.contract import THRUSTER_NAMES
+from roboat_runtime.contract import THRUSTER_NAMES
 
 _INDEX = {name: k for k, name in enumerate(THRUSTER_NAMES)}
 

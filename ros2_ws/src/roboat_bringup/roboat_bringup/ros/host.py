@@ -17,7 +17,7 @@ import sys
 from typing import Callable
 
 from roboat_bringup.node_types import NODE_TYPES
-from roboat_model.ros.runner import EXECUTORS, run_nodes
+from roboat_runtime.ros.runner import EXECUTORS, run_nodes
 
 
 def parse_node(spec: str) -> tuple[str, str, list[str]]:

@@ -15,9 +15,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
-from roboat_model import contract
-from roboat_model.ros.convert import pose_to_eta, to_sec
-from roboat_model.ros.qos import qos_profile
+from roboat_runtime import contract
+from roboat_runtime.ros.convert import pose_to_eta, to_sec
+from roboat_runtime.ros.qos import qos_profile
 
 MATCHES_QUEUE = 5000  # one report per node and match change: a canal65 run recorded 724 of them
 

@@ -13,8 +13,8 @@ from geometry_msgs.msg import AccelWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
-from roboat_model.contract import WORLD_FRAME
-from roboat_model.ros.convert import (
+from roboat_runtime.contract import WORLD_FRAME
+from roboat_runtime.ros.convert import (
     full_cov, ns_to_stamp, planar_cov, pose_to_eta, quaternion_is_planar_unit, set_pose, set_twist, stamp_to_ns,
     twist_to_nu,
 )
@@ -24,7 +24,6 @@ from roboat_estimation.health import ERROR, OK, WARN, Status
 from roboat_estimation.measurements import (
     InvalidMeasurement, Measurement, imu_measurement, odometry_measurement,
 )
-from roboat_estimation.simdata import ImuSample, OdomSample
 
 _LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
 
@@ -84,32 +83,4 @@ def diagnostics_msg(statuses: list[Status], node_name: str, hardware_id: str, no
             level=_LEVELS[status.level], name=f"{node_name}: {status.concern}", message=status.message,
             hardware_id=hardware_id, values=[KeyValue(key=k, value=v) for k, v in status.values],
         ))
-    return msg
-
-
-# ---- the other direction, for tests and replays of simulated data ---------------------------------
-def imu_sample_msg(sample: ImuSample, frame: str) -> Imu:
-    msg = Imu()
-    msg.header.stamp = ns_to_stamp(sample.stamp_ns)
-    msg.header.frame_id = frame
-    msg.orientation_covariance[0] = -1.0
-    msg.angular_velocity.z = float(sample.yaw_rate)
-    msg.angular_velocity_covariance = [1e6, 0.0, 0.0, 0.0, 1e6, 0.0, 0.0, 0.0, float(sample.yaw_rate_var)]
-    msg.linear_acceleration.x, msg.linear_acceleration.y = (float(v) for v in sample.accel)
-    msg.linear_acceleration.z = 9.80665
-    cov = np.diag([0.0, 0.0, 1e6])
-    cov[0:2, 0:2] = sample.accel_cov
-    msg.linear_acceleration_covariance = cov.reshape(-1).tolist()
-    return msg
-
-
-def odometry_sample_msg(sample: OdomSample, child_frame: str) -> Odometry:
-    msg = Odometry()
-    msg.header.stamp = ns_to_stamp(sample.stamp_ns)
-    msg.header.frame_id = WORLD_FRAME
-    msg.child_frame_id = child_frame
-    set_pose(msg.pose.pose, sample.eta)
-    msg.pose.covariance = full_cov(sample.pose_cov)
-    set_twist(msg.twist.twist, sample.nu)
-    msg.twist.covariance = full_cov(sample.twist_cov)
     return msg

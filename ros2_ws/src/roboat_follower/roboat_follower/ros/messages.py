@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 
-from roboat_model.ros.convert import ns_to_stamp, stamp_to_ns
+from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
 
 
 @dataclass(frozen=True)

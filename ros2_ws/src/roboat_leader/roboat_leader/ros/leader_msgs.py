@@ -10,8 +10,8 @@ from sensor_msgs.msg import JointState
 
 from roboat_leader.leader_core import LeaderCommand
 from roboat_leader.leader_diagnostics import ERROR, OK, WARN, Status
-from roboat_model.contract import WORLD_FRAME
-from roboat_model.ros.convert import (
+from roboat_runtime.contract import WORLD_FRAME
+from roboat_runtime.ros.convert import (
     ns_to_stamp, pose_to_eta, quaternion_is_planar_unit, set_pose, thrust_command_msg, twist_to_nu, wrench_msg,
 )
 

@@ -15,9 +15,9 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
-from roboat_model.contract import STRUCTURE_FRAME, THRUSTER_NAMES, WORLD_FRAME, base_frame
+from roboat_runtime.contract import STRUCTURE_FRAME, THRUSTER_NAMES, WORLD_FRAME, base_frame
 from roboat_model.layout import robot_namespace
-from roboat_model.ros.convert import ns_to_stamp, set_pose, set_twist
+from roboat_runtime.ros.convert import ns_to_stamp, set_pose, set_twist
 
 from roboat_sim import noise as noise_cov
 from roboat_sim.noise import NoiseSpec

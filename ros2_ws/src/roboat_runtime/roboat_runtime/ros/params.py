@@ -1,4 +1,4 @@
-"""Declare a node's :class:`~roboat_model.paramspec.ParamSpec` list with descriptors, read and check it."""
+"""Declare a node's :class:`~roboat_runtime.paramspec.ParamSpec` list with descriptors, read and check it."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from roboat_model.paramspec import ParamSpec, coerce
+from roboat_runtime.paramspec import ParamSpec, coerce
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,

@@ -35,7 +35,7 @@ from roboat_model import paper_noise
 from roboat_model.layout import parse_layout
 from roboat_model.params import load_module_params
 
-from roboat_follower.closed_loop import Scenario, constant, simulate
+from roboat_testbed.follower_loop import Scenario, constant, simulate
 from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import share_gain, steady_fraction
 from roboat_follower.controller import FollowerController

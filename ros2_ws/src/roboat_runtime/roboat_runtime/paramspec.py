@@ -1,7 +1,7 @@
 """Declarative node parameters (Nav2's parameter-handler idea, as data).
 
 Each node type lists its parameters once as :class:`ParamSpec` (name, default, unit, range,
-description). ``roboat_model.ros.params`` declares them on a node with descriptors; the same
+description). ``roboat_runtime.ros.params`` declares them on a node with descriptors; the same
 specs validate values, check each node type's YAML (every key must be declared), and document.
 Kept free of rclpy so tests and tools read the specs without ROS.
 """

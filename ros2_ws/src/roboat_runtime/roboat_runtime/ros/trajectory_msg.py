@@ -11,9 +11,9 @@ from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import Transform, Twist
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from roboat_model.contract import WORLD_FRAME
+from roboat_runtime.contract import WORLD_FRAME
 from roboat_model.errors import ConfigError
-from roboat_model.ros.convert import quaternion_to_yaw, to_sec, to_stamp, yaw_to_quaternion
+from roboat_runtime.ros.convert import quaternion_to_yaw, to_sec, to_stamp, yaw_to_quaternion
 from roboat_model.trajectory import Trajectory
 
 JOINT = "structure"

@@ -1,7 +1,7 @@
 """Regenerates the generated blocks of docs/*.md from the code's data.
 
-    python -m roboat_model.docgen          # rewrite the blocks in place
-    python -m roboat_model.docgen --check  # exit 1 if a block is stale (the tests do this)
+    python -m roboat_runtime.docgen          # rewrite the blocks in place
+    python -m roboat_runtime.docgen --check  # exit 1 if a block is stale (the tests do this)
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-from roboat_model import contract
+from roboat_runtime import contract
 
 BLOCKS: dict[str, Callable[[], str]] = {
     "topics": contract.markdown_table,

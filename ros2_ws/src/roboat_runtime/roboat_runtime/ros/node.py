@@ -12,10 +12,10 @@ from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 
-from roboat_model.contract import topic
-from roboat_model.paramspec import ParamSpec
-from roboat_model.ros.params import declare_parameters
-from roboat_model.ros.qos import message_class, qos_profile
+from roboat_runtime.contract import topic
+from roboat_runtime.paramspec import ParamSpec
+from roboat_runtime.ros.params import declare_parameters
+from roboat_runtime.ros.qos import message_class, qos_profile
 
 FLUSH_MIN_WAIT_S = 0.1  # each publisher's own share of the exit flush, whatever the budget left
 
@@ -46,7 +46,7 @@ class CountedPublisher:
 
 
 class ContractNode(Node):
-    """A node whose topics come from ``roboat_model.contract`` by key."""
+    """A node whose topics come from ``roboat_runtime.contract`` by key."""
 
     def __init__(self, node_name: str, namespace: str | None = None, **kwargs: Any) -> None:
         super().__init__(node_name, namespace=namespace or "", **kwargs)

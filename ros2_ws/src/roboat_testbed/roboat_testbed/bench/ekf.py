@@ -25,7 +25,7 @@ from roboat_estimation.ekf_core import PlanarEkf
 from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.measurements import IMU
 from roboat_estimation.process_model import wrap
-from roboat_estimation.simdata import SimData, SimSpec, arrivals, simulate, to_measurement
+from roboat_testbed.sensor_data import SimData, SimSpec, arrivals, simulate, to_measurement
 
 
 def run(quick: bool = False) -> dict[str, float | int | str]:

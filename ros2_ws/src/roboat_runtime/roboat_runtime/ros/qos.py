@@ -7,7 +7,7 @@ from functools import lru_cache
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from roboat_model.contract import QOS, QosSpec, TopicSpec
+from roboat_runtime.contract import QOS, QosSpec, TopicSpec
 
 
 def qos_profile(spec: QosSpec | str, reliability: str | None = None) -> QoSProfile:

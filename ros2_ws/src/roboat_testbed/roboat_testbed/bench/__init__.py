@@ -16,11 +16,11 @@ from typing import Any
 
 # part name -> "module:function"
 PARTS: dict[str, str] = {
-    "nmpc": "roboat_leader.bench:run",
-    "ekf": "roboat_estimation.bench:run",
-    "follower": "roboat_follower.bench:run",
-    "plant": "roboat_sim.bench:run",
-    "team": "roboat_bringup.bench_team:run",
+    "nmpc": "roboat_testbed.bench.nmpc:run",
+    "ekf": "roboat_testbed.bench.ekf:run",
+    "follower": "roboat_testbed.bench.follower:run",
+    "plant": "roboat_testbed.bench.plant:run",
+    "team": "roboat_testbed.bench.team:run",
 }
 
 

@@ -10,7 +10,7 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, Quaternion, Twist, WrenchStamped
 from sensor_msgs.msg import JointState
 
-from roboat_model.contract import THRUSTER_NAMES
+from roboat_runtime.contract import THRUSTER_NAMES
 
 # Indices of x, y, yaw in a ROS 6x6 (x y z roll pitch yaw) covariance.
 PLANAR_IDX = (0, 1, 5)

@@ -1,7 +1,7 @@
 """``./scripts/roboat bench --only nmpc``: the leader's NMPC in closed loop on the structure model.
 
 Timing (N = 3 ``parallel3`` and N = 65 ``canal65``): the default configuration drives a simulated
-team (``roboat_leader.closed_loop``, followers running the paper's consensus law) while a second
+team (``roboat_testbed.leader_loop``, followers running the paper's consensus law) while a second
 controller with ``solver: ipopt`` solves the very same problem every period (same state, same
 reference, its own warm start), so both solvers are measured side by side in one run. The first
 solve of each (cold start, lazy initialisation) is excluded.
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from roboat_leader.closed_loop import ClosedLoopResult, run_closed_loop
+from roboat_testbed.leader_loop import ClosedLoopResult, run_closed_loop
 from roboat_leader.leader_config import PARAM_SPECS, TEAM_MODELS, LeaderConfig, leader_config
 from roboat_model.layout import parse_layout
 from roboat_model.params import ModuleParams, load_module_params

@@ -26,7 +26,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from roboat_model.errors import ConfigError
-from roboat_model.run_stats import write_cleanup_marker, write_stats
+from roboat_runtime.run_stats import write_cleanup_marker, write_stats
 
 EXECUTORS = ("single", "events")
 

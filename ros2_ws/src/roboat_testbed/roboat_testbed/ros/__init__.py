@@ -1,0 +1,1 @@
+"""rclpy side of the testbed."""
