@@ -1,9 +1,21 @@
 """Declarative node parameters (Nav2's parameter-handler idea, as data).
 
 Each node type lists its parameters once as :class:`ParamSpec` (name, default, unit, range,
-description). ``roboat_runtime.ros.params`` declares them on a node with descriptors; the same
-specs validate values, check each node type's YAML (every key must be declared), and document.
-Kept free of rclpy so tests and tools read the specs without ROS.
+description, role). ``roboat_runtime.ros.params`` declares them on a node with descriptors; the
+same specs validate values, generate each node type's YAML, and document. Kept free of rclpy so
+tests and tools read the specs without ROS.
+
+Roles (who sets a value in a run; a node started by hand reads every role from its file alike):
+
+* ``own``     the node's own setting: a user sets it with ``--set TYPE.KEY=VALUE``;
+* ``team``    a fact of the whole team, the same in every node that declares it (N, the structure's
+              dimensions, the control rate, the module parameters): the team plan sets it once;
+* ``derived`` what the orchestrator derives for the run from the layout, the command line or
+              another node type's settings (the leader's offset, its copy of the followers' variant,
+              the plant's seed): never set directly.
+
+``advanced`` marks tuning and research keys (robot_localization's ``[ADVANCED]``): a user who
+does not know why to change one leaves it.
 """
 
 from __future__ import annotations
@@ -18,6 +30,9 @@ import yaml
 from roboat_model.errors import ConfigError
 
 
+ROLES = ("own", "team", "derived")
+
+
 @dataclass(frozen=True)
 class ParamSpec:
     name: str
@@ -28,6 +43,12 @@ class ParamSpec:
     max: float | None = None
     choices: tuple[str, ...] | None = None
     item: type | None = None  # element type of a list parameter (needed when the default is empty)
+    role: str = "own"  # one of ROLES (module docstring)
+    advanced: bool = False  # a tuning or research key ([ADVANCED] in the YAML)
+
+    def __post_init__(self) -> None:
+        if self.role not in ROLES:
+            raise ValueError(f"{self.name}: role must be one of {', '.join(ROLES)}, got {self.role!r}")
 
     @property
     def kind(self) -> type:
