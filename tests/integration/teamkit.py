@@ -14,7 +14,7 @@ from typing import Any, Callable
 import psutil
 
 from roboat_bringup.orchestrator import Summary, Team
-from roboat_bringup.run_config import RunOptions
+from roboat_bringup.team_plan import RunOptions
 
 REPO = Path(__file__).resolve().parents[2]
 

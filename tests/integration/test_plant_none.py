@@ -11,7 +11,7 @@ from pathlib import Path
 
 from teamkit import assert_clean_exit
 from roboat_bringup.orchestrator import Team
-from roboat_bringup.run_config import RunOptions
+from roboat_bringup.team_plan import RunOptions
 
 FAKE = Path(__file__).resolve().parent / "fake_boats.py"
 

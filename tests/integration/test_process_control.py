@@ -13,7 +13,7 @@ from rosbags.highlevel import AnyReader
 
 from teamkit import assert_clean_exit, interrupt_run, orphans, roboat_command, run_team
 from roboat_bringup.orchestrator import Team, TeamError
-from roboat_bringup.run_config import RunOptions
+from roboat_bringup.team_plan import RunOptions
 
 
 def test_sigint_mid_run_stops_everyone_and_leaves_a_complete_bag(tmp_path):

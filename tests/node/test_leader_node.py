@@ -147,7 +147,7 @@ def test_nan_and_stale_estimates_give_zero_thrust_and_are_reported(ros, referenc
 
 
 def test_topic_reference_rejects_malformed_and_tracks_a_valid_one(ros):
-    leader = _leader(ros, reference_source="topic", publish_oracle_wrench=True)
+    leader = _leader(ros, reference_source="topic", **{"followers.baseline": "oracle"})
     team = FakeTeam(ros)
     ref_pub = team.node.create_publisher(MultiDOFJointTrajectory, "/r1/reference", qos_profile("latched"))
     oracle: list[WrenchStamped] = []

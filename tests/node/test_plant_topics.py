@@ -109,7 +109,7 @@ def test_autostart_starts_once_every_robot_is_connected_and_no_t0_sample_is_lost
     assert {(k, 0) for k in (1, 2, 3)} <= set(responder.sent), "every robot got its t0 sample and answered it"
     assert ros.spin_until(lambda: len(recorder.msgs["imu3"]) >= 16, 5.0)
     assert stamp_of(recorder.msgs["imu3"][0]) == 0
-    assert plant.stats.lockstep_timeouts == 0
+    assert plant.stepping.lockstep_timeouts == 0
 
 
 def test_realtime_mode_steps_on_the_wall_clock_and_the_watchdog_zeroes_silent_robots(ros):
@@ -139,7 +139,7 @@ def test_realtime_mode_steps_on_the_wall_clock_and_the_watchdog_zeroes_silent_ro
     assert pushed, "the structure was driven while commands arrived"
     assert zeroed_after and zeroed_after[0] - sent[-1] < 0.3 + 0.25, "watchdog zeroes within its timeout"
     assert twist_to_nu(recorder.msgs["truth_structure"][-1].twist.twist)[0] > 0.1
-    assert plant.stats.realtime_skipped_s == 0.0
+    assert plant.stepping.realtime_skipped_s == 0.0
 
 
 @pytest.mark.parametrize("params, field", [

@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,17 +10,18 @@ import pytest
 from roboat_bringup.drops import count_drops
 from roboat_bringup.geometry import footprint_clearance, module_corners, segment_distances
 from roboat_bringup.metrics import consensus_errors, tracking_errors
-from roboat_bringup.run_config import RunOptions, layout_for, parse_set, robot_groups
+from roboat_bringup.team_plan import RunOptions, build_team_plan, layout_for, parse_set, robot_groups
 from roboat_bringup.scenarios import SCENARIOS, get_scenario
 from roboat_model.errors import ConfigError
+from roboat_model.params import default_module_params_path
 from roboat_model.trajectory import TrajectoryBuilder
 
 
 def test_small_teams_get_a_process_per_robot_large_ones_at_most_eight():
-    assert robot_groups(3, None) == [[1], [2], [3]]
+    assert robot_groups(3, None) == ((1,), (2,), (3,))
     groups = robot_groups(65, None)
-    assert len(groups) <= 8 and sorted(sum(groups, [])) == list(range(1, 66))
-    assert robot_groups(5, 2) == [[1, 2], [3, 4], [5]]
+    assert len(groups) <= 8 and sorted(sum(groups, ())) == list(range(1, 66))
+    assert robot_groups(5, 2) == ((1, 2), (3, 4), (5,))
 
 
 def test_layout_from_the_command_line():
@@ -32,7 +34,8 @@ def test_layout_from_the_command_line():
 
 
 def test_set_overrides_are_parsed_and_checked():
-    assert parse_set("follower.law=discrete") == ("follower", "law", "discrete")
+    assert parse_set("follower.law=fixed_gain") == ("follower", "law", "fixed_gain")
+    assert parse_set("team.control_rate_hz=20") == ("team", "control_rate_hz", 20)
     assert parse_set("plant.imu_rate_hz=20") == ("plant", "imu_rate_hz", 20)
     # YAML 1.1 would leave these strings; on a command line they are numbers
     assert parse_set("ekf.jerk_psd_yaw=1e-5") == ("ekf", "jerk_psd_yaw", 1e-5)
@@ -42,11 +45,13 @@ def test_set_overrides_are_parsed_and_checked():
         parse_set("boat.speed=3")
     with pytest.raises(ConfigError, match="^set: expected TYPE.KEY=VALUE"):
         parse_set("follower.law")
+    with pytest.raises(ConfigError, match="^set.team.robots: not a team setting"):
+        parse_set("team.robots=5")
 
 
 def test_scenarios_stay_inside_their_walls():
     """The references keep the structure's footprint off the walls (before any tracking error)."""
-    from roboat_bringup.run_config import layout_for as lay_for
+    from roboat_bringup.team_plan import layout_for as lay_for
     from roboat_model.kinematics import module_pose
     from roboat_model.params import load_module_params
 
@@ -106,70 +111,97 @@ def test_lockstep_timeouts_come_from_the_plants_last_report():
 
 @pytest.mark.parametrize("scenario", ["parallel3", "canal65"])
 def test_leader_and_followers_are_told_the_layouts_second_moments(tmp_path, scenario, module):
-    from roboat_bringup.run_config import build_plan
-
-    plan = build_plan(RunOptions(scenario=scenario), tmp_path)
+    plan = build_team_plan(RunOptions(scenario=scenario), tmp_path)
     exact = plan.layout.second_moments(module)
     for kind in ("leader", "follower"):
         assert plan.params[kind]["structure_second_moments_m2"] == pytest.approx(exact, abs=1e-8), kind
-    # --set can still give the followers Assumption 1's rectangle alone (the comparison in README),
-    # and the leader then predicts the team those followers make
-    plain = build_plan(RunOptions(scenario=scenario, sets=("follower.structure_second_moments_m2=[]",)), tmp_path)
-    assert plain.params["follower"]["structure_second_moments_m2"] == []
-    assert plain.params["leader"]["structure_second_moments_m2"] == []
 
 
-def test_the_leader_predicts_with_the_plants_structure_model_and_the_followers_answers(tmp_path):
-    from roboat_bringup.run_config import build_plan
+@pytest.mark.parametrize("entry, message", [
+    ("follower.control_rate_hz=20", "follower.control_rate_hz: a team fact, the same for every node: set it once "
+                                    "with --set team.control_rate_hz=HZ"),
+    ("follower.robots=5", "follower.robots: a team fact, the same for every node: set it once with --robots or "
+                          "--layout"),
+    ("leader.structure_second_moments_m2=[]", "leader.structure_second_moments_m2: a team fact"),
+    ("ekf.control_rate_hz=20", "ekf.control_rate_hz: a team fact"),
+    ("leader.followers.law=fixed_gain", "leader.followers.law: derived from the followers' own value: set "
+                                        "follower.law"),
+    ("leader.followers.model_scale=0.9", "leader.followers.model_scale: derived from the followers' own value"),
+    ("plant.seed=3", "plant.seed: derived for each run: set it with --seed"),
+    ("leader.leader_offset_x_m=0.5", "leader.leader_offset_x_m: derived for each run: set it with --layout"),
+    ("recorder.output_dir=/tmp/x", "recorder.output_dir: derived for each run: set it with --out"),
+    ("leader.team_model=leader_only", "leader.team_model: unknown parameter"),
+    ("leader.follower_law=discrete", "leader.follower_law: unknown parameter"),
+])
+def test_a_set_that_contradicts_the_plan_is_refused_naming_the_field(tmp_path, entry, message):
+    with pytest.raises(ConfigError) as err:
+        build_team_plan(RunOptions(sets=(entry,)), tmp_path)
+    assert str(err.value).startswith(message) and "\n" not in str(err.value)
 
-    paper = build_plan(RunOptions(scenario="series3"), tmp_path)
-    assert paper.params["leader"]["structure_model"] == "paper"
-    assert paper.params["leader"]["follower_moment_correction"] is True
-    verbatim = build_plan(RunOptions(scenario="series3", sets=("follower.moment_correction=false",)), tmp_path)
-    assert verbatim.params["leader"]["follower_moment_correction"] is False
-    # the composite plant with followers that know it: their forces still answer omega x r_i
-    composite = build_plan(RunOptions(scenario="series3", sets=(
-        "plant.structure_model=composite", "follower.structure_model=modules")), tmp_path)
-    assert composite.params["leader"]["structure_model"] == "composite"
-    assert composite.params["leader"]["follower_moment_correction"] is True
-    # without the simulator the leader keeps its own file's model (real boats: the user's choice)
-    drivers = build_plan(RunOptions(scenario="series3", plant="none", sets=("plant.structure_model=composite",)),
-                         tmp_path)
-    assert drivers.params["leader"]["structure_model"] == "paper"
-    mine = build_plan(RunOptions(scenario="series3", sets=(
-        "plant.structure_model=composite", "leader.structure_model=paper")), tmp_path)
-    assert mine.params["leader"]["structure_model"] == "paper"  # --set has the last word
+
+def test_the_control_rate_is_set_once_for_every_node(tmp_path):
+    rate = ("team.control_rate_hz=20", "plant.integration_dt_s=0.01", "plant.odom_rate_hz=20")
+    plan = build_team_plan(RunOptions(sets=(*rate, "plant.imu_rate_hz=100")), tmp_path)
+    assert plan.control_rate_hz == 20.0
+    assert {plan.params[kind]["control_rate_hz"] for kind in ("plant", "ekf", "leader", "follower")} == {20.0}
+    with pytest.raises(ConfigError, match="^plant.imu_rate_hz: must be an integer multiple of control_rate_hz"):
+        build_team_plan(RunOptions(sets=rate), tmp_path)  # a 50 Hz IMU in 20 Hz periods
 
 
-def test_canal65_followers_scale_their_model_and_the_leader_predicts_it(tmp_path):
-    from roboat_bringup.run_config import build_plan
+def test_the_leaders_model_of_the_followers_is_derived_from_theirs(tmp_path):
+    """The leader cannot be told another team than the one its followers make."""
+    from roboat_follower.variant import VARIANT_KEYS
 
-    plan = build_plan(RunOptions(scenario="canal65"), tmp_path)
-    assert plan.params["follower"]["model_scale"] == 0.9
-    assert plan.params["leader"]["follower_model_scale"] == 0.9
-    verbatim = build_plan(RunOptions(scenario="canal65", sets=("follower.model_scale=1.0",)), tmp_path)
-    assert verbatim.params["leader"]["follower_model_scale"] == 1.0
-    assert build_plan(RunOptions(scenario="parallel3"), tmp_path).params["follower"]["model_scale"] == 1.0
+    for sets in ((), ("follower.law=fixed_gain", "follower.share_gain=0.5"), ("follower.model=paper_verbatim",),
+                 ("follower.model=modules", "follower.model_scale=0.95"), ("follower.baseline=oracle",)):
+        plan = build_team_plan(RunOptions(scenario="series3", sets=sets), tmp_path)
+        leader, follower = plan.params["leader"], plan.params["follower"]
+        assert {k: leader["followers." + k] for k in VARIANT_KEYS} == {k: follower[k] for k in VARIANT_KEYS}, sets
+    assert build_team_plan(RunOptions(), tmp_path).team_model == "consensus"
+    assert build_team_plan(RunOptions(sets=("follower.baseline=oracle",)), tmp_path).team_model == "instant"
+    assert build_team_plan(RunOptions(sets=("follower.baseline=passive",)), tmp_path).team_model == "leader_only"
+    canal = build_team_plan(RunOptions(scenario="canal65"), tmp_path)
+    assert canal.params["follower"]["model_scale"] == canal.params["leader"]["followers.model_scale"] == 0.9
+
+
+def test_the_truth_plant_is_set_apart_from_the_controllers(tmp_path):
+    """plant.structure_model and plant.module_params_file describe the truth: no controller is told them."""
+    plan = build_team_plan(RunOptions(scenario="series3", sets=("plant.structure_model=composite",)), tmp_path)
+    assert plan.params["plant"]["structure_model"] == "composite"
+    assert "structure_model" not in plan.params["leader"]
+    assert plan.params["leader"]["followers.model"] == "paper_corrected"
+    path = tmp_path / "heavier.yaml"
+    path.write_text(Path(default_module_params_path()).read_text())
+    heavier = build_team_plan(RunOptions(sets=(f"plant.module_params_file={path}",)), tmp_path)
+    assert heavier.params["plant"]["module_params_file"] == str(path)
+    assert heavier.params["leader"]["module_params_file"] == heavier.params["follower"]["module_params_file"] == ""
+    team = build_team_plan(RunOptions(module_params_file=str(path)), tmp_path)
+    assert {team.params[k]["module_params_file"] for k in ("plant", "leader", "follower")} == {str(path)}
+
+
+def test_a_team_of_one_has_no_follower_parameters(tmp_path):
+    plan = build_team_plan(RunOptions(layout="single"), tmp_path)
+    assert "follower" not in plan.params and plan.params["leader"]["robots"] == 1
 
 
 def test_the_pool_scenarios_weigh_position_less_and_a_set_or_another_scenario_keeps_its_own(tmp_path):
-    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team_plan import build_team_plan
     from roboat_bringup.scenarios import POOL_LEADER_WEIGHTS
     from roboat_leader.leader_config import PARAM_SPECS
 
     paper = next(s.default for s in PARAM_SPECS if s.name == "q_m_diag")
     for name in ("parallel3", "series3"):
-        leader = build_plan(RunOptions(scenario=name), tmp_path).params["leader"]
+        leader = build_team_plan(RunOptions(scenario=name), tmp_path).params["leader"]
         assert leader["q_m_diag"] == leader["q_nm_diag"] == POOL_LEADER_WEIGHTS["q_m_diag"]
         assert leader["q_m_diag"][0] < paper[0]
-    mine = build_plan(RunOptions(scenario="series3", sets=("leader.q_m_diag=[20,20,20,40,40,40]",)), tmp_path)
+    mine = build_team_plan(RunOptions(scenario="series3", sets=("leader.q_m_diag=[20,20,20,40,40,40]",)), tmp_path)
     assert mine.params["leader"]["q_m_diag"] == [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]  # --set has the last word
     assert mine.params["leader"]["q_nm_diag"] == POOL_LEADER_WEIGHTS["q_nm_diag"]
-    assert build_plan(RunOptions(scenario="canal65"), tmp_path).params["leader"]["q_m_diag"] == list(paper)
+    assert build_team_plan(RunOptions(scenario="canal65"), tmp_path).params["leader"]["q_m_diag"] == list(paper)
 
 
 def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
-    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team_plan import build_team_plan
 
     for scenario in SCENARIOS.values():
         parsed = [parse_set(entry) for entry in scenario.sets]
@@ -179,16 +211,16 @@ def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
     # typed on a command line they do what the scenario does: canal65's given to a pool team
     canal = get_scenario("canal65")
     assert "follower.model_scale=0.9" in canal.sets
-    pool = build_plan(RunOptions(scenario="parallel3", sets=canal.sets), tmp_path).params
+    pool = build_team_plan(RunOptions(scenario="parallel3", sets=canal.sets), tmp_path).params
     assert pool["follower"]["model_scale"] == 0.9 and pool["plant"]["imu_rate_hz"] == 20.0
-    assert pool["leader"]["follower_model_scale"] == 0.9  # and what the scenario implies follows
+    assert pool["leader"]["followers.model_scale"] == 0.9  # and what the scenario implies follows
 
 
 def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):
-    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team_plan import build_team_plan
     from roboat_bringup.team import graph_expectations, own_topics, unmatched_publishers
 
-    plan = build_plan(RunOptions(scenario="parallel3"), tmp_path)
+    plan = build_team_plan(RunOptions(scenario="parallel3"), tmp_path)
     expect, own = graph_expectations(plan), own_topics(plan)
     assert "/r2/imu" in own and "/clock" in own and "/r2/wrench" in own
     full = {"/sim/plant": {t: expect[t][1] for t in own if not t.startswith("/r")}}
@@ -202,41 +234,41 @@ def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subs
     silent = {node: counts for node, counts in full.items() if node != "/r3/ekf"}  # r3 has not reported yet
     assert any(line.startswith("/r3/wrench: 0/1 publishers") for line in unmatched_publishers(expect, own, silent))
     # with --plant none the drivers publish the sensors and /clock: they report nothing, and are not waited for
-    drivers = build_plan(RunOptions(scenario="parallel3", plant="none"), tmp_path)
+    drivers = build_team_plan(RunOptions(scenario="parallel3", plant="none"), tmp_path)
     assert not {"/r1/imu", "/r1/lidar/odom", "/clock"} & own_topics(drivers)
     assert "/r1/thrusters/command" in own_topics(drivers)
-    planner = build_plan(RunOptions(scenario="parallel3", sets=("leader.reference_source=topic",)), tmp_path)
+    planner = build_team_plan(RunOptions(scenario="parallel3", sets=("leader.reference_source=topic",)), tmp_path)
     assert "/r1/reference" in own and "/r1/reference" not in own_topics(planner)  # a planner publishes it
 
 
 def test_the_oracle_baseline_waits_for_its_broadcast_to_match_the_followers_and_the_recorder(tmp_path):
-    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team_plan import build_team_plan
     from roboat_bringup.team import graph_expectations, own_topics
 
     name = "/baseline/leader_wrench"
-    oracle = build_plan(RunOptions(scenario="parallel3", sets=("follower.baseline=oracle",)), tmp_path)
+    oracle = build_team_plan(RunOptions(scenario="parallel3", sets=("follower.baseline=oracle",)), tmp_path)
     assert graph_expectations(oracle)[name] == (1, 2 + 1) and name in own_topics(oracle)
-    unrecorded = build_plan(RunOptions(scenario="parallel3", record=False, sets=("follower.baseline=oracle",)),
+    unrecorded = build_team_plan(RunOptions(scenario="parallel3", record=False, sets=("follower.baseline=oracle",)),
                             tmp_path)
     assert graph_expectations(unrecorded)[name] == (1, 2)
-    assert name not in graph_expectations(build_plan(RunOptions(scenario="parallel3"), tmp_path))
+    assert name not in graph_expectations(build_team_plan(RunOptions(scenario="parallel3"), tmp_path))
 
 
 def test_a_trajectory_file_replaces_the_scenarios_reference_and_keeps_its_layout_and_walls(tmp_path):
     from roboat_bringup.manifest import trajectory_source
-    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team_plan import build_team_plan
     from roboat_model.trajectory_io import save_csv
 
     mine = TrajectoryBuilder((3.0, 2.0, 0.5)).hold(1.0).move(2.0, 1.0, 0.3, 6.0).build()
     path = tmp_path / "mine.csv"
     save_csv(mine, path)
-    plan = build_plan(RunOptions(scenario="series3", trajectory_file=str(path)), tmp_path / "run")
+    plan = build_team_plan(RunOptions(scenario="series3", trajectory_file=str(path)), tmp_path / "run")
     assert plan.duration_s == pytest.approx(7.0)
     assert plan.params["plant"]["initial_pose"] == pytest.approx([3.0, 2.0, 0.5])
     assert plan.scenario.walls == get_scenario("series3").walls and plan.layout.name == "series3"
     ref = plan.scenario.trajectory()
     assert ref.sample(4.0).eta == pytest.approx(mine.sample(4.0).eta, abs=1e-6)  # what the leader is given
-    assert build_plan(RunOptions(trajectory_file=str(path), duration_s=3.0), tmp_path / "run").duration_s == 3.0
+    assert build_team_plan(RunOptions(trajectory_file=str(path), duration_s=3.0), tmp_path / "run").duration_s == 3.0
     assert get_scenario("series3").duration_s > 60  # the registry's own scenario is untouched
     source = trajectory_source(str(path))
     assert source["trajectory_file"] == str(path.resolve()) and len(source["trajectory_sha256"]) == 64
@@ -251,15 +283,15 @@ def test_a_trajectory_file_replaces_the_scenarios_reference_and_keeps_its_layout
     ("t,x,y,psi,u,v,r\n0,0,0,0,0,0\n", "expected 7 columns"),
 ])
 def test_a_bad_trajectory_file_stops_the_run_naming_the_option(tmp_path, content, problem):
-    from roboat_bringup.run_config import build_plan
+    from roboat_bringup.team_plan import build_team_plan
 
     path = tmp_path / "bad.csv"
     path.write_text(content)
     with pytest.raises(ConfigError) as err:
-        build_plan(RunOptions(trajectory_file=str(path)), tmp_path / "run")
+        build_team_plan(RunOptions(trajectory_file=str(path)), tmp_path / "run")
     assert err.value.field == "trajectory" and problem in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(ConfigError, match="trajectory: cannot read"):
-        build_plan(RunOptions(trajectory_file=str(tmp_path / "missing.csv")), tmp_path / "run")
+        build_team_plan(RunOptions(trajectory_file=str(tmp_path / "missing.csv")), tmp_path / "run")
 
 
 def test_small_teams_get_the_fast_heartbeat_profile_unless_the_user_has_one():

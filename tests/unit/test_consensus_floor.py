@@ -9,7 +9,7 @@ import pytest
 
 from roboat_bringup.consensus_floor import FLOOR_KEYS, floor_metrics, ideal_run, ideal_wrenches, leader_remainder
 from roboat_bringup.metrics import PHASES, per_period_errors
-from roboat_bringup.run_config import team_params
+from roboat_bringup.team_plan import team_facts
 from roboat_follower.consensus import follower_structure_model, structure_wrench_estimate
 from roboat_follower.stability import plant_structure_model
 from roboat_model.kinematics import local_velocity, local_velocity_rate
@@ -23,7 +23,7 @@ PERIOD_S = 0.1
 
 def follower_values(layout, module, **overrides):
     """The follower parameters the orchestrator derives from a layout (Assumption 1)."""
-    return team_params(layout, module) | overrides
+    return team_facts(layout, module) | overrides
 
 
 def straight_run():
@@ -74,7 +74,7 @@ def test_the_law_agrees_at_cruise_and_lags_in_the_ramps(module):
     assert force[cruise].max() < 1e-3  # exact sensing: the paper's law converges to the leader
     ramp_up = (t > 2.0) & (t < 5.0)
     assert force[ramp_up].max() > 0.2  # its 1 s common mode lags the wrench the ramp needs
-    _, deadbeat, _ = ideal_errors(ref, layout, module, law="discrete", convergence_gain=1.0)
+    _, deadbeat, _ = ideal_errors(ref, layout, module, law="fixed_gain", share_gain=1.0)
     assert deadbeat[ramp_up].max() < 0.5 * force[ramp_up].max()  # the faster law lags less
 
 
@@ -87,7 +87,7 @@ def test_in_a_steady_turn_each_follower_answers_its_own_local_motion(module):
     run = ideal_wrenches(ref, times, layout, module, follower_values(layout, module), plant)
     k = int(np.searchsorted(times, ref.duration_s / 2))  # mid-arc: constant speed and yaw rate for > 10 s
     _, nu, nu_dot = ref.sample_many(times[k:k + 1])
-    believed = follower_structure_model(module, layout.dims(module), "paper", 1.0, True)
+    believed = follower_structure_model(module, layout.dims(module), "paper_corrected", 1.0)
     offsets = layout.offsets(module)
     for robot in (2, 3):
         s_i = structure_wrench_estimate(believed, local_velocity(nu[0], offsets[robot - 1]),

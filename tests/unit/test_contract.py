@@ -7,7 +7,7 @@ from roboat_runtime import contract, docgen
 
 def test_docs_tables_are_generated_from_the_contract(repo):
     text = (repo / "docs/interfaces.md").read_text()
-    assert docgen.render(text) == text, "run: python -m roboat_runtime.docgen"
+    assert docgen.render(text) == text, "run python -m roboat_bringup.docgen"
     for spec in contract.TOPICS:
         assert spec.name.split("/")[-1] in text
 

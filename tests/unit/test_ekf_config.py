@@ -2,17 +2,14 @@
 
 import math
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from roboat_model.errors import ConfigError
-from roboat_estimation.ekf_config import PARAM_SPECS, ekf_config
+from roboat_estimation.ekf_config import ekf_config
 from roboat_estimation.measurements import InvalidMeasurement, imu_measurement, odometry_measurement
 
-YAML = Path(__file__).resolve().parents[2] / "ros2_ws/src/roboat_estimation/config/ekf.yaml"
 
 
 def test_defaults_are_the_paper_noise_preset():
@@ -25,23 +22,6 @@ def test_defaults_are_the_paper_noise_preset():
     assert (cfg.odom_position_std_m, cfg.odom_yaw_std_rad) == (0.02, 0.01)
     assert cfg.period_ns == 100_000_000
     assert cfg.covariance_source == "message" and cfg.sensor_qos == "reliable"
-
-
-def test_yaml_declares_exactly_the_specs_with_their_defaults_and_units():
-    text = YAML.read_text()
-    assert text.splitlines()[[i for i, l in enumerate(text.splitlines()) if not l.startswith("#")][0]] == "/**:"
-    data = yaml.safe_load(text)
-    params = data["/**"]["ros__parameters"]
-    specs = {s.name: s for s in PARAM_SPECS}
-    assert set(params) == set(specs)
-    for name, value in params.items():
-        default = specs[name].default
-        assert value == (pytest.approx(default, rel=1e-5) if isinstance(default, float) else default), name
-    for line in text.splitlines():
-        match = re.match(r"^\s+(\w+):\s*\S", line)
-        if match and match.group(1) != "ros__parameters":
-            assert re.search(r"#\s*\[[^\]]+\]", line), f"no [unit] comment: {line.strip()}"
-    ekf_config(params)  # the file validates
 
 
 @pytest.mark.parametrize(

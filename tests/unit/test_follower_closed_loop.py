@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 
 from roboat_model.layout import parse_layout
-from roboat_testbed.follower_loop import Scenario, constant, simulate
+from roboat_testbed.follower_loop import LoopSetup, constant, simulate
 from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
 from roboat_follower.stability import closed_loop_map, spectral_radius
 
 T = 0.1
-DOCUMENTED_S = {("paper", 3): 3.4, ("discrete", 3): 0.8, ("paper", 65): 19.4, ("discrete", 65): 19.4}
+DOCUMENTED_S = {("paper", 3): 3.4, ("fixed_gain", 3): 0.8, ("paper", 65): 19.4, ("fixed_gain", 65): 19.4}
 
 
 def _documented(law, n):
@@ -20,14 +20,14 @@ def _documented(law, n):
     return t
 
 
-@pytest.mark.parametrize("law", ["paper", "discrete"])
+@pytest.mark.parametrize("law", ["paper", "fixed_gain"])
 @pytest.mark.parametrize("layout_name", ["series3", "canal65"])
 def test_translation_consensus_within_5_percent_from_the_documented_time(module, law, layout_name):
     """Acceptance: followers' model = plant's (the paper's); heading held, as in the paper's
     translation analysis; the paper's canal65 layout with its leader 4 m ahead of the centre."""
     layout = parse_layout(layout_name)
     t_doc = _documented(law, layout.robots)
-    res = simulate(Scenario(layout, duration_s=t_doc + 2.0, leader_wrench=constant((4.0, 1.5, 0.0)), law=law,
+    res = simulate(LoopSetup(layout, duration_s=t_doc + 2.0, leader_wrench=constant((4.0, 1.5, 0.0)), law=law,
                             yaw_locked=True), module)
     force, _ = res.relative_errors()
     assert np.all(force[res.t_s >= t_doc - 1e-9] <= 0.05)
@@ -35,20 +35,20 @@ def test_translation_consensus_within_5_percent_from_the_documented_time(module,
     assert np.all(np.abs(res.followers) <= 12.0 + 1e-9)
 
 
-@pytest.mark.parametrize("law", ["paper", "discrete"])
+@pytest.mark.parametrize("law", ["paper", "fixed_gain"])
 @pytest.mark.parametrize("layout_name", ["series3", "13x5"])
 def test_rigid_body_consensus_with_the_modules_model(module, law, layout_name):
     """Acceptance on the full 3-DOF structure: 'modules' followers on a composite plant (the pair
     whose local measurements sum exactly), leader at the centre pushing straight ahead."""
     layout = parse_layout(layout_name)
     t_doc = _documented(law, layout.robots)
-    res = simulate(Scenario(layout, duration_s=t_doc + 2.0, leader_wrench=constant((4.0, 0.0, 0.0)), law=law,
-                            structure_model="modules", plant_model="composite"), module)
+    res = simulate(LoopSetup(layout, duration_s=t_doc + 2.0, leader_wrench=constant((4.0, 0.0, 0.0)), law=law,
+                            model="modules", plant_model="composite"), module)
     assert res.convergence_time_s(0.05) == pytest.approx(t_doc)
     assert np.max(np.abs(res.nu[:, 2])) < 1e-9  # no rotation builds up from round-off: stable
 
 
-@pytest.mark.parametrize("law", ["paper", "discrete"])
+@pytest.mark.parametrize("law", ["paper", "fixed_gain"])
 @pytest.mark.parametrize("layout_name,alpha", [("series3", 0.9), ("series3", 1.3), ("3x3", 0.95), ("3x3", 1.1),
                                                ("canal65", 0.99), ("canal65", 1.01)])
 def test_model_error_gives_the_analysed_steady_wrench(module, law, layout_name, alpha):
@@ -57,7 +57,7 @@ def test_model_error_gives_the_analysed_steady_wrench(module, law, layout_name, 
     layout = parse_layout(layout_name)
     n = layout.robots
     frac, lam = steady_fraction(n, alpha), common_pole(share_gain(law, n, T, T, 1.0), n, alpha)
-    res = simulate(Scenario(layout, duration_s=8.0, leader_wrench=constant((1.0, 0.0, 0.0)), law=law,
+    res = simulate(LoopSetup(layout, duration_s=8.0, leader_wrench=constant((1.0, 0.0, 0.0)), law=law,
                             model_scale=alpha, yaw_locked=True), module)  # 1 N: up to 5.5 N, within limits
     k = np.arange(len(res.t_s))
     predicted = frac * 1.0 * (1.0 - lam**k)
@@ -66,13 +66,13 @@ def test_model_error_gives_the_analysed_steady_wrench(module, law, layout_name, 
 
 def test_model_error_steady_state_is_reached(module):
     layout = parse_layout("series3")
-    res = simulate(Scenario(layout, duration_s=15.0, leader_wrench=constant((2.0, 0.0, 0.0)), law="discrete",
+    res = simulate(LoopSetup(layout, duration_s=15.0, leader_wrench=constant((2.0, 0.0, 0.0)), law="fixed_gain",
                             model_scale=1.3, yaw_locked=True), module)
     np.testing.assert_allclose(res.followers[-1, :, 0] / 2.0, steady_fraction(3, 1.3), rtol=1e-4)  # 3.25 x
 
 
 def test_beyond_the_stable_range_the_followers_saturate(module):
-    res = simulate(Scenario(parse_layout("series3"), duration_s=20.0, leader_wrench=constant((1.0, 0.0, 0.0)),
+    res = simulate(LoopSetup(parse_layout("series3"), duration_s=20.0, leader_wrench=constant((1.0, 0.0, 0.0)),
                             model_scale=1.6, yaw_locked=True), module)  # alpha >= N/(N-1) = 1.5
     np.testing.assert_allclose(res.followers[-1, :, 0], 12.0)  # pinned at the surge limit, not beyond
 
@@ -82,15 +82,15 @@ def test_paper_pairing_is_yaw_unstable_and_modules_pairing_is_stable(module, lay
     """A follower's force rows answer omega x r_i; the moment of those forces is a second yaw
     feedback. Documented finding: with the paper's model the team's linear map has a radius > 1."""
     layout = parse_layout(layout_name)
-    for law in ("paper", "discrete"):
-        assert spectral_radius(closed_loop_map(module, layout, "paper", "paper", law)) > 1.01
-        assert spectral_radius(closed_loop_map(module, layout, "composite", "paper", law)) > 1.0
+    for law in ("paper", "fixed_gain"):
+        assert spectral_radius(closed_loop_map(module, layout, "paper", "paper_verbatim", law)) > 1.01
+        assert spectral_radius(closed_loop_map(module, layout, "composite", "paper_verbatim", law)) > 1.0
         assert spectral_radius(closed_loop_map(module, layout, "composite", "modules", law)) < 1.0
 
 
 def test_linear_analysis_predicts_the_nonlinear_yaw_growth(module):
     layout = parse_layout("3x3")
-    radius = spectral_radius(closed_loop_map(module, layout, "paper", "paper", "paper"))
-    res = simulate(Scenario(layout, duration_s=4.0, leader_wrench=constant((0.0, 0.0, 1e-6))), module)
+    radius = spectral_radius(closed_loop_map(module, layout, "paper", "paper_verbatim", "paper"))
+    res = simulate(LoopSetup(layout, duration_s=4.0, leader_wrench=constant((0.0, 0.0, 1e-6))), module)
     yaw_rate = np.abs(res.nu[:, 2])
     assert yaw_rate[-1] / yaw_rate[-11] == pytest.approx(radius**10, rel=0.02)

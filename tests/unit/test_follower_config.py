@@ -3,30 +3,34 @@
 import pytest
 
 from roboat_model.errors import ConfigError
-from roboat_runtime.paramspec import ros_parameters
-from roboat_model.paths import package_config
-from roboat_follower.follower_config import PARAM_SPECS, follower_config
+from roboat_follower.follower_config import follower_config
+from roboat_follower.variant import FollowerVariant
 
 
-def test_yaml_holds_exactly_the_spec_defaults():
-    values = ros_parameters(package_config("roboat_follower", "follower.yaml"))["/**"]
-    assert set(values) == {s.name for s in PARAM_SPECS}
-    for spec in PARAM_SPECS:
-        assert values[spec.name] == spec.default, spec.name
-    cfg = follower_config(values)
-    assert (cfg.law, cfg.structure_model, cfg.baseline, cfg.model_scale) == ("paper", "paper", "none", 1.0)
+def test_the_defaults_are_the_papers_law_with_the_corrected_model():
+    cfg = follower_config({})
+    assert cfg.variant == FollowerVariant("paper", 1.0, "paper_corrected", 1.0, "none")
+    assert cfg.variant.corrects_yaw and cfg.variant.structure_model == "paper"
     assert cfg.period_s == pytest.approx(0.1)
 
 
+def test_the_variants_models_say_what_a_predictor_of_the_team_needs():
+    assert not FollowerVariant(model="paper_verbatim").corrects_yaw
+    assert FollowerVariant(model="modules").structure_model == "composite"
+    assert FollowerVariant(model="modules").corrects_yaw
+
+
 @pytest.mark.parametrize("values,message", [
-    ({"law": "euler"}, r"^follower\.law: must be one of paper, discrete"),
-    ({"convergence_gain": 0.0}, r"^follower\.convergence_gain: must be > 0"),
-    ({"convergence_gain": 1.5}, r"^follower\.convergence_gain: must be <= 1"),
+    ({"law": "euler"}, r"^follower\.law: must be one of paper, fixed_gain"),
+    ({"law": "discrete"}, r"^follower\.law: must be one of paper, fixed_gain"),
+    ({"share_gain": 0.0}, r"^follower\.share_gain: must be >= 1e-06"),
+    ({"share_gain": 1.5}, r"^follower\.share_gain: must be <= 1"),
     ({"robots": 1}, r"^follower\.robots: must be >= 2"),
     ({"baseline": "radio"}, r"^follower\.baseline: must be one of none, oracle, passive"),
-    ({"structure_model": "composite"}, r"^follower\.structure_model: must be one of paper, modules"),
-    ({"decay_time_s": 0.0}, r"^follower\.decay_time_s: must be > 0 s"),
-    ({"estimate_timeout_s": 0.0}, r"^follower\.estimate_timeout_s: must be > 0 s"),
+    ({"model": "composite"}, r"^follower\.model: must be one of paper_corrected, paper_verbatim, modules"),
+    ({"structure_model": "paper"}, r"^follower\.structure_model: unknown parameter"),
+    ({"decay_time_s": 0.0}, r"^follower\.decay_time_s: must be >= 0.001 s"),
+    ({"estimate_timeout_s": 0.0}, r"^follower\.estimate_timeout_s: must be >= 0.001 s"),
     ({"layout": "canal65"}, r"^follower\.layout: unknown parameter"),
 ])
 def test_bad_values_name_the_field(values, message):

@@ -1,5 +1,5 @@
 """The consensus law's core (roboat_follower.consensus): the estimate of the structure's total
-wrench, the discrete laws, and the analysis the documented figures come from."""
+wrench, the fixed-gain law, and the analysis the documented figures come from."""
 
 import math
 
@@ -19,7 +19,7 @@ from roboat_follower.stability import offset_map
 T = 0.1
 
 
-def _law(module, n, law="paper", gain=1.0, kind="paper", alpha=1.0):
+def _law(module, n, law="paper", gain=1.0, kind="paper_verbatim", alpha=1.0):
     dims = StructureDims(n, n * module.length_a_m, module.width_b_m)
     return ConsensusLaw(follower_structure_model(module, dims, kind, alpha), n, law, T, gain)
 
@@ -60,10 +60,10 @@ def test_paper_law_is_the_exact_solution_over_the_period(module, rng, n):
     np.testing.assert_allclose(law.step(d, s, T), x, rtol=1e-3)
 
 
-def test_discrete_law_gain_and_its_deadbeat_case(module, rng):
+def test_fixed_gain_law_gain_and_its_deadbeat_case(module, rng):
     d, s = rng.normal(0, 3, 3), rng.normal(0, 50, 3)
-    np.testing.assert_allclose(_law(module, 9, "discrete", 1.0).step(d, s, T), s / 9)
-    law = _law(module, 9, "discrete", 0.3)
+    np.testing.assert_allclose(_law(module, 9, "fixed_gain", 1.0).step(d, s, T), s / 9)
+    law = _law(module, 9, "fixed_gain", 0.3)
     np.testing.assert_allclose(law.step(d, s, T), d + 0.3 * (s / 9 - d))
     # two half steps are one full step: the gain is defined per period, whatever dt is
     np.testing.assert_allclose(law.step(law.step(d, s, T / 2), s, T / 2), law.step(d, s, T))
@@ -86,7 +86,7 @@ def test_exact_integration_is_stable_at_n65_where_explicit_euler_is_not(module, 
 
 def test_documented_convergence_times(module):
     """5 % after k periods: lambda^k <= 0.05 with lambda = 1 - g / N."""
-    expected = {("paper", 3): 3.4, ("discrete", 3): 0.8, ("paper", 65): 19.4, ("discrete", 65): 19.4}
+    expected = {("paper", 3): 3.4, ("fixed_gain", 3): 0.8, ("paper", 65): 19.4, ("fixed_gain", 65): 19.4}
     for (law, n), t in expected.items():
         assert _law(module, n, law).convergence_time_s() == pytest.approx(t)
     # at N = 65 the paper's law reaches 0.79 of the leader's force after 10 s (measured-facts.md)
@@ -94,7 +94,7 @@ def test_documented_convergence_times(module):
     assert 1.0 - lam**100 == pytest.approx(0.79, abs=0.005)
 
 
-@pytest.mark.parametrize("law,gain", [("paper", 1.0), ("discrete", 1.0), ("discrete", 0.4)])
+@pytest.mark.parametrize("law,gain", [("paper", 1.0), ("fixed_gain", 1.0), ("fixed_gain", 0.4)])
 @pytest.mark.parametrize("n,alpha", [(3, 0.9), (3, 1.4), (9, 1.1), (65, 0.99), (65, 1.01)])
 def test_analysis_matches_the_recursion_it_describes(module, law, gain, n, alpha):
     """N - 1 followers, follower model alpha x truth, ideal measurement S[k] = alpha sum_j d_j[k-1]:
@@ -122,5 +122,5 @@ def test_beyond_the_limit_the_followers_run_away(module):
 def test_unknown_choices_are_rejected(module):
     with pytest.raises(ValueError, match="unknown law"):
         _law(module, 3, "euler")
-    with pytest.raises(ValueError, match="unknown structure model"):
+    with pytest.raises(ValueError, match="unknown follower model"):
         follower_structure_model(module, StructureDims(3, 2.7, 0.45), "composite")

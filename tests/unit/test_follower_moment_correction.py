@@ -5,7 +5,7 @@ position."""
 import numpy as np
 import pytest
 
-from roboat_testbed.follower_loop import Scenario, constant, simulate
+from roboat_testbed.follower_loop import LoopSetup, constant, simulate
 from roboat_follower.stability import closed_loop_map, spectral_radius
 from roboat_model.layout import parse_layout
 
@@ -13,8 +13,8 @@ from roboat_model.layout import parse_layout
 @pytest.mark.parametrize("layout", ["parallel3", "series3", "3x3", "canal65"])
 def test_verbatim_law_is_yaw_unstable_and_the_corrected_law_is_stable(module, layout):
     lay = parse_layout(layout)
-    verbatim = spectral_radius(closed_loop_map(module, lay, moment_correction=False))
-    corrected = spectral_radius(closed_loop_map(module, lay, moment_correction=True))
+    verbatim = spectral_radius(closed_loop_map(module, lay, follower_model="paper_verbatim"))
+    corrected = spectral_radius(closed_loop_map(module, lay, follower_model="paper_corrected"))
     assert verbatim > 1.0 + 1e-3, verbatim  # a yaw disturbance grows under a constant leader wrench
     assert corrected < 1.0, corrected
 
@@ -26,12 +26,12 @@ def test_corrected_followers_reach_the_leaders_torque_while_the_structure_turns(
     the leader and turn the structure the other way."""
     wrench = constant((2.0, 0.5, 1.0))
     lay = parse_layout("series3")
-    good = simulate(Scenario(lay, duration_s=30.0, leader_wrench=wrench, moment_correction=True), module)
+    good = simulate(LoopSetup(lay, duration_s=30.0, leader_wrench=wrench, model="paper_corrected"), module)
     followers_torque = good.followers[-1, :, 2]
     assert np.mean(followers_torque) == pytest.approx(1.0, rel=0.01)
     assert np.all(np.abs(followers_torque - 1.0) < 0.1)
     assert good.nu[-1, 2] > 0.05 and np.std(good.nu[-50:, 2]) < 1e-3  # a steady left turn
-    bad = simulate(Scenario(lay, duration_s=30.0, leader_wrench=wrench, moment_correction=False), module)
+    bad = simulate(LoopSetup(lay, duration_s=30.0, leader_wrench=wrench, model="paper_verbatim"), module)
     assert np.all(bad.followers[-1, :, 2] < -1.0)  # against the leader's +1 N m
     assert bad.nu[-1, 2] < -0.05  # turning right
 
@@ -45,9 +45,9 @@ def test_canal65_followers_need_the_layouts_second_moments_to_share_the_torque(m
     torque = constant((0.0, 0.0, 2.0))
     shares = {}
     for told in (False, True):
-        run = simulate(Scenario(lay, duration_s=30.0, leader_wrench=torque, moment_correction=True,
+        run = simulate(LoopSetup(lay, duration_s=30.0, leader_wrench=torque, model="paper_corrected",
                                 layout_moments=told), module)
         shares[told] = float(np.mean(run.followers[-1, :, 2])) / 2.0
     assert shares[False] < 0.05, shares  # measured 0.02
     assert shares[True] > 0.3, shares  # measured 0.41 at 30 s, still rising (0.55 at 120 s)
-    assert spectral_radius(closed_loop_map(module, lay, moment_correction=True, layout_moments=True)) < 1.0
+    assert spectral_radius(closed_loop_map(module, lay, follower_model="paper_corrected", layout_moments=True)) < 1.0

@@ -10,8 +10,9 @@ Thresholds:
   consensus law at 10 Hz: position RMS < 5 cm for every N; heading RMS < 0.02 rad (1.1 deg) for
   N = 1 and 3, < 0.17 rad for N = 65, whose followers take ~6.5 s to take up the leader's torque
   (a pi/8 turn in 9 s is then mostly the leader's own torque: 8.1 N m on 8,000 kg m^2);
-* team model "team" on the team it assumes (every robot applies the leader's wrench at once):
-  the model is the plant, so position RMS < 1 cm and heading RMS < 0.005 rad.
+* team model "instant" (followers on the oracle baseline) on the team it assumes (every robot
+  applies the leader's wrench at once): the model is the plant, so position RMS < 1 cm and heading
+  RMS < 0.005 rad.
 """
 
 import math
@@ -33,8 +34,7 @@ def reference(robots: int):
 
 # N = 65: the leader sits 4 m ahead of the centre, so its lateral force turns the structure too
 # (r_1 x F_1, modelled by the NMPC and the simulated plant alike) while the followers take up its
-# wrench over ~6.5 s: heading RMS 0.152 rad measured on this reference (0.124 with the steady
-# feed-forward share, feedforward_follower_lag false, whose position RMS is twice as large)
+# wrench over ~6.5 s: heading RMS 0.152 rad on this reference
 @pytest.mark.parametrize("robots, heading_rms_max", [(1, 0.02), (3, 0.02), (65, 0.17)])
 def test_default_nmpc_tracks_on_a_consensus_team(module, robots, heading_rms_max):
     cfg = team_config(robots, module)
@@ -55,9 +55,9 @@ def test_default_nmpc_tracks_on_a_consensus_team(module, robots, heading_rms_max
 
 @pytest.mark.parametrize("robots", [1, 3, 65])
 def test_team_model_on_the_team_it_assumes_tracks_closely(module, robots):
-    cfg = team_config(robots, module, team_model="team")
+    cfg = team_config(robots, module, **{"followers.baseline": "oracle"})  # followers applying its wrench
     traj = reference(robots)
-    res = run_closed_loop(cfg, module, traj, traj.duration_s + 1.0, team="ideal")
+    res = run_closed_loop(cfg, module, traj, traj.duration_s + 1.0, team="instant")
     assert set(res.outcomes) == {"solved"}
     assert res.position_rms_m < 0.01
     assert res.heading_rms_rad < 0.005
@@ -71,17 +71,3 @@ def test_leader_offset_is_referred_to_the_centre_of_mass(module):
     traj = TrajectoryBuilder((2.0, 1.0, 0.5)).hold(6.0).build()
     res = run_closed_loop(cfg, module, traj, 6.0, team="consensus", q0=np.r_[traj.eta[0], np.zeros(3)])
     assert res.position_errors.max() < 0.01
-
-
-def test_the_feedforward_through_the_followers_lag_tracks_the_ramps(module):
-    """The steady share asks the leader for less than a ramp needs while its followers catch up,
-    and the cost trades tracking for it; the share through their modelled lag does not (measured
-    2.9 mm against 17.9 mm position RMS)."""
-    traj = TrajectoryBuilder().hold(1.0).path([("line", 6.0, 0.0)], speed=0.4, ramp_s=3.0).build()
-    rms = {}
-    for lagged in (True, False):
-        cfg = team_config(3, module, feedforward_follower_lag=lagged)
-        res = run_closed_loop(cfg, module, traj, traj.duration_s + 1.0, team="consensus")
-        assert set(res.outcomes) == {"solved"}
-        rms[lagged] = res.position_rms_m
-    assert rms[True] < 0.5 * rms[False]

@@ -2,14 +2,11 @@
 
 import numpy as np
 import pytest
-import yaml
 
 from roboat_testbed.bench import nmpc as bench
 from roboat_testbed.leader_loop import ClosedLoopResult
-from roboat_leader.leader_config import PARAM_SPECS, leader_config
+from roboat_leader.leader_config import leader_config
 from roboat_model.errors import ConfigError
-from roboat_runtime.paramspec import ros_parameters
-from roboat_model.paths import package_config
 
 FILE = {"reference_file": "/tmp/reference.csv"}
 
@@ -21,7 +18,7 @@ def test_defaults_are_the_papers_and_need_a_reference_file():
     assert cfg.horizon_steps == 40 and cfg.period_ns == 100_000_000
     assert cfg.q_m_diag == (20.0, 20.0, 20.0, 40.0, 40.0, 40.0) and cfg.r_m_diag == (1.0,) * 4
     assert cfg.q_nm_diag == cfg.q_m_diag
-    assert (cfg.solver, cfg.qp_solver, cfg.team_model, cfg.thrust_feedforward) == ("sqp", "hpipm", "consensus", True)
+    assert (cfg.solver, cfg.qp_solver, cfg.team.kind, cfg.thrust_feedforward) == ("sqp", "hpipm", "consensus", True)
     assert leader_config({"reference_source": "topic"}).reference_file == ""
 
 
@@ -35,11 +32,12 @@ def test_defaults_are_the_papers_and_need_a_reference_file():
     ({"leader_offset_x_m": 2.0}, "leader.leader_offset_x_m"),
     ({"leader_offset_y_m": -0.3}, "leader.leader_offset_y_m"),
     ({"solver": "qpoases"}, "leader.solver"),
-    ({"team_model": "everyone"}, "leader.team_model"),
+    ({"team_model": "consensus"}, "leader.team_model"),  # retired: derived from the followers' variant
+    ({"followers.law": "discrete"}, "leader.followers.law"),
     ({"robots": 0}, "leader.robots"),
     ({"bogus": 1}, "leader.bogus"),
-    ({"robots": 65, "follower_model_scale": 1.02}, "leader.follower_model_scale"),
-    ({"robots": 3, "follower_model_scale": 1.5}, "leader.follower_model_scale"),
+    ({"robots": 65, "followers.model_scale": 1.02}, "leader.followers.model_scale"),
+    ({"robots": 3, "followers.model_scale": 1.5}, "leader.followers.model_scale"),
 ])
 def test_bad_values_name_their_field(values, field):
     with pytest.raises(ConfigError) as err:
@@ -48,11 +46,31 @@ def test_bad_values_name_their_field(values, field):
 
 
 def test_follower_pole_matches_the_followers_law():
-    paper = leader_config(FILE | {"robots": 65})
-    assert paper.follower_pole == pytest.approx(1.0 - (1.0 - np.exp(-6.5)) / 65)
-    deadbeat = leader_config(FILE | {"robots": 3, "follower_law": "discrete", "follower_convergence_gain": 1.0})
-    assert deadbeat.follower_pole == pytest.approx(2.0 / 3.0)
-    assert deadbeat.follower_input_gain == pytest.approx(1.0 / 3.0)  # steady: the leader's wrench
+    paper = leader_config(FILE | {"robots": 65}).team
+    assert paper.pole == pytest.approx(1.0 - (1.0 - np.exp(-6.5)) / 65)
+    deadbeat = leader_config(FILE | {"robots": 3, "followers.law": "fixed_gain", "followers.share_gain": 1.0}).team
+    assert deadbeat.pole == pytest.approx(2.0 / 3.0)
+    assert deadbeat.input_gain == pytest.approx(1.0 / 3.0)  # steady: the leader's wrench
+
+
+def test_the_team_model_follows_the_followers_baseline_and_model(module):
+    """What the NMPC assumes cannot be set apart from the followers: it is their variant's."""
+    from roboat_leader.leader_core import prediction_model
+    from roboat_leader.team_model import InstantFollowers, LaggedFollowers, LeaderAlone
+    from roboat_model.structure import moment_corrected_model, paper_structure_model, structure_model_from_dims
+
+    assert isinstance(leader_config(FILE).team, LaggedFollowers)
+    assert leader_config(FILE | {"followers.baseline": "oracle"}).team == InstantFollowers(3)
+    assert leader_config(FILE | {"followers.baseline": "oracle"}).publishes_oracle_wrench
+    assert leader_config(FILE | {"followers.baseline": "passive"}).team == LeaderAlone()
+    cfg = leader_config(FILE)
+    paper = paper_structure_model(module, cfg.dims)
+    assert prediction_model(cfg, module) == moment_corrected_model(paper, module, cfg.dims)
+    assert prediction_model(leader_config(FILE | {"followers.model": "paper_verbatim"}), module) == paper
+    assert prediction_model(leader_config(FILE | {"followers.baseline": "oracle"}), module) == paper
+    modules = leader_config(FILE | {"followers.model": "modules"})
+    composite = structure_model_from_dims("composite", module, modules.dims)
+    assert prediction_model(modules, module) == moment_corrected_model(composite, module, modules.dims)
 
 
 def test_followers_with_a_scaled_model_settle_where_their_law_does(module):
@@ -61,24 +79,11 @@ def test_followers_with_a_scaled_model_settle_where_their_law_does(module):
     from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
 
     for n, alpha in ((3, 1.0), (3, 0.9), (65, 0.95)):
-        cfg = leader_config(FILE | {"robots": n, "follower_model_scale": alpha})
+        team = leader_config(FILE | {"robots": n, "followers.model_scale": alpha}).team
         g = share_gain("paper", n, 0.1, 0.1, 1.0)
-        assert cfg.follower_pole == pytest.approx(common_pole(g, n, alpha), abs=1e-12)
-        assert cfg.follower_input_gain / (1.0 - cfg.follower_pole) == pytest.approx(steady_fraction(n, alpha))
-
-
-def test_yaml_declares_only_known_keys_with_valid_values_and_unit_comments():
-    path = package_config("roboat_leader", "leader.yaml")
-    values = ros_parameters(path)["/**"]
-    specs = {s.name: s for s in PARAM_SPECS}
-    assert set(values) == set(specs)
-    for name, spec in specs.items():
-        assert values[name] == spec.default, name
-    leader_config(values | FILE)
-    lines = [ln for ln in path.read_text().splitlines() if ":" in ln and not ln.strip().startswith("#")]
-    keyed = [ln for ln in lines if ln.strip().split(":")[0] in specs]
-    assert len(keyed) == len(specs) and all("#" in ln and "[" in ln.split("#", 1)[1] for ln in keyed)
-    assert yaml.safe_load(path.read_text())["/**"]["ros__parameters"]
+        assert team.pole == pytest.approx(common_pole(g, n, alpha), abs=1e-12)
+        assert team.input_gain / (1.0 - team.pole) == pytest.approx(steady_fraction(n, alpha))
+        assert team.steady_fraction == pytest.approx(steady_fraction(n, alpha))
 
 
 def test_bench_reports_the_required_keys(module, monkeypatch):

@@ -4,7 +4,6 @@ window, the warm start."""
 import math
 
 import numpy as np
-import pytest
 
 from roboat_testbed.bench.nmpc import team_config
 from roboat_testbed.leader_loop import SimulatedTeam, run_closed_loop
@@ -35,7 +34,7 @@ def test_consensus_prediction_matches_the_simulated_team(module, rng):
 
 
 def test_team_prediction_is_the_structure_driven_by_n_copies(module, rng):
-    ctrl = LeaderController(team_config(3, module, team_model="team"), module)
+    ctrl = LeaderController(team_config(3, module, **{"followers.baseline": "oracle"}), module)
     q = np.array([1.0, 2.0, 0.3, 0.2, -0.1, 0.05])
     f = rng.uniform(-6.0, 6.0, size=4)
     x = ctrl.nmpc.ocp.propagate(q, f)
@@ -74,7 +73,7 @@ def test_feedforward_is_the_leaders_share_and_flags_unreachable_references(modul
 def test_feedforward_with_the_followers_lag_gives_the_leader_the_ramp_then_its_share(module):
     ctrl = LeaderController(team_config(3, module), module)
     lag = ctrl.feedforward_follower_lag()
-    assert lag is not None  # the default: team model consensus, feedforward_follower_lag on
+    assert lag is not None  # the default: followers on the consensus law
     alloc = ThrustAllocator(module)
     cruise = TrajectoryBuilder().path([("line", 20.0, 0.0)], speed=0.5, ramp_s=4.0).build()
     steady = FeedForwardTable.build(cruise, ctrl.model, alloc, ctrl.steady_team_map(), 0.1)
@@ -102,7 +101,7 @@ def assert_team_model_total_is_the_reference(ctrl, traj, table):
         wrench = ctrl.B @ table.thrusts_n[k]
         if not table.saturated[k]:
             np.testing.assert_allclose(lag.leader_map @ wrench + lag.followers_map @ d_f, tau_r[k], atol=1e-6)
-        d_f = ctrl.cfg.follower_pole * d_f + ctrl.cfg.follower_input_gain * wrench
+        d_f = ctrl.team.pole * d_f + ctrl.team.input_gain * wrench
 
 
 def test_feedforward_with_the_followers_lag_follows_what_the_leader_can_reach(module):
@@ -133,17 +132,17 @@ def test_a_replacing_reference_starts_the_followers_lag_where_the_leader_believe
     np.testing.assert_allclose(settled.thrusts_n[:-1], steady.thrusts_n[:-1], atol=1e-9)
 
 
-def test_the_feedforward_uses_the_steady_share_when_asked_or_without_modelled_followers(module):
-    assert LeaderController(team_config(3, module, feedforward_follower_lag=False), module) \
-        .feedforward_follower_lag() is None
-    assert LeaderController(team_config(3, module, team_model="team"), module).feedforward_follower_lag() is None
+def test_the_feedforward_uses_the_steady_share_without_lagging_followers(module):
+    for baseline in ("oracle", "passive"):
+        ctrl = LeaderController(team_config(3, module, **{"followers.baseline": baseline}), module)
+        assert ctrl.feedforward_follower_lag() is None, baseline
 
 
 def test_feedforward_of_a_leader_alone_at_an_offset_includes_its_moment(module):
     """The front module of three in series (0.9 m ahead of the centre) steering alone: its lateral
     force turns the structure too, so the torque it needs on a turn is tau_r,N - r_1 x F."""
     cfg = leader_config({"reference_source": "topic", "robots": 3, "structure_length_m": 2.7,
-                         "structure_width_m": 0.45, "leader_offset_x_m": 0.9, "team_model": "leader_only"})
+                         "structure_width_m": 0.45, "leader_offset_x_m": 0.9, "followers.baseline": "passive"})
     ctrl = LeaderController(cfg, module)
     turn = TrajectoryBuilder().path([("line", 2.0, 0.0), ("arc", 3.0, 2.0)], speed=0.2, ramp_s=2.0).build()
     table = FeedForwardTable.build(turn, ctrl.model, ThrustAllocator(module), ctrl.steady_team_map(), 0.1)
@@ -214,23 +213,25 @@ def test_diagnostics_report_holds_failures_and_unreachable_references(module):
     ctrl.set_reference(TrajectoryBuilder().move(30.0, 0.0, 0.0, 5.0).build(), 0.0)  # far beyond reach
     cmd = ctrl.step(0, np.zeros(3), np.zeros(3), 0.0)
     statuses = {s.concern: s for s in leader_statuses(ctrl, cmd, [2.0, 3.0], {"reference": 2}, "topic")}
-    assert statuses["nmpc"].level == ERROR and statuses["nmpc"].values["safe_holds"] == "1"
-    assert statuses["nmpc"].values["solve_ms_median"] == "2.5"
-    assert statuses["reference"].values["rejected_count"] == "2"
-    assert statuses["actuation"].level == WARN and float(statuses["actuation"].values["ff_unreachable_fraction"]) > 0
+    assert statuses["nmpc"].level == ERROR and statuses["nmpc"].value("safe_holds") == "1"
+    assert statuses["nmpc"].value("solve_ms_median") == "2.5"
+    assert statuses["reference"].value("rejected_count") == "2"
+    assert statuses["actuation"].level == WARN and float(statuses["actuation"].value("ff_unreachable_fraction")) > 0
     assert all(k.endswith(("_s", "_ms", "_n", "_count", "_fraction", "_holds", "_stamps")) or k in (
         "solver", "team_model", "iterations", "status", "outcome", "cost", "solves", "failures",
         "consecutive_failures", "fallback_plan_steps", "failure_statuses", "commands", "source",
-        "solve_ms_median", "solve_ms_max") for s in statuses.values() for k in s.values)
+        "solve_ms_median", "solve_ms_max") for s in statuses.values() for k in s.keys())
 
 
 def cfg_values(cfg):
-    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()}
+    """The parameter values a config was built from (the followers' variant under followers.*)."""
+    values = {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items() if k != "followers"}
+    return values | {f"followers.{k}": v for k, v in vars(cfg.followers).items()}
 
 
 def test_the_composite_nmpc_model_is_the_rigid_body_of_the_layout(module):
-    """structure_model composite: the leader builds the plant's rigid-body model from N and the
-    layout's second moments alone (what the orchestrator gives it)."""
+    """Followers on the modules model reproduce the composite rigid body: the leader builds it
+    from N and the layout's second moments alone (what the team plan gives it)."""
     from roboat_model.layout import parse_layout
     from roboat_model.structure import composite_structure_model
 
@@ -239,92 +240,7 @@ def test_the_composite_nmpc_model_is_the_rigid_body_of_the_layout(module):
     moments = list(layout.second_moments(module))
     cfg = leader_config({"reference_source": "topic", "robots": 65, "structure_length_m": dims.length_m,
                          "structure_width_m": dims.width_m, "structure_second_moments_m2": moments,
-                         "structure_model": "composite", "team_model": "team"})
+                         "followers.model": "modules", "followers.baseline": "oracle"})
     assert LeaderController(cfg, module).model == composite_structure_model(module, layout)
-    paper = LeaderController(leader_config({**cfg_values(cfg), "structure_model": "paper"}), module).model
+    paper = LeaderController(leader_config(cfg_values(cfg) | {"followers.model": "paper_corrected"}), module).model
     assert paper.d11 < composite_structure_model(module, layout).d11 / 5  # the paper's drag: the front row only
-
-
-def test_the_moment_state_lags_the_followers_answers_to_a_rotation(module):
-    """follower_moment_lag_s > 0: the NMPC predicts with the structure's full yaw inertia and carries
-    the moment of the followers' answers to a rotation as a state m that moves toward
-    kappa_m r_dot + kappa_d r with the pole exp(-T / lag), and acts as a yaw torque."""
-    from roboat_model.structure import moment_corrected_model, rotation_answer_gains
-
-    instant = LeaderController(team_config(3, module, follower_moment_correction=True), module)
-    lagged = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.5),
-                              module)
-    assert instant.nmpc.ocp.nx == 9 and lagged.nmpc.ocp.nx == 10
-    full = lagged.model
-    assert instant.model == moment_corrected_model(full, module, lagged.cfg.dims)
-    assert full.m33 > instant.model.m33  # the lag model keeps the whole inertia
-    kappa_m, kappa_d = rotation_answer_gains(full, module, lagged.cfg.dims)
-    assert lagged.nmpc.spec.moment_gains == (kappa_m, kappa_d) and kappa_m > 0.0 and kappa_d > 0.0
-    dt = lagged.cfg.period_s
-    a = math.exp(-dt / 0.5)
-    x = np.r_[0.0, 0.0, 0.0, 0.0, 0.0, 0.2, np.zeros(3), 0.4]
-    nxt = lagged.nmpc.ocp.propagate(x, np.zeros(4))
-    r_dot = (nxt[5] - x[5]) / dt
-    m_inst = kappa_m * r_dot + kappa_d * nxt[5]
-    assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * m_inst, rel=1e-12)
-    # the followers' torque rows subtract m_inst at once while m lags: their common mode reads m - m_inst
-    spec = lagged.nmpc.spec
-    assert nxt[8] == pytest.approx(spec.follower_input_gain * (0.4 - m_inst), rel=1e-12)
-    assert np.allclose(nxt[6:8], 0.0)
-    # m is a yaw torque on the structure: more m, faster turn
-    turned = lagged.nmpc.ocp.propagate(np.r_[np.zeros(9), 2.0], np.zeros(4))[5]
-    still = lagged.nmpc.ocp.propagate(np.zeros(10), np.zeros(4))[5]
-    assert still == 0.0 and turned == pytest.approx(2.0 * dt / full.m33, rel=0.05)
-
-
-def test_the_leader_observes_the_moment_state_from_its_yaw_rate_estimates(module):
-    """The leader's m follows the same recursion on its estimated yaw rate: at a constant yaw rate
-    it settles at kappa_d r; d_F's yaw row takes the followers' reading of m - m_inst."""
-    ctrl = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.3),
-                            module)
-    ctrl.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
-    r = 0.05
-    for k in range(40):
-        ctrl.step(k * ctrl.cfg.period_ns, np.array([0.0, 0.0, r * k * 0.1]), np.array([0.0, 0.0, r]), k * 0.1)
-    _, kappa_d = ctrl.nmpc.spec.moment_gains
-    assert ctrl.follower_moment == pytest.approx(kappa_d * r, rel=1e-4)
-    # one observation by hand: m moves toward m_inst, and d_F's yaw takes b_F (m - m_inst)
-    ctrl.follower_wrench[:] = 0.0
-    ctrl.follower_moment, ctrl._r_prev = 0.0, 0.0
-    ctrl._observe_rotation(0.1)
-    kappa_m, _ = ctrl.nmpc.spec.moment_gains
-    m_inst = kappa_m * 0.1 / ctrl.cfg.period_s + kappa_d * 0.1
-    a = ctrl.nmpc.spec.moment_pole
-    assert ctrl.follower_moment == pytest.approx((1.0 - a) * m_inst, rel=1e-12)
-    assert ctrl.follower_wrench[2] == pytest.approx(-ctrl.nmpc.spec.follower_input_gain * m_inst, rel=1e-12)
-    # a hold breaks the yaw-rate history: the next r_dot is not a difference across the gap
-    ctrl.step(41 * ctrl.cfg.period_ns, np.full(3, np.nan), np.zeros(3), 4.1)
-    moment = ctrl.follower_moment
-    ctrl.step(60 * ctrl.cfg.period_ns, np.zeros(3), np.array([0.0, 0.0, 0.5]), 6.0)
-    assert ctrl.follower_moment == pytest.approx(a * moment + (1.0 - a) * kappa_d * 0.5, rel=1e-12)
-    plain = LeaderController(team_config(3, module, follower_moment_correction=True), module)
-    plain.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
-    plain.step(0, np.zeros(3), np.array([0.0, 0.0, r]), 0.0)
-    assert plain.follower_moment == 0.0  # no moment state: nothing observed
-
-
-def test_followers_with_a_scaled_model_answer_a_scaled_moment(module):
-    """model_scale alpha: the followers' forces answer alpha m_inst, and the moment state settles there."""
-    ctrl = LeaderController(team_config(3, module, follower_moment_correction=True, follower_moment_lag_s=0.5,
-                                        follower_model_scale=0.9), module)
-    kappa_m, kappa_d = ctrl.nmpc.spec.moment_gains
-    x = np.r_[np.zeros(5), 0.2, np.zeros(3), 0.4]
-    nxt = ctrl.nmpc.ocp.propagate(x, np.zeros(4))
-    m_inst = kappa_m * (nxt[5] - 0.2) / ctrl.cfg.period_s + kappa_d * nxt[5]
-    a = ctrl.nmpc.spec.moment_pole
-    assert nxt[9] == pytest.approx(a * 0.4 + (1.0 - a) * 0.9 * m_inst, rel=1e-12)
-
-
-def test_a_leader_alone_has_no_moment_state_to_model(module):
-    """N = 1: no followers, so no moment state even when asked for; the solve still runs."""
-    ctrl = LeaderController(team_config(1, module, follower_moment_correction=True, follower_moment_lag_s=0.5),
-                            module)
-    assert ctrl.nmpc.ocp.nx == 6 and not ctrl.nmpc.spec.models_moment
-    ctrl.set_reference(TrajectoryBuilder().hold(10.0).build(), 0.0)
-    cmd = ctrl.step(0, np.zeros(3), np.array([0.0, 0.0, 0.05]), 0.0)
-    assert cmd.outcome == "solved"

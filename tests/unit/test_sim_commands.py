@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 
+from roboat_runtime.diagnostics import OK, WARN
 from roboat_runtime.ros.convert import stamp_to_ns
 from roboat_sim.command_buffer import CommandBuffer
-from roboat_sim.plant_diagnostics import ClockStats, clock_report, robot_reports
+from roboat_sim.plant_diagnostics import ClockStats, clock_status, robot_statuses
 from roboat_sim.thrust_command import BadCommand, parse_thrusts
 
 T = 100_000_000
@@ -97,21 +98,23 @@ def test_realtime_keeps_the_latest_command_and_zeroes_it_after_the_timeout():
     assert buf.stats[0].watchdog_trips == 1 and buf.stats[0].accepted == 2
 
 
-def test_reports_name_each_concern_with_units_in_the_keys():
+def test_statuses_name_each_concern_with_units_in_the_keys():
     buf = CommandBuffer(2, TIMEOUT)
     buf.start(0)
     buf.offer_stamped(0, 0, cmd(1.0))
     buf.take_period(0)
     for k in range(1, 8):
         buf.take_period(k * T)
-    reports = robot_reports(buf, {"r2": 4}, [0, 3], 7 * T)
-    assert [r.concern for r in reports] == ["r1 commands", "r2 commands"]
-    assert [r.hardware_id for r in reports] == ["r1", "r2"]
-    r1, r2 = reports
-    assert r1.level == "warn" and r1.values["watchdog_zeroed"] is True
-    assert r1.values["command_age_s"] == pytest.approx(0.7)
-    assert r2.values["rejected_count"] == 4 and r2.values["saturated_count"] == 3 and r2.level == "ok"
-    clock = clock_report(ClockStats("lockstep", started=True, finished=True, lockstep_timeouts=2))
-    assert clock.message == "finished" and clock.level == "warn" and clock.values["lockstep_timeouts_count"] == 2
-    quiet = clock_report(ClockStats("lockstep", started=True, lockstep_timeouts=2, lockstep_timeouts_reported=2))
-    assert quiet.level == "ok" and quiet.message == "running"
+    statuses = robot_statuses(buf, {"r2": 4}, [0, 3], 7 * T)
+    assert [s.concern for s in statuses] == ["r1 commands", "r2 commands"]
+    assert [s.hardware_id for s in statuses] == ["r1", "r2"]
+    r1, r2 = statuses
+    assert r1.level == WARN and r1.value("watchdog_zeroed") == "true"
+    assert float(r1.value("command_age_s")) == pytest.approx(0.7)
+    assert r2.value("command_age_s") == "", "r2 never commanded: no age"
+    assert r2.value("rejected_count") == "4" and r2.value("saturated_count") == "3" and r2.level == OK
+    clock = clock_status(ClockStats("lockstep", started=True, finished=True, lockstep_timeouts=2))
+    assert clock.message == "finished" and clock.level == WARN and clock.value("lockstep_timeouts_count") == "2"
+    assert clock.hardware_id == "sim"
+    quiet = clock_status(ClockStats("lockstep", started=True, lockstep_timeouts=2, lockstep_timeouts_reported=2))
+    assert quiet.level == OK and quiet.message == "running"

@@ -3,14 +3,11 @@
 from __future__ import annotations
 
 import pytest
-import yaml
 
 from roboat_model.errors import ConfigError
-from roboat_runtime.paramspec import ros_parameters
 
-from roboat_sim.plant_config import PARAM_SPECS, plant_config
+from roboat_sim.plant_config import plant_config
 
-YAML = "ros2_ws/src/roboat_sim/config/plant.yaml"
 
 
 def test_defaults_give_exact_integer_nanosecond_periods_and_sample_times():
@@ -71,20 +68,3 @@ def test_layout_rows_override_the_layout_and_custom_noise_is_used():
         pytest.approx(0.03)), "custom values apply only with the custom preset"
 
 
-def test_the_yaml_declares_only_known_keys_with_their_defaults_and_units(repo):
-    path = repo / YAML
-    text = path.read_text()
-    assert text.splitlines()[[i for i, l in enumerate(text.splitlines()) if not l.startswith("#")][0]] == "/**:"
-    assert "  ros__parameters:" in text
-    values = ros_parameters(path)["/**"]
-    specs = {s.name: s for s in PARAM_SPECS}
-    assert set(values) <= set(specs)
-    assert set(specs) - set(values) == {"layout_rows"}, "an empty array cannot be written in a ROS params file"
-    for key, value in values.items():
-        assert value == pytest.approx(specs[key].default), key
-    for line in text.splitlines():
-        stripped = line.strip()
-        if stripped and not stripped.startswith("#") and ":" in stripped and line.startswith("    "):
-            assert "# [" in line, f"no unit comment: {line}"
-    plant_config(values)  # the file is a valid configuration
-    assert yaml.safe_load(text)["/**"]["ros__parameters"]["mode"] == "lockstep"

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from roboat_bringup.run_config import RunOptions, build_plan
+from roboat_bringup.team_plan import RunOptions, build_team_plan
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_model.errors import ConfigError
 from roboat_model.trajectory import TrajectoryBuilder
@@ -40,7 +40,7 @@ def test_a_non_finite_pose_ends_the_run_even_with_the_bound_off():
 @pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf])
 def test_a_bad_bound_stops_the_plan(tmp_path, bad):
     with pytest.raises(ConfigError, match="max_error"):
-        build_plan(RunOptions(max_position_error_m=bad), tmp_path)
+        build_team_plan(RunOptions(max_position_error_m=bad), tmp_path)
 
 
 def test_the_last_error_checked_is_kept_for_the_progress_line():

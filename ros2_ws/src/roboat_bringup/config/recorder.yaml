@@ -1,10 +1,40 @@
-# The recorder node (roboat_bringup/recorder_node.py). The orchestrator sets output_dir and topics
-# for each run; these are the defaults it starts from.
+# Parameters of the recorder node (roboat_bringup.recorder_node.RecorderNode), every key at its
+# default.
+#
+# Generated from roboat_bringup.recorder_config.PARAM_SPECS by `python -m roboat_bringup.docgen`: do
+# not edit by hand. Change the spec and re-run the command (tests/unit/test_node_yaml.py fails when
+# this file is stale).
+#
+# Tags:
+#   [TEAM]      a fact of the whole team: the orchestrator's team plan sets it for every node; a
+#               node started by hand must be given the team's value.
+#   [DERIVED]   the orchestrator derives it for each run; started by hand, set it yourself.
+#   [ADVANCED]  a tuning or research key: leave it unless you know why to change it.
 /**:
   ros__parameters:
-    output_dir: ""            # [path] bag directory to create; required (the orchestrator sets <run>/bag)
-    record_all: true          # [bool] also record every other topic that appears (like ros2 bag record -a)
-    exclude: ["/parameter_events"]  # [topic names, or prefixes ending in /] never recorded; parameters are in the run manifest
-    discovery_period_s: 0.5   # [s] how often to look for new topics
-    flush_period_s: 1.0       # [s] chunks reach the disk at least this often (bounds what a crash can lose)
-    queue_depth: 1000         # [messages] keep_last depth of every recording subscription
+    # [DERIVED] bag directory to create (rosbag2 layout: metadata.yaml + <dir>_0.mcap)
+    output_dir: ""
+
+    # [DERIVED] topics to subscribe before they appear, as 'name|pkg/msg/Type'
+    # Left out: a parameter file cannot give an empty string array (rcl cannot type it); the node's
+    # default is empty.
+    # topics: []
+
+    # also record every other topic that appears (like ros2 bag record -a)
+    record_all: true
+
+    # topic names (exact) or prefixes ending in '/' never recorded (parameters are in the run
+    # manifest)
+    exclude: [/parameter_events]
+
+    # [ADVANCED] how often to look for new topics
+    # [s] Range [0.05, 10].
+    discovery_period_s: 0.5
+
+    # [ADVANCED] chunks reach the disk at least this often (bounds loss on a crash)
+    # [s] Range [0.05, 60].
+    flush_period_s: 1.0
+
+    # [ADVANCED] subscription queue depth (keep_last)
+    # [messages] Range [10, 100000].
+    queue_depth: 1000

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from roboat_bringup.run_config import MODES, PLANTS, RunOptions
+from roboat_bringup.team_plan import MODES, PLANTS, RunOptions
 from roboat_bringup.scenarios import DEFAULT_SCENARIO, SCENARIOS
 from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
 
@@ -29,7 +29,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plant", choices=PLANTS, default="sim", help="'none': real drivers (or any plant) serve the contract")
     run.add_argument("--no-record", dest="record", action="store_false", help="no bag (and no report)")
     run.add_argument("--set", dest="sets", action="append", default=[], metavar="TYPE.KEY=VALUE",
-                     help="override a node parameter, e.g. --set follower.law=discrete (repeatable)")
+                     help="a node type's own parameter, e.g. --set follower.law=fixed_gain, or a team "
+                     "setting, e.g. --set team.control_rate_hz=20 (repeatable)")
     run.add_argument("--robots-per-process", type=int, help="robots hosted per process (default: 1 up to 12 robots)")
     run.add_argument("--module-params", dest="module_params_file", default="", help="module parameter YAML")
     run.add_argument("--max-error", type=float, dest="max_position_error_m", default=DEFAULT_MAX_POSITION_ERROR_M,

@@ -12,7 +12,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from roboat_bringup.run_config import RunPlan
+from roboat_bringup.team_plan import TeamPlan
 
 KEY_PACKAGES = ("ros-jazzy-rclpy", "ros-jazzy-common-interfaces", "casadi", "numpy", "scipy", "filterpy", "mcap")
 
@@ -46,7 +46,7 @@ def trajectory_source(trajectory_file: str) -> dict[str, str | None]:
     return {"trajectory_file": str(path), "trajectory_sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
 
 
-def write_manifest(path: Path, plan: RunPlan, argv: list[str], domain_id: int, processes: list[dict[str, Any]]) -> dict[str, Any]:
+def write_manifest(path: Path, plan: TeamPlan, argv: list[str], domain_id: int, processes: list[dict[str, Any]]) -> dict[str, Any]:
     o = plan.options
     data = {
         "created_unix_s": time.time(),
@@ -63,6 +63,8 @@ def write_manifest(path: Path, plan: RunPlan, argv: list[str], domain_id: int, p
         "max_position_error_m": o.max_position_error_m,
         "ros_domain_id": domain_id,
         "module_params": plan.module.as_dict(),
+        "team": {"robots": plan.layout.robots, "control_rate_hz": plan.control_rate_hz,
+                 "followers": vars(plan.followers), "team_model": plan.team_model},
         "parameters": plan.params,
         "processes": processes,
         "python": sys.version.split()[0],

@@ -30,7 +30,7 @@ from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler
-from roboat_bringup.run_config import RunOptions, RunPlan, build_plan
+from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
 from roboat_bringup.team import graph_expectations, own_topics, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime.domain import DomainLease, lease_domain
@@ -112,7 +112,7 @@ class Team:
         self.run_dir = Path(run_dir or options.out or default_run_dir(options)).resolve()
         self.echo = echo
         self.argv = argv or []
-        self.plan: RunPlan = build_plan(options, self.run_dir)  # ConfigError before anything starts
+        self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
         self.processes: list[ManagedProcess] = []
         self.lease: DomainLease | None = None
         self.monitor: Any = None

@@ -9,14 +9,18 @@ from roboat_model.errors import ConfigError
 from roboat_runtime.paramspec import ParamSpec
 
 PARAM_SPECS = [
-    ParamSpec("output_dir", "", "bag directory to create (rosbag2 layout: metadata.yaml + <dir>_0.mcap)"),
-    ParamSpec("topics", [], "topics to subscribe before they appear, as 'name|pkg/msg/Type'", item=str),
+    ParamSpec("output_dir", "", "bag directory to create (rosbag2 layout: metadata.yaml + <dir>_0.mcap)",
+              role="derived"),
+    ParamSpec("topics", [], "topics to subscribe before they appear, as 'name|pkg/msg/Type'", item=str,
+              role="derived"),
     ParamSpec("record_all", True, "also record every other topic that appears (like ros2 bag record -a)"),
-    ParamSpec("exclude", [], "topic names (exact) or prefixes ending in '/' never recorded", item=str),
-    ParamSpec("discovery_period_s", 0.5, "how often to look for new topics", "s", min=0.05, max=10.0),
+    ParamSpec("exclude", ["/parameter_events"], "topic names (exact) or prefixes ending in '/' never recorded "
+              "(parameters are in the run manifest)", item=str),
+    ParamSpec("discovery_period_s", 0.5, "how often to look for new topics", "s", min=0.05, max=10.0, advanced=True),
     ParamSpec("flush_period_s", 1.0, "chunks reach the disk at least this often (bounds loss on a crash)", "s",
-              min=0.05, max=60.0),
-    ParamSpec("queue_depth", 1000, "subscription queue depth (keep_last)", "messages", min=10, max=100000),
+              min=0.05, max=60.0, advanced=True),
+    ParamSpec("queue_depth", 1000, "subscription queue depth (keep_last)", "messages", min=10, max=100000,
+              advanced=True),
 ]
 
 

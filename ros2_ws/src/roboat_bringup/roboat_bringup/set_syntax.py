@@ -1,5 +1,5 @@
 """A parameter value written the way ``--set TYPE.KEY=VALUE`` reads it back
-(``run_config.parse_set``, YAML): lists as ``[a,b]``, floats by their significant digits."""
+(``team_plan.parse_set``, YAML): lists as ``[a,b]``, floats by their significant digits."""
 
 from __future__ import annotations
 

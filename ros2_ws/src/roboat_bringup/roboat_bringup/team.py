@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from roboat_bringup.run_config import RunPlan
+from roboat_bringup.team_plan import TeamPlan
 from roboat_runtime import contract
 from roboat_model.layout import robot_namespace
 
@@ -23,7 +23,7 @@ class ProcessSpec:
     executor: str
 
 
-def process_specs(plan: RunPlan, params_dir: Path) -> list[ProcessSpec]:
+def process_specs(plan: TeamPlan, params_dir: Path) -> list[ProcessSpec]:
     def node(kind: str, namespace: str) -> str:
         return f"{kind}@{namespace}={params_dir / (kind + '.yaml')}"
 
@@ -42,7 +42,7 @@ def process_specs(plan: RunPlan, params_dir: Path) -> list[ProcessSpec]:
     return specs
 
 
-def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
+def graph_expectations(plan: TeamPlan) -> dict[str, tuple[int, int]]:
     """topic -> (minimum publishers, minimum subscribers) once every process is up."""
     rec = 1 if plan.options.record else 0
     expect: dict[str, tuple[int, int]] = {}
@@ -55,10 +55,9 @@ def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
         expect[contract.topic_name("ekf_accel", k)] = (1, (1 if follower else 0) + rec)
         expect[contract.topic_name("wrench", k)] = (1, rec)
     expect[contract.topic_name("reference", 1)] = (1, rec)
-    if plan.params["leader"].get("publish_oracle_wrench"):
+    if plan.followers.baseline == "oracle" and plan.layout.robots > 1:
         # the followers wait for it, and the recorder must have it from the first period on
-        followers = plan.layout.robots - 1 if plan.params["follower"]["baseline"] == "oracle" else 0
-        expect[contract.topic_name("oracle_wrench")] = (1, followers + rec)
+        expect[contract.topic_name("oracle_wrench")] = (1, plan.layout.robots - 1 + rec)
     expect[contract.topic_name("nmpc_path", 1)] = (1, rec)
     if plan.with_plant:
         for key in ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust"):
@@ -70,7 +69,7 @@ def graph_expectations(plan: RunPlan) -> dict[str, tuple[int, int]]:
     return expect
 
 
-def own_topics(plan: RunPlan) -> set[str]:
+def own_topics(plan: TeamPlan) -> set[str]:
     """The topics of ``graph_expectations`` that processes of this run publish. The others report
     nothing: with --plant none what the contract has the plant publish (the sensors, /clock) comes
     from the drivers, and with leader.reference_source topic the reference from a planner."""

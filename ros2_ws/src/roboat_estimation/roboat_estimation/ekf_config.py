@@ -23,7 +23,7 @@ SENSOR_QOS = ("reliable", "best_effort")
 
 PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("control_rate_hz", 10.0, "rate of ekf/odom and ekf/accel; boundaries are k * 1/rate", "Hz",
-              min=0.1, max=1000.0),
+              min=0.1, max=1000.0, role="team"),
     ParamSpec("sensor_qos", "reliable", "reliability of the imu and lidar/odom subscriptions (best_effort "
               "matches a best-effort driver)", choices=SENSOR_QOS),
     ParamSpec("covariance_source", "message", "noise of each measurement: the message's covariance, or the "
@@ -41,31 +41,31 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     # PSD q ~ (change of the acceleration per control period)^2 / T: the commanded wrench steps
     # once per period. 0.003 <=> 0.017 m/s^2 per 0.1 s; 0.002 <=> 0.014 rad/s^2 per 0.1 s.
     ParamSpec("jerk_psd_linear", 0.003, "power spectral density of the white jerk driving u_dot and v_dot",
-              "m^2/s^5", min=1e-9),
+              "m^2/s^5", min=1e-9, advanced=True),
     ParamSpec("jerk_psd_yaw", 0.002, "power spectral density of the white yaw jerk driving r_dot", "rad^2/s^5",
-              min=1e-9),
+              min=1e-9, advanced=True),
     # Gates: Mahalanobis distance of the innovation, computed before the update (0 = no gate).
-    ParamSpec("odom_pose_gate", 5.0, "Mahalanobis gate of the odometry pose (3 dof); 0 disables it", min=0.0),
-    ParamSpec("odom_twist_gate", 5.0, "Mahalanobis gate of the odometry twist (3 dof); 0 disables it", min=0.0),
+    ParamSpec("odom_pose_gate", 5.0, "Mahalanobis gate of the odometry pose (3 dof); 0 disables it", min=0.0, advanced=True),
+    ParamSpec("odom_twist_gate", 5.0, "Mahalanobis gate of the odometry twist (3 dof); 0 disables it", min=0.0, advanced=True),
     ParamSpec("imu_gate", 6.0, "Mahalanobis gate of the IMU (yaw rate, specific force x, y); 0 disables it",
-              min=0.0),
+              min=0.0, advanced=True),
     # Timing.
     ParamSpec("imu_timeout_s", 0.25, "the IMU is not waited for when its newest stamp is this much older than "
-              "the newest stamp of any sensor (stamp time); also its health timeout", "s", min=0.0),
-    ParamSpec("odom_timeout_s", 0.25, "the same for the odometry", "s", min=0.0),
+              "the newest stamp of any sensor (stamp time); also its health timeout", "s", min=0.0, advanced=True),
+    ParamSpec("odom_timeout_s", 0.25, "the same for the odometry", "s", min=0.0, advanced=True),
     ParamSpec("sync_grace_s", 0.25, "wall-clock bound on waiting for a live sensor to reach a boundary "
-              "(a lost sample); the boundary is then published without it", "s", min=0.0, max=10.0),
+              "(a lost sample); the boundary is then published without it", "s", min=0.0, max=10.0, advanced=True),
     ParamSpec("history_s", 1.0, "a measurement at most this much older than the last published boundary is "
-              "fused by re-processing the stored history; older ones are rejected", "s", min=0.0, max=10.0),
+              "fused by re-processing the stored history; older ones are rejected", "s", min=0.0, max=10.0, advanced=True),
     ParamSpec("reinit_after_s", 5.0, "with no odometry pose fused for this long, the next valid fix "
-              "re-initialises the filter", "s", min=0.0),
+              "re-initialises the filter", "s", min=0.0, advanced=True),
     # Initial uncertainty of what the first odometry fix does not give.
     ParamSpec("init_velocity_std_mps", 1.0, "initial u, v uncertainty when the twist is not fused", "m/s",
-              min=1e-6),
+              min=1e-6, advanced=True),
     ParamSpec("init_yaw_rate_std_radps", 0.5, "initial r uncertainty when the twist is not fused", "rad/s",
-              min=1e-6),
-    ParamSpec("init_accel_std_mps2", 0.3, "initial u_dot, v_dot uncertainty", "m/s^2", min=1e-6),
-    ParamSpec("init_yaw_accel_std_radps2", 0.3, "initial r_dot uncertainty", "rad/s^2", min=1e-6),
+              min=1e-6, advanced=True),
+    ParamSpec("init_accel_std_mps2", 0.3, "initial u_dot, v_dot uncertainty", "m/s^2", min=1e-6, advanced=True),
+    ParamSpec("init_yaw_accel_std_radps2", 0.3, "initial r_dot uncertainty", "rad/s^2", min=1e-6, advanced=True),
     ParamSpec("diagnostics_rate_hz", 1.0, "rate of the diagnostics (node clock)", "Hz", min=0.01, max=100.0),
 )
 

@@ -14,6 +14,7 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 
 from roboat_runtime.rejects import RejectCounter
+from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
 from roboat_estimation.ekf_config import PARAM_SPECS, ekf_config
@@ -21,7 +22,7 @@ from roboat_estimation.fusion import EkfFusion, Estimate
 from roboat_estimation.health import statuses
 from roboat_estimation.measurements import IMU, ODOMETRY, InvalidMeasurement
 from roboat_estimation.ros.messages import (
-    accel_msg, diagnostics_msg, imu_from_msg, odometry_from_msg, odometry_msg,
+    accel_msg, imu_from_msg, odometry_from_msg, odometry_msg,
 )
 
 
@@ -74,10 +75,9 @@ class EkfNode(ContractNode):
             self._grace_timer.cancel()
 
     def _on_diagnostics(self) -> None:
-        now = self.get_clock().now()
-        report = statuses(self.fusion, now.nanoseconds)
-        self._diag_pub.publish(diagnostics_msg(
-            report, self.get_fully_qualified_name(), self.get_namespace().strip("/"), now.to_msg(),
+        now_ns = self.get_clock().now().nanoseconds
+        self._diag_pub.publish(diagnostic_array(
+            statuses(self.fusion, now_ns), self.get_fully_qualified_name(), self.get_namespace().strip("/"), now_ns,
         ))
 
 

@@ -7,33 +7,17 @@ node's clock): a dropout, and a stream whose every sample is rejected, both turn
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from roboat_estimation.ekf_core import FUSED, GATED, NUMERICAL
 from roboat_estimation.fusion import INIT, EkfFusion
 from roboat_estimation.measurements import SENSORS
-
-OK, WARN, ERROR = "ok", "warn", "error"
-
-
-@dataclass(frozen=True)
-class Status:
-    concern: str  # "odometry" | "imu" | "filter"
-    level: str  # OK | WARN | ERROR
-    message: str
-    values: tuple[tuple[str, str], ...]
-
-    @property
-    def healthy(self) -> bool:
-        return self.level == OK
-
-    def value(self, key: str) -> str:
-        return dict(self.values)[key]
+from roboat_runtime.diagnostics import ERROR, OK, WARN, Status
 
 
 def statuses(fusion: EkfFusion, now_ns: int) -> list[Status]:
+    """One status per sensor ("odometry", "imu"), then the filter's ("filter")."""
     return [sensor_status(fusion, sensor, now_ns) for sensor in SENSORS] + [filter_status(fusion)]
 
 
@@ -68,7 +52,7 @@ def sensor_status(fusion: EkfFusion, sensor: str, now_ns: int) -> Status:
         level, message = ERROR, f"no {sensor} fused for {age_s:.2f} s (timeout {timeout_s:g} s)"
     else:
         level, message = OK, "ok"
-    return Status(sensor, level, message, _strings(values))
+    return Status.from_values(sensor, level, message, values)
 
 
 def filter_status(fusion: EkfFusion) -> Status:
@@ -99,17 +83,4 @@ def filter_status(fusion: EkfFusion) -> Status:
         level, message = WARN, "waiting for the first odometry fix"
     else:
         level, message = OK, "ok"
-    return Status("filter", level, message, _strings(values))
-
-
-def _strings(values: dict[str, object]) -> tuple[tuple[str, str], ...]:
-    out = []
-    for key, value in values.items():
-        if isinstance(value, bool):
-            text = "true" if value else "false"
-        elif isinstance(value, float):
-            text = f"{value:.6g}"
-        else:
-            text = str(value)
-        out.append((key, text))
-    return tuple(out)
+    return Status.from_values("filter", level, message, values)

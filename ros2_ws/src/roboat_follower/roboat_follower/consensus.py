@@ -27,7 +27,7 @@ the same "share" update, d_i moving a fraction g of the way to its share S_i / N
   ``roboat_model.integrators.linear_decay_step`` with rate N, which is the share update with
   g = 1 - exp(-N dt). (RKF45, the paper's integrator, converges to this same solution.) Explicit
   Euler would be g = N dt, unstable for N dt > 2 (N > 20 at 10 Hz): see ``euler_gain``.
-* ``discrete``: the share update with a chosen gain g = ``convergence_gain`` in (0, 1] per control
+* ``fixed_gain``: the share update with a chosen gain g = ``share_gain`` in (0, 1] per control
   period T (for another dt, g_dt = 1 - (1 - g)^(dt / T)). g = 1 is deadbeat: d_i = S_i / N, the
   followers agree after one period.
 
@@ -44,11 +44,11 @@ formulas live in ``roboat_model.consensus_mode``, which the leader's NMPC reads 
   (1.6 % above 1 at N = 65: the loop's DC gain alpha rho reaches 1; the lower condition
   g beta < 2 N never binds for g < 2 since beta <= N). With one extra period of latency in S (an
   estimator's or a thruster's lag) the common mode obeys z^2 - (1 - g) z - g alpha rho = 0, stable
-  only for g < 2 / (1 + alpha rho) ~ 1: that is why ``convergence_gain`` is limited to 1;
+  only for g < 2 / (1 + alpha rho) ~ 1: that is why ``share_gain`` is limited to 1;
 * convergence at alpha = 1 from rest: the error to d_L is lambda^k after k periods, so the 5 %
   time is ceil(ln 0.05 / ln lambda) periods (``convergence_periods``).
 
-At 10 Hz: N = 3 -> ``paper`` 3.4 s, ``discrete`` (g = 1) 0.8 s; N = 65 -> both 19.4 s (lambda =
+At 10 Hz: N = 3 -> ``paper`` 3.4 s, ``fixed_gain`` (g = 1) 0.8 s; N = 65 -> both 19.4 s (lambda =
 1 - 1/N up to 1e-5). The slow convergence at large N is not the integration's: a stable share gain
 (g < 2) gives lambda >= 1 - 2 / N, and a search over finite-memory laws (3 taps,
 ``bench.py: fir_latency_search``) that stay stable with and without one extra period of latency
@@ -61,7 +61,7 @@ yaw a second time: with the ``paper`` model the team's one-period map has a spec
 every layout tried (``roboat_follower.stability``; 1.76 for canal65 with the paper's model as the
 plant). The ``modules`` model (N x the module) is the one whose local measurements add up to the
 rigid body exactly; on a composite plant the team is then stable without any robot knowing its
-position. ``follower_structure_model`` builds either.
+position. ``follower_structure_model`` builds each model of ``roboat_follower.variant.MODELS``.
 """
 
 from __future__ import annotations
@@ -78,29 +78,29 @@ from roboat_model.params import ModuleParams
 from roboat_model.structure import moment_corrected_model, paper_structure_model
 from roboat_model.vessel import Dof3Model, coriolis_matrix, damping_matrix, mass_matrix, module_model
 
-FOLLOWER_MODELS = ("paper", "modules")
+from roboat_follower.variant import MODELS
 
-
-def follower_structure_model(module: ModuleParams, dims: StructureDims, kind: str = "paper",
-                             alpha: float = 1.0, moment_correction: bool = False) -> Dof3Model:
+def follower_structure_model(module: ModuleParams, dims: StructureDims, model: str = "paper_corrected",
+                             alpha: float = 1.0) -> Dof3Model:
     """The M_g, C_g, D_g a follower believes: from Assumption 1 only, times ``alpha``.
 
-    * ``paper``: ``paper_structure_model`` (eqs. Nmassmatrix, NCoriolis, Ndrag); with
-      ``moment_correction`` its yaw row less the moment of the followers' own answers to a rotation
-      (``roboat_model.structure.moment_corrected_model``), which makes the team's yaw stable.
+    * ``paper_verbatim``: ``paper_structure_model`` (eqs. Nmassmatrix, NCoriolis, Ndrag);
+    * ``paper_corrected``: the same with its yaw row less the moment of the followers' own answers
+      to a rotation (``roboat_model.structure.moment_corrected_model``), which makes the team's yaw
+      stable;
     * ``modules``: N x the module model. With local measurements nu_i = H_i nu this is the exact
       rigid-body sum: (1/N) sum_i H_i^T (N M_1 H_i nu_dot + N D_1 H_i nu) = M nu_dot + D nu of
       ``composite_structure_model``, whatever the layout, so the followers need no position.
     """
-    if kind == "paper":
-        model = paper_structure_model(module, dims)
-        if moment_correction:
-            model = moment_corrected_model(model, module, dims)
-    elif kind == "modules":
-        model = module_model(module).scaled(float(dims.robots))
+    if model in ("paper_corrected", "paper_verbatim"):
+        built = paper_structure_model(module, dims)
+        if model == "paper_corrected":
+            built = moment_corrected_model(built, module, dims)
+    elif model == "modules":
+        built = module_model(module).scaled(float(dims.robots))
     else:
-        raise ValueError(f"unknown structure model {kind!r} (use one of {', '.join(FOLLOWER_MODELS)})")
-    return model if alpha == 1.0 else model.scaled(alpha)
+        raise ValueError(f"unknown follower model {model!r} (use one of {', '.join(MODELS)})")
+    return built if alpha == 1.0 else built.scaled(alpha)
 
 
 def structure_wrench_estimate(model: Dof3Model, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
@@ -139,9 +139,9 @@ class ConsensusLaw:
 
     model: Dof3Model  # M_g, C_g, D_g (already scaled by model_scale)
     robots: int  # N
-    law: str  # "paper" | "discrete"
+    law: str  # "paper" | "fixed_gain"
     period_s: float  # T
-    convergence_gain: float  # g for law "discrete"
+    share_gain: float  # g for law "fixed_gain"
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
@@ -152,7 +152,7 @@ class ConsensusLaw:
 
     def gain(self, dt_s: float | None = None) -> float:
         return share_gain(self.law, self.robots, self.period_s if dt_s is None else dt_s,
-                          self.period_s, self.convergence_gain)
+                          self.period_s, self.share_gain)
 
     def sum_estimate(self, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
         """S_i (same as :func:`structure_wrench_estimate`, with the matrices cached)."""

@@ -47,9 +47,9 @@ class Command:
 class FollowerController:
     def __init__(self, config: FollowerConfig, module: ModuleParams) -> None:
         self.config = config
-        model = follower_structure_model(module, config.dims, config.structure_model, config.model_scale,
-                                         config.moment_correction)
-        self.law = ConsensusLaw(model, config.robots, config.law, config.period_s, config.convergence_gain)
+        variant = config.variant
+        model = follower_structure_model(module, config.dims, variant.model, variant.model_scale)
+        self.law = ConsensusLaw(model, config.robots, variant.law, config.period_s, variant.share_gain)
         self.allocator = ThrustAllocator(module, config.allocation_priority)
         self.state = np.zeros(3)  # d_i: the achieved wrench of the last command
         self.last_stamp_ns: int | None = None
@@ -74,9 +74,9 @@ class FollowerController:
         reason = self._invalid_reason(nu_i, nu_dot_i, stale)
         if reason:
             return self._decay(stamp_ns, dt, reason)
-        if self.config.baseline == "passive":
+        if self.config.variant.baseline == "passive":
             return self._apply(stamp_ns, np.zeros(3), "passive")
-        if self.config.baseline == "oracle":
+        if self.config.variant.baseline == "oracle":
             if oracle_wrench is None or not np.isfinite(oracle_wrench).all():
                 return self._decay(stamp_ns, dt, "no leader wrench")
             return self._apply(stamp_ns, np.asarray(oracle_wrench, dtype=float), "oracle")

@@ -19,14 +19,15 @@ from rclpy.clock import Clock, ClockType
 from roboat_model.params import load_module_params
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.ros.convert import thrust_command_msg, wrench_msg
+from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
 
 from roboat_follower.controller import Command, FollowerController
 from roboat_follower.follower_config import PARAM_SPECS, follower_config
-from roboat_follower.health import estimate_concern, law_concern
+from roboat_follower.health import estimate_status, law_status
 from roboat_follower.ros.messages import (
-    Reading, accel_rate, diagnostic_array, odom_velocity, status, wrench_value,
+    Reading, accel_rate, odom_velocity, wrench_value,
 )
 from roboat_follower.stamp_sync import Match, StampMatcher
 
@@ -38,7 +39,7 @@ class FollowerNode(ContractNode):
         super().__init__("follower", namespace=namespace, **kwargs)
         self.config = follower_config(self.declare_specs(PARAM_SPECS))
         self.controller = FollowerController(self.config, load_module_params(self.config.module_params_file or None))
-        oracle = self.config.baseline == "oracle"
+        oracle = self.config.variant.baseline == "oracle"
         keys = ESTIMATE_KEYS + (("oracle",) if oracle else ())
         self.matcher = StampMatcher(keys, required=ESTIMATE_KEYS, grace_s=self.config.oracle_grace_s)
         self.rejects = RejectCounter()
@@ -97,18 +98,18 @@ class FollowerNode(ContractNode):
     def _publish_diagnostics(self) -> None:
         now = self._now_ns()
         age = None if self.last_valid_ns is None else (now - self.last_valid_ns) * 1e-9
-        concerns = [
-            law_concern(self.controller),
-            estimate_concern(self.controller, age, self.rejects.counts, self.matcher.counts, self.last_reject),
+        statuses = [
+            law_status(self.controller),
+            estimate_status(self.controller, age, self.rejects.counts, self.matcher.counts, self.last_reject),
         ]
-        name, hw = self.get_fully_qualified_name(), self.get_namespace().strip("/")
-        statuses = [status(f"{name}: {c.name}", hw, c.level, c.message, c.values) for c in concerns]
-        self._diagnostics_pub.publish(diagnostic_array(now, statuses))
+        self._diagnostics_pub.publish(diagnostic_array(
+            statuses, self.get_fully_qualified_name(), self.get_namespace().strip("/"), now,
+        ))
 
     # -- helpers --------------------------------------------------------------------------------
     def _oracle_for(self, match: Match) -> Any:
         """The leader's wrench of this stamp; if it was lost, the newest one if not too old."""
-        if match.complete or self.config.baseline != "oracle":
+        if match.complete or self.config.variant.baseline != "oracle":
             return match.values.get("oracle")
         held_ns, value = self.oracle_held
         return value if match.stamp_ns - held_ns <= self.config.estimate_timeout_s * 1e9 else None
@@ -128,13 +129,14 @@ class FollowerNode(ContractNode):
 
     def _announce(self) -> None:
         cfg, log = self.config, self.get_logger()
-        if cfg.baseline != "none":
-            log.warning(f"baseline '{cfg.baseline}': an experiment baseline outside the communication-free system")
+        variant = cfg.variant
+        if variant.baseline != "none":
+            log.warning(f"baseline '{variant.baseline}': an experiment baseline outside the communication-free system")
         if not cfg.model_stable:
-            log.warning(f"model_scale {cfg.model_scale:g} >= N/(N-1) = {cfg.robots / (cfg.robots - 1):.4g}: "
+            log.warning(f"model_scale {variant.model_scale:g} >= N/(N-1) = {cfg.robots / (cfg.robots - 1):.4g}: "
                         "the consensus law diverges (sensitivity study?)")
-        log.info(f"{cfg.law} law, N = {cfg.robots}, convergence {self.controller.law.convergence_time_s():.1f} s "
-                 f"(5 %, ideal estimate)")
+        log.info(f"{variant.law} law, {variant.model} model, N = {cfg.robots}, convergence "
+                 f"{self.controller.law.convergence_time_s():.1f} s (5 %, exact estimate)")
 
 
 def main() -> None:

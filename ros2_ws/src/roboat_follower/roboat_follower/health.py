@@ -1,34 +1,28 @@
-"""What the follower reports on /diagnostics, one entry per concern (pure: the node only wraps it)."""
+"""What the follower reports on /diagnostics, one status per concern, law and estimate (pure: the
+node only publishes it)."""
 
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
 
 from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import common_pole
 from roboat_follower.controller import FollowerController
+from roboat_runtime.diagnostics import ERROR, OK, WARN, Status
 
 
-@dataclass(frozen=True)
-class Concern:
-    name: str  # "law" | "estimate"
-    level: str  # "ok" | "warn" | "error"
-    message: str
-    values: dict[str, object]
-
-
-def law_concern(controller: FollowerController) -> Concern:
+def law_status(controller: FollowerController) -> Status:
     cfg = controller.config
+    variant = cfg.variant
     g = controller.law.gain()
     values: dict[str, object] = {
-        "law": cfg.law,
-        "structure_model": cfg.structure_model,
-        "baseline": cfg.baseline,
+        "law": variant.law,
+        "model": variant.model,
+        "baseline": variant.baseline,
         "robots": cfg.robots,
-        "model_scale": cfg.model_scale,
+        "model_scale": variant.model_scale,
         "share_gain": g,
-        "common_pole": common_pole(g, cfg.robots, cfg.model_scale),
+        "common_pole": common_pole(g, cfg.robots, variant.model_scale),
         "convergence_time_s": convergence_periods(g, cfg.robots) * cfg.period_s,
         "wrench_x_n": float(controller.state[0]),
         "wrench_y_n": float(controller.state[1]),
@@ -36,15 +30,17 @@ def law_concern(controller: FollowerController) -> Concern:
         "saturated_count": controller.counts["saturated"],
     }
     values.update({f"{mode}_count": controller.counts[mode] for mode in ("law", "decay", "oracle", "passive")})
-    if cfg.baseline != "none":
-        return Concern("law", "warn", f"baseline {cfg.baseline}: outside the communication-free system", values)
+    if variant.baseline != "none":
+        return Status.from_values("law", WARN, f"baseline {variant.baseline}: outside the communication-free system",
+                                  values)
     if not cfg.model_stable:
-        return Concern("law", "warn", f"model_scale {cfg.model_scale:g} >= N/(N-1): the law diverges", values)
-    return Concern("law", "ok", f"{cfg.law} law, N = {cfg.robots}", values)
+        return Status.from_values("law", WARN, f"model_scale {variant.model_scale:g} >= N/(N-1): the law diverges",
+                                  values)
+    return Status.from_values("law", OK, f"{variant.law} law, {variant.model} model, N = {cfg.robots}", values)
 
 
-def estimate_concern(controller: FollowerController, age_s: float | None, rejected: Counter[str],
-                     matcher_counts: Counter[str], last_reason: str) -> Concern:
+def estimate_status(controller: FollowerController, age_s: float | None, rejected: Counter[str],
+                    matcher_counts: Counter[str], last_reason: str) -> Status:
     values: dict[str, object] = {
         "age_s": float("nan") if age_s is None else age_s,
         "timeout_s": controller.config.estimate_timeout_s,
@@ -56,9 +52,9 @@ def estimate_concern(controller: FollowerController, age_s: float | None, reject
     }
     values.update({f"rejected_{source}_count": n for source, n in sorted(rejected.items())})
     if age_s is None:
-        return Concern("estimate", "warn", "no estimate yet", values)
+        return Status.from_values("estimate", WARN, "no estimate yet", values)
     if age_s > controller.config.estimate_timeout_s:
-        return Concern("estimate", "error", "estimate stale: decaying to zero", values)
+        return Status.from_values("estimate", ERROR, "estimate stale: decaying to zero", values)
     if controller.last_mode == "decay":
-        return Concern("estimate", "error", f"decaying to zero: {controller.last_reason}", values)
-    return Concern("estimate", "ok", "ok", values)
+        return Status.from_values("estimate", ERROR, f"decaying to zero: {controller.last_reason}", values)
+    return Status.from_values("estimate", OK, "ok", values)

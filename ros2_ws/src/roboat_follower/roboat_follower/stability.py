@@ -54,12 +54,11 @@ def closed_loop_map(
     module: ModuleParams,
     layout: Layout,
     plant_model: str = "paper",
-    follower_model: str = "paper",
+    follower_model: str = "paper_verbatim",
     law: str = "paper",
-    convergence_gain: float = 1.0,
+    share_gain_per_period: float = 1.0,
     alpha: float = 1.0,
     period_s: float = 0.1,
-    moment_correction: bool = False,
     layout_moments: bool = False,
 ) -> np.ndarray:
     """The linear one-period map x[k] -> x[k+1] described in the module docstring.
@@ -69,8 +68,8 @@ def closed_loop_map(
     dims = layout.dims(module)
     if layout_moments:
         dims = replace(dims, second_moments_m2=layout.second_moments(module))
-    follower = follower_structure_model(module, dims, follower_model, alpha, moment_correction)
-    g = share_gain(law, n, period_s, period_s, convergence_gain)
+    follower = follower_structure_model(module, dims, follower_model, alpha)
+    g = share_gain(law, n, period_s, period_s, share_gain_per_period)
     m_p, d_p = mass_matrix(plant), damping_matrix(plant)
     m_inv = np.linalg.inv(m_p)
     decay = np.exp(-np.diag(d_p) / np.diag(m_p) * period_s)

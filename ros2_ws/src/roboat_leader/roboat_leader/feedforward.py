@@ -16,20 +16,21 @@ the leader's offset r_1, its moment r_1 x F_1 included) for the leader alone. d_
 the four thrusters with the shared allocator (``roboat_model.allocation``). A share beyond the thrusters' reach is scaled into
 reach and flagged: the reference is then faster than the team can follow.
 
-With the followers' lag (:class:`FollowerLag`: team model "consensus", the leader's
-``feedforward_follower_lag``) the share is the one that makes the total tau_r while the followers'
-common wrench d_F lags as the NMPC predicts it, from its value when the reference is set (rest
-at a run's start; the leader's running estimate of it for a reference that replaces another):
+With the followers' consensus lag (:class:`FollowerLag`, team model
+``roboat_leader.team_model.LaggedFollowers``) the share is the one that makes the total tau_r
+while the followers' common wrench d_F lags as the NMPC predicts it, from its value when the
+reference is set (rest at a run's start; the leader's running estimate of it for a reference
+that replaces another):
 
     H_1^T d_1[k] + F d_F[k] = tau_r[k],    d_F[k+1] = lambda d_F[k] + b_F B f[k]
 
-(F = ``ocp.followers_wrench_map``; lambda, b_F the common mode of ``roboat_model.consensus_mode``;
-B f the wrench the allocated thrusts achieve, d_1 where it is within reach). While the wrench the
+(F = ``team_model.followers_wrench_map``; lambda, b_F the common mode of
+``roboat_model.consensus_mode``; B f the wrench the allocated thrusts achieve, d_1 where it is
+within reach). While the wrench the
 reference needs rises the followers lag behind it and the leader's share is larger than
-A^-1 tau_r; while it falls, smaller; it settles to A^-1 tau_r. The steady share instead asks the
-leader, in every ramp, for less than the reference then needs, and the cost trades tracking
-against that thrust. The NMPC's optional moment state is not in this recursion (its default,
-``follower_moment_lag_s`` 0, has none).
+A^-1 tau_r; while it falls, smaller; it settles to A^-1 tau_r. The steady share would ask the
+leader, in every ramp, for less than the reference then needs, and the cost would trade tracking
+against that thrust (docs/design.md). Without lagging followers the share is the steady one.
 """
 
 from __future__ import annotations

@@ -3,24 +3,29 @@
 Weights follow the paper (section "Leader's Controller"): per-robot Q_m, R_m, Q_Nm, scaled with the
 team size as Q = N Q_m, R = R_m, Q_N = N Q_Nm, so one set of values serves any N. YAML and ROS
 parameters cannot hold matrices, so the (diagonal) weights are lists: ``q_m_diag`` etc.
+
+What the NMPC assumes of the followers is not a setting of its own: the leader reads the followers'
+variant (``followers.*``, the followers' own values, which the team plan copies) and derives its
+team model (``roboat_leader.team_model``) and its structure model from it
+(``roboat_leader.leader_core.prediction_model``).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
 
-from roboat_model.consensus_mode import LAWS, alpha_limit, common_input_gain, common_pole, share_gain, steady_fraction
+from roboat_follower.variant import FollowerVariant, variant_from_values, variant_specs
+from roboat_leader.team_model import TeamModel, team_model_for
+from roboat_model.consensus_mode import alpha_limit
 from roboat_model.errors import ConfigError
 from roboat_model.layout import SECOND_MOMENTS_DOC, StructureDims, second_moments_param
 from roboat_runtime.paramspec import ParamSpec, resolve
-from roboat_model.structure import STRUCTURE_MODELS
 
 OWNER = "leader"
-TEAM_MODELS = ("team", "consensus", "leader_only")
+FOLLOWERS_PREFIX = "followers."  # the leader's copy of the followers' variant
 SOLVERS = ("sqp", "sqp_exact", "fatrop", "ipopt")
 QP_SOLVERS = ("hpipm", "qrqp")
 REFERENCE_SOURCES = ("file", "topic")
@@ -29,18 +34,20 @@ PAPER_Q_M = (20.0, 20.0, 20.0, 40.0, 40.0, 40.0)
 PAPER_R_M = (1.0, 1.0, 1.0, 1.0)
 
 PARAM_SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec("module_params_file", "", "module parameter YAML (empty = roboat_model's installed default)"),
+    ParamSpec("module_params_file", "", "module parameter YAML (empty = roboat_model's installed default)",
+              role="team"),
     ParamSpec("control_rate_hz", 10.0, "control rate: one solve per ekf/odom estimate; the horizon's step is "
-              "1/rate", "Hz", min=0.1, max=1000.0),
-    ParamSpec("robots", 3, "N, robots in the structure (paper Assumption 1)", min=1),
+              "1/rate", "Hz", min=0.1, max=1000.0, role="team"),
+    ParamSpec("robots", 3, "N, robots in the structure (paper Assumption 1)", min=1, role="team"),
     ParamSpec("structure_length_m", 2.7, "l*a, the structure's length along its x axis (Assumption 1)", "m",
-              min=1e-3),
+              min=1e-3, role="team"),
     ParamSpec("structure_width_m", 0.45, "w*b, the structure's width along its y axis (Assumption 1)", "m",
-              min=1e-3),
-    ParamSpec("structure_second_moments_m2", [], SECOND_MOMENTS_DOC, "m^2", item=float),
+              min=1e-3, role="team"),
+    ParamSpec("structure_second_moments_m2", [], SECOND_MOMENTS_DOC, "m^2", item=float, role="team"),
     ParamSpec("leader_offset_x_m", 0.0, "r_1.x: leader module centre minus the structure's centre of mass, "
-              "body x (the orchestrator sets it from the layout)", "m"),
-    ParamSpec("leader_offset_y_m", 0.0, "r_1.y: the same along body y", "m"),
+              "body x (from the layout: the only robot told its position)", "m", role="derived"),
+    ParamSpec("leader_offset_y_m", 0.0, "r_1.y: the same along body y", "m", role="derived"),
+    *variant_specs(FOLLOWERS_PREFIX, role="derived"),
     ParamSpec("horizon_s", 4.0, "prediction horizon (a whole number of control periods)", "s", min=1e-3),
     ParamSpec("q_m_diag", list(PAPER_Q_M), "Q_m, per-robot stage weights on e = q - q_r for x, y, psi, u, v, r "
               "(Q = N Q_m)", "1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2", item=float),
@@ -48,57 +55,35 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "f - f_ref with the feed-forward)", "1/N^2", item=float),
     ParamSpec("q_nm_diag", list(PAPER_Q_M), "Q_Nm, per-robot terminal weights (Q_N = N Q_Nm)",
               "as q_m_diag", item=float),
-    ParamSpec("structure_model", "paper", "the structure dynamics the NMPC predicts with: paper (eqs. "
-              "Nmassmatrix, NCoriolis, Ndrag) or composite (the rigid-body sum of the modules, from N and the second "
-              "moments); the orchestrator sets the plant's", choices=STRUCTURE_MODELS),
-    ParamSpec("team_model", "consensus", "what the followers add in the NMPC's model: team = every robot applies the "
-              "leader's wrench at once (N B f, what consensus converges to); consensus = B f plus N - 1 followers "
-              "whose wrench follows the leader's through the consensus law's discrete lag (follower_law); "
-              "leader_only = B f", choices=TEAM_MODELS),
-    ParamSpec("follower_law", "paper", "team_model consensus: the followers' law (their 'law' parameter): paper "
-              "= share gain g = 1 - exp(-N T), discrete = follower_convergence_gain", choices=LAWS),
-    ParamSpec("follower_convergence_gain", 1.0, "team_model consensus with follower_law discrete: the followers' "
-              "convergence_gain g", min=1e-6, max=1.0),
-    ParamSpec("follower_model_scale", 1.0, "team_model consensus: the followers' model_scale alpha (their model "
-              "is alpha x the structure's): it sets their common mode's pole and steady share alpha / (N - alpha "
-              "(N - 1))", min=1e-6),
-    ParamSpec("follower_moment_correction", True, "team_model consensus: the followers correct their yaw row for "
-              "the moment of their answers to a rotation (their 'moment_correction'); the NMPC's model then "
-              "has the team's corrected yaw dynamics (roboat_model.structure.moment_corrected_model)"),
-    ParamSpec("follower_moment_lag_s", 0.0, "team_model consensus with follower_moment_correction: 0 = the "
-              "followers' answers to a rotation act at once (the corrected yaw model); > 0 = they reach the NMPC's "
-              "model as a yaw-moment state lagging by this time constant, over the structure's whole yaw inertia "
-              "(0.6 s tracks the 3-module structures best; canal65 worse: roboat_leader README)",
-              "s", min=0.0),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
-              "reference's steady wrench M_g nu_dot_r + C_g nu_r + D_g nu_r, allocated (removes the steady offset)"),
-    ParamSpec("feedforward_follower_lag", True, "thrust_feedforward with team_model consensus: f_ref is the "
-              "leader's share while the modelled followers lag (larger in a ramp, as the team then needs), not "
-              "the steady share (roboat_leader.feedforward)"),
+              "reference's wrench M_g nu_dot_r + C_g nu_r + D_g nu_r while the modelled followers lag, "
+              "allocated (removes the steady offset); false = the paper's cost", advanced=True),
     ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; "
               "it leaves out the dynamics' curvature), sqp_exact = the same with the exact Hessian, fatrop, ipopt",
-              choices=SOLVERS),
+              choices=SOLVERS, advanced=True),
     ParamSpec("qp_solver", "hpipm", "QP solver of sqp / sqp_exact: hpipm (Riccati, exploits the stage "
-              "structure) or qrqp (sparse active set)", choices=QP_SOLVERS),
-    ParamSpec("max_iter", 20, "solver iterations per solve; reaching it is a limited solve (falls back)", min=1),
+              "structure) or qrqp (sparse active set)", choices=QP_SOLVERS, advanced=True),
+    ParamSpec("max_iter", 20, "solver iterations per solve; reaching it is a limited solve (falls back)", min=1,
+              advanced=True),
     ParamSpec("tol_primal", 1e-6, "largest dynamics gap accepted (sqp*, fatrop: tol_pr; ipopt: constr_viol_tol)",
-              "m, rad, m/s, rad/s", min=1e-12),
+              "m, rad, m/s, rad/s", min=1e-12, advanced=True),
     ParamSpec("tol_dual", 1e-2, "stationarity tolerance, on the objective divided by N (sqp*: tol_du; fatrop, "
-              "ipopt: tol)", min=1e-12),
-    ParamSpec("rk4_substeps", 1, "RK4 steps per control period in the prediction model", min=1, max=20),
+              "ipopt: tol)", min=1e-12, advanced=True),
+    ParamSpec("rk4_substeps", 1, "RK4 steps per control period in the prediction model", min=1, max=20,
+              advanced=True),
     ParamSpec("max_fallback_steps", 10, "control periods the shifted previous plan may stand in for failed "
               "solves before the safe hold (zero thrust)", min=0),
     ParamSpec("estimate_timeout_s", 0.5, "an ekf/odom estimate whose stamp differs from the node clock by more "
               "than this makes the leader hold (zero thrust)", "s", min=1e-3),
     ParamSpec("reference_source", "file", "file = reference_file (then published latched on /r1/reference so it "
-              "is recorded); topic = subscribe /r1/reference", choices=REFERENCE_SOURCES),
-    ParamSpec("reference_file", "", "reference CSV t,x,y,psi,u,v,r of the centre of mass (reference_source file)"),
+              "is recorded); topic = subscribe /r1/reference (a planner publishes it)", choices=REFERENCE_SOURCES),
+    ParamSpec("reference_file", "", "reference CSV t,x,y,psi,u,v,r of the centre of mass (reference_source file; "
+              "the run's reference.csv)", role="derived"),
     ParamSpec("reference_start_s", 0.0, "ROS time of the file reference's t = 0 (topic mode: the message's "
-              "header.stamp); negative = the stamp of the first estimate (real-time runs, wall-clock stamps)", "s"),
-    ParamSpec("publish_oracle_wrench", False, "baseline only: also publish the wrench on /baseline/leader_wrench "
-              "(outside the communication-free system)"),
+              "header.stamp); negative = the stamp of the first estimate (real-time runs, wall-clock stamps)", "s",
+              role="derived"),
     ParamSpec("path_every_n", 5, "publish nmpc/path every n-th control period (the path is 41 poses: "
-              "building and sending it each period costs more than the solve)", min=1, max=1000),
+              "building and sending it each period costs more than the solve)", min=1, max=1000, advanced=True),
     ParamSpec("diagnostics_rate_hz", 1.0, "rate of the diagnostics (node clock)", "Hz", min=0.01, max=100.0),
 )
 
@@ -115,19 +100,12 @@ class LeaderConfig:
     structure_second_moments_m2: tuple[float, float] | None
     leader_offset_x_m: float
     leader_offset_y_m: float
+    followers: FollowerVariant
     horizon_s: float
     q_m_diag: tuple[float, ...]
     r_m_diag: tuple[float, ...]
     q_nm_diag: tuple[float, ...]
-    structure_model: str
-    team_model: str
-    follower_law: str
-    follower_convergence_gain: float
-    follower_model_scale: float
-    follower_moment_correction: bool
-    follower_moment_lag_s: float
     thrust_feedforward: bool
-    feedforward_follower_lag: bool
     solver: str
     qp_solver: str
     max_iter: int
@@ -139,7 +117,6 @@ class LeaderConfig:
     reference_source: str
     reference_file: str
     reference_start_s: float
-    publish_oracle_wrench: bool
     path_every_n: int
     diagnostics_rate_hz: float
 
@@ -165,34 +142,14 @@ class LeaderConfig:
         return np.array([self.leader_offset_x_m, self.leader_offset_y_m])
 
     @property
-    def follower_share_gain(self) -> float:
-        """g of the followers' share update d_i += g (S_i / N - d_i), S_i the wrench of the period just ended."""
-        return share_gain(self.follower_law, self.robots, self.period_s, self.period_s,
-                          self.follower_convergence_gain)
+    def team(self) -> TeamModel:
+        """What the NMPC assumes the followers add, from their variant."""
+        return team_model_for(self.followers, self.robots, self.period_s)
 
     @property
-    def follower_pole(self) -> float:
-        """lambda of the followers' common mode d_F[k+1] = lambda d_F[k] + b_F B f[k]. Their model is
-        alpha x the structure's (``follower_model_scale``), so S = alpha (B f + (N - 1) d_F) and
-        lambda = 1 - g beta / N with beta = N - alpha (N - 1) (= 1 - g / N at alpha = 1)."""
-        return common_pole(self.follower_share_gain, self.robots, self.follower_model_scale)
-
-    @property
-    def follower_input_gain(self) -> float:
-        """b_F = g alpha / N: the followers' steady wrench is b_F / (1 - lambda) = alpha / beta of the
-        leader's (1 at alpha = 1)."""
-        return common_input_gain(self.follower_share_gain, self.robots, self.follower_model_scale)
-
-    @property
-    def follower_moment_pole(self) -> float:
-        """a = exp(-T / follower_moment_lag_s) of the NMPC's moment state (0 without one)."""
-        lag = self.follower_moment_lag_s
-        return math.exp(-self.period_s / lag) if lag > 0 else 0.0
-
-    @property
-    def follower_steady_fraction(self) -> float:
-        """alpha / beta: the followers' steady wrench over the leader's."""
-        return steady_fraction(self.robots, self.follower_model_scale)
+    def publishes_oracle_wrench(self) -> bool:
+        """Followers on the oracle baseline wait for the leader's wrench on /baseline/leader_wrench."""
+        return self.followers.baseline == "oracle"
 
 def _weights(values: Mapping[str, Any], name: str, size: int, positive: bool) -> tuple[float, ...]:
     items = values[name]
@@ -224,11 +181,11 @@ def leader_config(values: Mapping[str, Any]) -> LeaderConfig:
     if abs(v["leader_offset_y_m"]) > v["structure_width_m"] / 2.0:
         raise ConfigError(f"{OWNER}.leader_offset_y_m", f"|{v['leader_offset_y_m']:g}| m lies outside the structure "
                           f"(structure_width_m = {v['structure_width_m']:g} m)")
-    n, alpha = v["robots"], v["follower_model_scale"]
-    if v["team_model"] == "consensus" and n > 1 and alpha >= alpha_limit(n):
-        raise ConfigError(f"{OWNER}.follower_model_scale", f"followers with model_scale {alpha:g} >= N/(N-1) = "
-                          f"{alpha_limit(n):.4g} diverge: no steady team to predict (set leader.follower_model_scale "
-                          f"below it, or team_model team / leader_only, to run such followers anyway)")
+    v["followers"] = variant_from_values(v, FOLLOWERS_PREFIX)
+    n, alpha = v["robots"], v["followers"].model_scale
+    if v["followers"].baseline == "none" and n > 1 and alpha >= alpha_limit(n):
+        raise ConfigError(f"{OWNER}.{FOLLOWERS_PREFIX}model_scale", f"followers with model_scale {alpha:g} >= "
+                          f"N/(N-1) = {alpha_limit(n):.4g} diverge: no steady team to predict")
     if v["reference_source"] == "file" and not v["reference_file"]:
         raise ConfigError(f"{OWNER}.reference_file", "required when reference_source is file")
-    return LeaderConfig(**v)
+    return LeaderConfig(**{k: v[k] for k in LeaderConfig.__dataclass_fields__})

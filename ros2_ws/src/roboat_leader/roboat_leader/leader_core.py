@@ -15,11 +15,10 @@ is further than ``estimate_timeout_s`` from the node clock, no reference yet. Th
 failures fall back as described in ``roboat_leader.nmpc``. Every command is finite and within the
 thrust limits.
 
-Team model "consensus": the NMPC predicts the followers' common wrench d_F too (``roboat_leader.ocp``).
-The leader observes it without communication by running the followers' law (common mode) on its
-own commands: d_F <- lambda d_F + (1 - lambda) B f, from rest when the leader starts. With the
-moment state (``follower_moment_lag_s`` > 0) it runs that state's recursions on its estimated yaw
-rate too (``_observe_rotation``).
+Team model: what the followers add, derived from their variant (``roboat_leader.team_model``). With
+their consensus lag the NMPC predicts the followers' common wrench d_F too (``roboat_leader.ocp``);
+the leader observes it without communication by running the followers' law (common mode) on its
+own commands: d_F <- lambda d_F + b_F B f, from rest when the leader starts.
 """
 
 from __future__ import annotations
@@ -32,12 +31,13 @@ import numpy as np
 from roboat_leader.feedforward import FeedForwardTable, FollowerLag
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.nmpc import HOLD, Nmpc, NmpcResult
-from roboat_leader.ocp import OcpSpec, followers_wrench_map, offset_wrench_map
+from roboat_leader.ocp import OcpSpec, SolverSpec
 from roboat_leader.reference_window import ReferenceWindow
+from roboat_leader.team_model import LaggedFollowers, followers_wrench_map, offset_wrench_map, steady_team_map
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
 from roboat_model.params import ModuleParams
-from roboat_model.structure import moment_corrected_model, rotation_answer_gains, structure_model_from_dims
+from roboat_model.structure import moment_corrected_model, structure_model_from_dims
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
 
@@ -65,43 +65,41 @@ class LeaderStats:
     last_age_s: float = float("nan")
 
 
+def prediction_model(cfg: LeaderConfig, module: ModuleParams) -> Dof3Model:
+    """The structure model the NMPC predicts with: the one the followers' law reproduces
+    (``FollowerVariant.structure_model``), with the yaw dynamics of a team whose lagging followers
+    sense omega x r_i and correct for its moment when their model does."""
+    model = structure_model_from_dims(cfg.followers.structure_model, module, cfg.dims)
+    if isinstance(cfg.team, LaggedFollowers) and cfg.followers.corrects_yaw:
+        model = moment_corrected_model(model, module, cfg.dims)
+    return model
+
+
 class LeaderController:
     def __init__(self, cfg: LeaderConfig, module: ModuleParams) -> None:
         self.cfg = cfg
         self.module = module
-        dims = cfg.dims
-        self.model: Dof3Model = structure_model_from_dims(cfg.structure_model, module, dims)
-        corrected = cfg.team_model == "consensus" and cfg.follower_moment_correction
-        moment_state = corrected and cfg.follower_moment_lag_s > 0
-        gains = rotation_answer_gains(self.model, module, dims)
-        if corrected and not moment_state:
-            # the yaw dynamics of a team whose followers sense omega x r_i and correct for its moment
-            self.model = moment_corrected_model(self.model, module, dims)
+        self.model: Dof3Model = prediction_model(cfg, module)
+        self.team = cfg.team
         self.B = thrust_matrix(module)
         self.allocator = ThrustAllocator(module)
         n = cfg.robots
         spec = OcpSpec(
             steps=cfg.horizon_steps, dt=cfg.period_s,
             q_diag=tuple(n * q for q in cfg.q_m_diag), r_diag=cfg.r_m_diag,
-            qn_diag=tuple(n * q for q in cfg.q_nm_diag), robots=n, share=n if cfg.team_model == "team" else 1,
-            thrust_max_n=module.thrust_max_n, solver=cfg.solver, qpsol=cfg.qp_solver, max_iter=cfg.max_iter,
-            tol_primal=cfg.tol_primal, tol_dual=cfg.tol_dual, rk4_substeps=cfg.rk4_substeps,
-            followers=n - 1 if cfg.team_model == "consensus" else 0, follower_pole=cfg.follower_pole,
-            follower_input_gain=cfg.follower_input_gain,
-            moment_state=moment_state, moment_gains=gains, moment_answer_scale=cfg.follower_model_scale,
-            moment_pole=cfg.follower_moment_pole if moment_state else 0.0,
-            leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
+            qn_diag=tuple(n * q for q in cfg.q_nm_diag), robots=n, thrust_max_n=module.thrust_max_n,
+            team=self.team, leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
+            solver=SolverSpec(cfg.solver, cfg.qp_solver, cfg.max_iter, cfg.tol_primal, cfg.tol_dual),
+            rk4_substeps=cfg.rk4_substeps,
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
         self.reference: ReferenceWindow | None = None
         self.stats = LeaderStats()
         self._last_stamp_ns: int | None = None
         self._psi_prev: float | None = None
-        # team model "consensus": the followers' common wrench d_F, observed without communication
-        # by running their law's common mode on the leader's own commands (from rest at start).
+        # with the followers' consensus lag: their common wrench d_F, observed without
+        # communication by running their law's common mode on the leader's own commands
         self.follower_wrench = np.zeros(3)
-        self.follower_moment = 0.0  # m, with the moment state: the followers' answers to a rotation
-        self._r_prev: float | None = None
 
     # -- reference -----------------------------------------------------------------------------
     def set_reference(self, traj: Trajectory, start_s: float) -> None:
@@ -114,23 +112,16 @@ class LeaderController:
 
     def steady_team_map(self) -> np.ndarray:
         """A: the structure's steady wrench per leader wrench d_1, for the team the NMPC assumes."""
-        h1 = offset_wrench_map(tuple(self.cfg.leader_offset))  # the leader's own, at r_1
-        if self.cfg.team_model == "leader_only":
-            return h1
-        if self.cfg.team_model == "team":
-            return self.cfg.robots * np.eye(3)  # equal wrenches everywhere: the moments cancel
-        # consensus: the followers settle at alpha / beta of the leader's wrench (1 at alpha = 1: N I)
-        followers = followers_wrench_map(tuple(self.cfg.leader_offset), self.cfg.robots - 1)
-        return h1 + self.cfg.follower_steady_fraction * followers
+        return steady_team_map(self.team, tuple(self.cfg.leader_offset))
 
     def feedforward_follower_lag(self) -> FollowerLag | None:
         """The modelled followers' lag for the feed-forward, from their modelled wrench now (None:
-        the steady share)."""
-        if self.cfg.team_model != "consensus" or not self.cfg.feedforward_follower_lag:
+        no lagging followers, the steady share)."""
+        if not isinstance(self.team, LaggedFollowers):
             return None
         offset = tuple(self.cfg.leader_offset)
-        return FollowerLag(self.cfg.follower_pole, self.cfg.follower_input_gain, offset_wrench_map(offset),
-                           followers_wrench_map(offset, self.cfg.robots - 1), self.follower_wrench.copy())
+        return FollowerLag(self.team.pole, self.team.input_gain, offset_wrench_map(offset),
+                           followers_wrench_map(offset, self.team.followers), self.follower_wrench.copy())
 
     # -- one period ----------------------------------------------------------------------------
     def is_new(self, stamp_ns: int) -> bool:
@@ -162,10 +153,7 @@ class LeaderController:
         q0 = self.structure_state(eta_1, nu_1)
         q0[2] = self._continuous_heading(float(q0[2]))
         window = self.reference.at(t_s, float(q0[2]))
-        self._observe_rotation(float(q0[5]))
-        x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.followers else q0
-        if self.nmpc.spec.models_moment:
-            x0 = np.r_[x0, self.follower_moment]
+        x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.lagged else q0
         result = self.nmpc.solve(x0, window.q_ref, window.f_ref)
         f = result.thrusts_n
         self._observe_followers(f)
@@ -181,7 +169,6 @@ class LeaderController:
         self.stats.holds[reason] += 1
         self.nmpc.reset()
         self._psi_prev = None
-        self._r_prev = None  # no yaw-rate difference across a hold
         zero = np.zeros(4)
         self._observe_followers(zero)
         return LeaderCommand(stamp_ns, zero, np.zeros(3), HOLD, reason, np.zeros((0, 3)), None, 0.0, 0.0)
@@ -194,21 +181,7 @@ class LeaderController:
         self._psi_prev = psi
         return psi
 
-    def _observe_rotation(self, r: float) -> None:
-        """m <- a m + (1 - a) alpha m_inst, m_inst = kappa_m r_dot + kappa_d r from the estimated
-        yaw rate, and d_F's yaw += b_F (m - m_inst): the recursions the NMPC predicts with."""
-        spec = self.nmpc.spec
-        if spec.models_moment:
-            r_dot = 0.0 if self._r_prev is None else (r - self._r_prev) / self.cfg.period_s
-            kappa_m, kappa_d = spec.moment_gains
-            a = spec.moment_pole
-            m_inst = kappa_m * r_dot + kappa_d * r
-            # the followers' torque rows read m - m_inst on top of the leader's wrench (ocp)
-            self.follower_wrench[2] += spec.follower_input_gain * (self.follower_moment - m_inst)
-            self.follower_moment = a * self.follower_moment + (1.0 - a) * spec.moment_answer_scale * m_inst
-        self._r_prev = r
-
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:
-        spec = self.nmpc.spec  # the recursion the NMPC predicts with (computed once, from the config)
-        self.follower_wrench = (spec.follower_pole * self.follower_wrench
-                                + spec.follower_input_gain * (self.B @ thrusts_n))
+        lagged = self.nmpc.spec.lagged  # the recursion the NMPC predicts with
+        if lagged is not None:
+            self.follower_wrench = lagged.pole * self.follower_wrench + lagged.input_gain * (self.B @ thrusts_n)

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -27,6 +26,7 @@ from roboat_model.params import load_module_params
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.run_stats import write_stats
 from roboat_runtime.ros.convert import stamp_to_ns
+from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
 from roboat_runtime.ros.trajectory_msg import trajectory_from_msg, trajectory_to_msg
@@ -46,7 +46,7 @@ class LeaderNode(ContractNode):
         self.pub_wrench = self.contract_publisher("wrench")
         self.pub_path = self.contract_publisher("nmpc_path")
         self.pub_diagnostics = self.contract_publisher("diagnostics")
-        self.pub_oracle = self.contract_publisher("oracle_wrench") if self.cfg.publish_oracle_wrench else None
+        self.pub_oracle = self.contract_publisher("oracle_wrench") if self.cfg.publishes_oracle_wrench else None
         self._file_reference = None
         if self.cfg.reference_source == "file":
             self._file_reference = load_csv(self.cfg.reference_file)
@@ -58,7 +58,7 @@ class LeaderNode(ContractNode):
         self.contract_subscription("ekf_odom", self.on_estimate)
         self.create_timer(1.0 / self.cfg.diagnostics_rate_hz, self.publish_diagnostics)
         self.get_logger().info(
-            f"leader: N = {self.cfg.robots}, {self.cfg.team_model} team model, solver {self.cfg.solver}, "
+            f"leader: N = {self.cfg.robots}, {self.core.team.kind} team model, solver {self.cfg.solver}, "
             f"H = {self.cfg.horizon_steps} x {self.cfg.period_s:g} s, reference from {self.cfg.reference_source}"
         )
 
@@ -106,11 +106,10 @@ class LeaderNode(ContractNode):
     def publish_diagnostics(self) -> None:
         recent, self._reported = self.solve_ms[self._reported:], len(self.solve_ms)
         statuses = leader_statuses(self.core, self.last, recent, dict(self.rejects.counts), self.cfg.reference_source)
-        array = DiagnosticArray()
-        array.header.stamp = self.get_clock().now().to_msg()
-        hardware_id = self.get_namespace().strip("/")
-        array.status = [msgs.diagnostic_status(s, self.get_fully_qualified_name(), hardware_id) for s in statuses]
-        self.pub_diagnostics.publish(array)
+        self.pub_diagnostics.publish(diagnostic_array(
+            statuses, self.get_fully_qualified_name(), self.get_namespace().strip("/"),
+            self.get_clock().now().nanoseconds,
+        ))
 
     def _reject(self, source: str, reason: str) -> None:
         line = self.rejects.reject(source, reason)

@@ -4,17 +4,12 @@ once into a CasADi NLP solver.
   state   q = [x, y, psi, u, v, r]  of the STRUCTURE'S centre of mass (eta, nu; Fossen)
   input   f = [f1, f2, f3, f4]      the leader's thruster forces, |f_i| <= f_max
   model   q_{k+1} = F(q_k, f_k)     RK4 (roboat_model.casadi_model.rk4_map) of eq. MPCdynamics:
-          kinematics (eq. kinematicequation) + the structure model M_g, C_g, D_g (eq. NRobotDynamics,
-          roboat_model.structure.paper_structure_model) driven by tau = share * B f
-          (share = N: every robot applies the leader's wrench, as consensus converges to; 1: the
-          leader alone). With modelled followers (team model "consensus") the state grows by their
-          common wrench d_F (3), held over each period like the followers hold theirs:
-              tau_k = B f_k + (N - 1) d_F,k,   d_F,k+1 = lambda d_F,k + (1 - lambda) B f_k
-          (the consensus law's discrete common mode; lambda from ``LeaderConfig.follower_pole``).
-          Optionally (``moment_state``, the leader's follower_moment_lag_s > 0) one more: the yaw
-          moment m of the followers' answers to a rotation, lagging m_inst = kappa_m r_dot + kappa_d r,
-              m_k+1 = a m_k + (1 - a) alpha m_inst,k+1,   tau_k += [0, 0, m_k],
-              d_F,k+1 += b_F [0, 0, m_k - m_inst,k+1]   (their yaw rows subtract m_inst at once)
+          kinematics (eq. kinematicequation) + the structure model M_g, C_g, D_g (eq. NRobotDynamics)
+          driven by the wrench of the team model (``roboat_leader.team_model``): tau = H_1^T B f
+          (the leader alone), N B f (followers applying the leader's wrench at once), or, with the
+          followers' consensus lag, the state grows by their common wrench d_F (3), held over each
+          period like the followers hold theirs:
+              tau_k = H_1^T B f_k + F d_F,k,   d_F,k+1 = lambda d_F,k + b_F B f_k
   cost    sum_{k<H} e_k' Q e_k + (f_k - f_ref_k)' R (f_k - f_ref_k) + e_H' Q_N e_H,
           e = q - q_r,  Q = N Q_m,  R = R_m,  Q_N = N Q_Nm   (eq. StageCostFunction; f_ref = 0 is
           the paper's cost, f_ref = the feed-forward removes the steady offset)
@@ -42,9 +37,21 @@ import numpy as np
 from roboat_model.casadi_model import rk4_map, structure_ode, thrust_ode
 from roboat_model.vessel import Dof3Model
 
+from roboat_leader.team_model import (
+    InstantFollowers, LaggedFollowers, LeaderAlone, TeamModel, followers_wrench_map, offset_wrench_map,
+)
+
 NQ, NU = 6, 4  # centre-of-mass state, thrusts
 NZ = 3  # modelled followers' common wrench d_F
-NM = 1  # modelled moment of the followers' answers to a rotation
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    name: str = "sqp"  # sqp | sqp_exact | fatrop | ipopt
+    qpsol: str = "hpipm"  # QP solver of the sqp solvers: hpipm | qrqp
+    max_iter: int = 20
+    tol_primal: float = 1e-6
+    tol_dual: float = 1e-2
 
 
 @dataclass(frozen=True)
@@ -55,38 +62,27 @@ class OcpSpec:
     r_diag: tuple[float, ...]  # R = R_m
     qn_diag: tuple[float, ...]  # Q_N = N Q_Nm
     robots: int  # N: the cost is divided by N for the solver
-    share: int  # copies of the leader's wrench driving the structure at once in the model
     thrust_max_n: float
-    solver: str = "sqp"
-    max_iter: int = 20
-    tol_primal: float = 1e-6
-    tol_dual: float = 1e-2
-    rk4_substeps: int = 1
-    followers: int = 0  # N - 1 modelled followers with a lag state (team model "consensus"), else 0
+    team: TeamModel = LeaderAlone()  # what the followers add in the prediction
     leader_offset: tuple[float, float] = (0.0, 0.0)  # r_1 [m]: where the leader's force acts
-    follower_pole: float = 0.0  # lambda of their common mode
-    follower_input_gain: float = 1.0  # b_F: d_F[k+1] = lambda d_F[k] + b_F B f[k]
-    qpsol: str = "hpipm"  # QP solver of the sqp solvers: hpipm | qrqp
-    # the followers' answers to a rotation as a lagged yaw moment m (a state; with followers only):
-    # m[k+1] = moment_pole m[k] + (1 - moment_pole) alpha (kappa_m r_dot + kappa_d r)
-    moment_state: bool = False
-    moment_pole: float = 0.0
-    moment_gains: tuple[float, float] = (0.0, 0.0)  # kappa_m [kg m^2], kappa_d [kg m^2/s]
-    moment_answer_scale: float = 1.0  # alpha: followers with alpha x the model answer alpha m_inst
+    solver: SolverSpec = SolverSpec()
+    rk4_substeps: int = 1
 
     @property
-    def models_moment(self) -> bool:
-        return bool(self.followers and self.moment_state)
+    def lagged(self) -> LaggedFollowers | None:
+        """The followers' common mode when the NMPC carries it as a state, else None."""
+        return self.team if isinstance(self.team, LaggedFollowers) else None
 
     @property
     def nx(self) -> int:
-        return NQ + (NZ if self.followers else 0) + (NM if self.models_moment else 0)
+        return NQ + (NZ if self.lagged else 0)
 
 
 def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, dict[str, Any]]:
     quiet = {"print_time": False}
-    if spec.solver in ("sqp", "sqp_exact"):
-        if spec.qpsol == "hpipm":
+    solver = spec.solver
+    if solver.name in ("sqp", "sqp_exact"):
+        if solver.qpsol == "hpipm":
             h, nx = spec.steps, spec.nx
             qp = {"qpsol": "hpipm", "qpsol_options": {
                 "N": h, "nx": [nx] * (h + 1), "nu": [NU] * h + [0], "ng": [0] * (h + 1), "error_on_fail": False,
@@ -96,9 +92,9 @@ def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, d
                                                      "error_on_fail": False}}
         opts = quiet | qp | {
             "print_header": False, "print_iteration": False, "print_status": False,
-            "max_iter": spec.max_iter, "tol_pr": spec.tol_primal, "tol_du": spec.tol_dual,
+            "max_iter": solver.max_iter, "tol_pr": solver.tol_primal, "tol_du": solver.tol_dual,
         }
-        if spec.solver == "sqp":
+        if solver.name == "sqp":
             # Gauss-Newton: the Hessian of the (quadratic) cost alone. Constant, positive definite
             # with R > 0, and it drops the dynamics' curvature, which a tracking problem barely needs.
             w, p = nlp["x"], nlp["p"]
@@ -109,19 +105,19 @@ def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, d
         else:
             opts["convexify_strategy"] = "regularize"
         return "sqpmethod", opts
-    if spec.solver == "fatrop":
+    if solver.name == "fatrop":
         return "fatrop", quiet | {
             "structure_detection": "auto", "equality": [True] * ng, "expand": True,
-            "fatrop": {"print_level": 0, "max_iter": spec.max_iter, "tol": spec.tol_dual, "mu_init": 1e-2},
+            "fatrop": {"print_level": 0, "max_iter": solver.max_iter, "tol": solver.tol_dual, "mu_init": 1e-2},
         }
-    if spec.solver == "ipopt":
+    if solver.name == "ipopt":
         return "ipopt", quiet | {
             "expand": True,
-            "ipopt": {"print_level": 0, "sb": "yes", "max_iter": spec.max_iter, "tol": spec.tol_dual,
-                      "constr_viol_tol": spec.tol_primal, "warm_start_init_point": "yes", "mu_init": 1e-3,
+            "ipopt": {"print_level": 0, "sb": "yes", "max_iter": solver.max_iter, "tol": solver.tol_dual,
+                      "constr_viol_tol": solver.tol_primal, "warm_start_init_point": "yes", "mu_init": 1e-3,
                       "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6},
         }
-    raise ValueError(f"unknown solver {spec.solver!r}")
+    raise ValueError(f"unknown solver {solver.name!r}")
 
 
 class Transcription:
@@ -152,7 +148,7 @@ class Transcription:
         g = ca.vertcat(*gaps)
         nlp = {"x": w, "f": cost, "g": g, "p": p}
         plugin, opts = _solver_options(spec, nlp, g.shape[0])
-        self.solver = ca.nlpsol(f"leader_nmpc_{spec.solver}", plugin, nlp, opts)
+        self.solver = ca.nlpsol(f"leader_nmpc_{spec.solver.name}", plugin, nlp, opts)
         self.nw, self.ng = w.shape[0], g.shape[0]
         bound = np.r_[np.full(nx, np.inf), np.full(NU, spec.thrust_max_n)]
         self._ubx = np.r_[np.tile(bound, h), np.full(nx, np.inf)]
@@ -195,60 +191,32 @@ class Transcription:
         return np.asarray(self.step(x, f), dtype=float).ravel()
 
 
-def offset_wrench_map(offset: tuple[float, float]) -> np.ndarray:
-    """H(r)^T: a module's wrench [X, Y, N] at body offset r -> the wrench about the centre of mass
-    (eq. NForce: the moment r x F added to the torque)."""
-    rx, ry = offset
-    return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-ry, rx, 1.0]])
-
-
-def followers_wrench_map(leader_offset: tuple[float, float], followers: int) -> np.ndarray:
-    """The structure's wrench from N - 1 followers applying the same wrench d_F: (N - 1) d_F with
-    their forces' moments, which (sum r_i = 0) add up to -r_1 x F_F. The NMPC's model and the
-    leader's closed-loop simulation both use it (with offset_wrench_map for the leader's own)."""
-    rx, ry = leader_offset
-    return followers * np.eye(3) + (offset_wrench_map((-rx, -ry)) - np.eye(3))
-
-
 def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) -> ca.Function:
-    """x_{k+1} = F(x_k, f_k) over one period.
+    """x_{k+1} = F(x_k, f_k) over one period, for the spec's team model.
 
     The leader's wrench acts at its offset r_1, so it turns the structure by r_1 x F_1 too (a
     leader at the front of the 65-robot structure, 4 m ahead of its centre, steers mostly that
-    way). With every robot applying the same wrench (``share`` = N) those moments cancel
-    (sum r_i = 0); the modelled followers' common force acts, summed, at -r_1.
+    way). With every robot applying the same wrench those moments cancel (sum r_i = 0); the
+    lagged followers' common force acts, summed, at -r_1.
     """
     h1 = offset_wrench_map(spec.leader_offset)
-    if not spec.followers:
-        leader = spec.share * thrust_matrix if spec.share > 1 else h1 @ thrust_matrix
-        return rk4_map(thrust_ode(model, leader), spec.dt, spec.rk4_substeps)
+    team = spec.team
+    if isinstance(team, InstantFollowers) and team.robots > 1:
+        return rk4_map(thrust_ode(model, team.robots * thrust_matrix), spec.dt, spec.rk4_substeps)
+    lagged = spec.lagged
+    if lagged is None:
+        return rk4_map(thrust_ode(model, h1 @ thrust_matrix), spec.dt, spec.rk4_substeps)
     # The followers' wrench is an input held over the period (RK4 of the structure under
-    # tau = H_1^T B f + (N - 1) d_F - r_1 x F_F), then d_F moves one period along the consensus
-    # common mode.
+    # tau = H_1^T B f + F d_F), then d_F moves one period along the consensus common mode.
     ode = structure_ode(model)
-    nm = NM if spec.models_moment else 0
-    q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ + nm)
+    q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ)
     b = ca.DM(thrust_matrix)
-    followers_map = followers_wrench_map(spec.leader_offset, spec.followers)
-    tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_map) @ fz[NU:NU + NZ]
-    if nm:
-        tau = tau + ca.vertcat(0.0, 0.0, fz[NU + NZ])
+    tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_wrench_map(spec.leader_offset, lagged.followers)) @ fz[NU:]
     driven = ca.Function("structure_with_followers", [q, fz], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
     x, f = ca.SX.sym("x", spec.nx), ca.SX.sym("f", NU)
     z = x[NQ:NQ + NZ]
-    lam = spec.follower_pole
-    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:]))
-    sensed = b @ f  # what the followers' law reads as the leader's part of the measured wrench
-    moment_next = []
-    if nm:
-        # The followers' yaw rows subtract the settled moment m_inst = kappa_m r_dot + kappa_d r at
-        # once, while the moment m their forces apply lags it: their torque rows read m - m_inst too.
-        m, a = x[NQ + NZ], spec.moment_pole
-        kappa_m, kappa_d = spec.moment_gains
-        r_dot = (q_next[5] - x[5]) / spec.dt
-        m_inst = kappa_m * r_dot + kappa_d * q_next[5]
-        sensed = sensed + ca.vertcat(0.0, 0.0, m - m_inst)
-        moment_next = [a * m + (1.0 - a) * spec.moment_answer_scale * m_inst]
-    x_next = ca.vertcat(q_next, lam * z + spec.follower_input_gain * sensed, *moment_next)
+    q_next = rigid(x[:NQ], ca.vertcat(f, z))
+    # what the followers' law reads as the leader's part of the measured wrench
+    x_next = ca.vertcat(q_next, lagged.pole * z + lagged.input_gain * (b @ f))
     return ca.Function("leader_prediction", [x, f], [x_next], ["x", "f"], ["x_next"])

@@ -16,16 +16,16 @@ from __future__ import annotations
 
 import math
 
-LAWS = ("paper", "discrete")
+LAWS = ("paper", "fixed_gain")
 
 
-def share_gain(law: str, robots: int, dt_s: float, period_s: float, convergence_gain: float) -> float:
+def share_gain(law: str, robots: int, dt_s: float, period_s: float, fixed_gain: float) -> float:
     """g of the share update over a step of dt_s: ``paper`` = the law solved exactly (rate N),
-    ``discrete`` = ``convergence_gain`` per period."""
+    ``fixed_gain`` = ``fixed_gain`` per period."""
     if law == "paper":
         return 1.0 - math.exp(-robots * dt_s)
-    if law == "discrete":
-        return 1.0 - (1.0 - convergence_gain) ** (dt_s / period_s)
+    if law == "fixed_gain":
+        return 1.0 - (1.0 - fixed_gain) ** (dt_s / period_s)
     raise ValueError(f"unknown law {law!r} (use one of {', '.join(LAWS)})")
 
 

@@ -1,14 +1,13 @@
-"""Regenerates the generated blocks of docs/*.md from the code's data.
+"""The generated blocks of docs/*.md that come from the topic contract.
 
-    python -m roboat_runtime.docgen          # rewrite the blocks in place
-    python -m roboat_runtime.docgen --check  # exit 1 if a block is stale (the tests do this)
+A block sits between ``<!-- BEGIN name -->`` and ``<!-- END name -->``; :func:`render` rewrites
+each from the data in ``roboat_runtime.contract``. The command that rewrites every generated file
+(these blocks and the node types' config YAMLs) is ``python -m roboat_bringup.docgen``.
 """
 
 from __future__ import annotations
 
 import re
-import sys
-from pathlib import Path
 from typing import Callable
 
 from roboat_runtime import contract
@@ -26,21 +25,5 @@ def render(text: str, blocks: dict[str, Callable[[], str]] = BLOCKS) -> str:
     return text
 
 
-def main(argv: list[str]) -> int:
-    root = Path(__file__).resolve().parents[4]
-    stale = []
-    for doc in sorted((root / "docs").glob("*.md")):
-        old = doc.read_text()
-        new = render(old)
-        if new != old:
-            stale.append(doc)
-            if "--check" not in argv:
-                doc.write_text(new)
-    if stale and "--check" in argv:
-        print("stale generated blocks in: " + ", ".join(str(s) for s in stale))
-        return 1
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    raise SystemExit("the command is now: python -m roboat_bringup.docgen [--check]")

@@ -1,37 +1,126 @@
-# The plant node (/sim/plant, roboat_sim.plant_node). Every key is a declared parameter
-# (roboat_sim.plant_config.PARAM_SPECS); the values here are the defaults.
+# Parameters of the plant node (roboat_sim.plant_node.PlantNode), every key at its default.
 #
-# Noise preset "paper": the paper's N(0, 0.1 I3) on measured velocities and actuation and
-# N(0, 0.03 I3) on accelerations, read as STANDARD DEVIATIONS 0.1 and 0.03 (why: roboat_sim/noise.py;
-# preset "paper_covariance" reads them as covariances, std 0.316 and 0.173). The NDT pose noise is
-# not in the paper (0.02 m, 0.01 rad). The noise_* keys below are standard deviations (1 sigma),
-# used only with noise_preset: custom; their defaults equal the paper preset.
+# Generated from roboat_sim.plant_config.PARAM_SPECS by `python -m roboat_bringup.docgen`: do not
+# edit by hand. Change the spec and re-run the command (tests/unit/test_node_yaml.py fails when this
+# file is stale).
+#
+# Tags:
+#   [TEAM]      a fact of the whole team: the orchestrator's team plan sets it for every node; a
+#               node started by hand must be given the team's value.
+#   [DERIVED]   the orchestrator derives it for each run; started by hand, set it yourself.
+#   [ADVANCED]  a tuning or research key: leave it unless you know why to change it.
 /**:
   ros__parameters:
-    module_params_file: ""            # [path] module parameter YAML; "" = roboat_model's installed config/module.yaml
-    layout: "parallel3"               # [-] preset (series3, parallel3, canal65, single) or "LxW"
-    # layout_rows: ["FLF"]           # [-] text rows, front first (L leader, F follower, . empty); overrides layout when
-                                      #     given. Left out by default: a ROS parameter file cannot hold an empty array.
-    structure_model: "paper"          # [-] paper (the controllers' model) | composite (rigid-body sum of the modules)
-    mode: "lockstep"                  # [-] lockstep (publishes /clock, waits for every robot) | realtime (wall clock)
-    control_rate_hz: 10.0             # [Hz] control rate: one lockstep step per period
-    integration_dt_s: 0.02            # [s] largest internal Gauss-Legendre step (order 4: 0.02 s is ~1e-9 accurate here); must divide the control period
-    imu_rate_hz: 50.0                 # [Hz] IMU rate; an integer multiple of control_rate_hz in lockstep
-    odom_rate_hz: 10.0                # [Hz] LiDAR-NDT odometry rate; an integer multiple of control_rate_hz in lockstep
-    noise_preset: "paper"             # [-] paper | none | custom (the noise_* keys)
-    noise_odom_position_std_m: 0.02             # [m] NDT position noise (x, y), 1 sigma
-    noise_odom_yaw_std_rad: 0.01                # [rad] NDT heading noise, 1 sigma
-    noise_odom_linear_velocity_std_mps: 0.1                  # [m/s] odometry u, v noise, 1 sigma
-    noise_odom_yaw_rate_std_radps: 0.1                       # [rad/s] odometry yaw-rate noise, 1 sigma
-    noise_imu_yaw_rate_std_radps: 0.1                        # [rad/s] IMU gyro z noise, 1 sigma
-    noise_imu_accel_std_mps2: 0.03                           # [m/s^2] IMU specific force x, y noise, 1 sigma
-    noise_actuation_force_std_n: 0.1                         # [N] each module's X, Y noise, 1 sigma, held over a period
-    noise_actuation_torque_std_nm: 0.1                       # [N m] each module's yaw torque noise, 1 sigma, held over a period
-    thruster_time_constant_s: 0.0     # [s] first-order thruster lag; 0 = none
-    command_timeout_s: 0.5            # [s] watchdog: zero a robot's thrusters when its newest valid command is older (sim time in lockstep)
-    lockstep_timeout_s: 2.0           # [s] wall-clock wait for a period's commands before stepping without the missing ones
-    seed: 0                           # [-] seed of the plant's one random generator
-    initial_pose: [0.0, 0.0, 0.0]     # [m, m, rad] initial x, y, psi of the structure's centre of mass in map
-    duration_s: 0.0                   # [s] simulated time after which the plant stops and reports finished; 0 = unlimited
-    autostart: true                   # [-] start by itself once the robots are connected; false = wait for /sim/start
-    start_min_subscribers: 1          # [-] matched subscribers every imu and lidar/odom publisher needs before starting (2 with a recorder)
+    # the truth plant's module parameter YAML ('' = roboat_model's installed module.yaml; in a run,
+    # the team's --module-params unless set): a plant whose modules differ from the controllers'
+    # model
+    module_params_file: ""
+
+    # [DERIVED] structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'
+    layout: parallel3
+
+    # [DERIVED] layout as text rows (front row first; L leader, F follower, . empty); overrides
+    # layout when not empty
+    # Left out: a parameter file cannot give an empty string array (rcl cannot type it); the node's
+    # default is empty.
+    # layout_rows: []
+
+    # the plant's structure dynamics: the paper's scaling laws (the controllers' model) or the
+    # composite rigid body
+    # One of: paper, composite.
+    structure_model: paper
+
+    # [DERIVED] lockstep: publish /clock and advance when every robot commanded the period;
+    # realtime: step on the wall clock with the latest commands
+    # One of: lockstep, realtime.
+    mode: lockstep
+
+    # [TEAM] control rate (one period = one lockstep step)
+    # [Hz] Range [0.1, 1000].
+    control_rate_hz: 10.0
+
+    # [ADVANCED] largest internal integration step (must divide the control period)
+    # [s] Range [1e-05, 1].
+    integration_dt_s: 0.02
+
+    # IMU sample rate (an integer multiple of control_rate_hz in lockstep)
+    # [Hz] Range [0.1, 2000].
+    imu_rate_hz: 50.0
+
+    # LiDAR-NDT odometry rate (an integer multiple of control_rate_hz in lockstep)
+    # [Hz] Range [0.1, 2000].
+    odom_rate_hz: 10.0
+
+    # [DERIVED] sensor and actuation noise: paper (the paper's N(0, s I3) read as standard
+    # deviations), paper_covariance (read as covariances), none, or custom (the noise_* parameters)
+    # One of: paper, paper_covariance, none, custom.
+    noise_preset: paper
+
+    # [ADVANCED] LiDAR-NDT position noise (x, y in map), 1 sigma (noise_preset custom only)
+    # [m] Range [0, 100].
+    noise_odom_position_std_m: 0.02
+
+    # [ADVANCED] LiDAR-NDT heading noise, 1 sigma (noise_preset custom only)
+    # [rad] Range [0, 100].
+    noise_odom_yaw_std_rad: 0.01
+
+    # [ADVANCED] LiDAR odometry body velocity noise (u, v), 1 sigma (noise_preset custom only)
+    # [m/s] Range [0, 100].
+    noise_odom_linear_velocity_std_mps: 0.1
+
+    # [ADVANCED] LiDAR odometry yaw-rate noise, 1 sigma (noise_preset custom only)
+    # [rad/s] Range [0, 100].
+    noise_odom_yaw_rate_std_radps: 0.1
+
+    # [ADVANCED] IMU yaw-rate (gyro z) noise, 1 sigma (noise_preset custom only)
+    # [rad/s] Range [0, 100].
+    noise_imu_yaw_rate_std_radps: 0.1
+
+    # [ADVANCED] IMU specific-force noise (x, y), 1 sigma (noise_preset custom only)
+    # [m/s^2] Range [0, 100].
+    noise_imu_accel_std_mps2: 0.03
+
+    # [ADVANCED] actuation noise on each module's force X, Y, 1 sigma, drawn once per control period
+    # (noise_preset custom only)
+    # [N] Range [0, 100].
+    noise_actuation_force_std_n: 0.1
+
+    # [ADVANCED] actuation noise on each module's yaw torque N, 1 sigma, drawn once per control
+    # period (noise_preset custom only)
+    # [N m] Range [0, 100].
+    noise_actuation_torque_std_nm: 0.1
+
+    # [ADVANCED] first-order thruster lag time constant (0 = no lag)
+    # [s] Range [0, 60].
+    thruster_time_constant_s: 0.0
+
+    # watchdog: a robot's thrusters go to zero when its newest valid command is older than this
+    # (simulated time in lockstep)
+    # [s] Range [0.001, 3600].
+    command_timeout_s: 0.5
+
+    # [ADVANCED] wall-clock wait for the period's commands before stepping without the missing ones
+    # (logged and counted)
+    # [s] Range [0.001, 3600].
+    lockstep_timeout_s: 2.0
+
+    # [DERIVED] seed of the plant's one random generator (all noise)
+    # Range [0, inf].
+    seed: 0
+
+    # [DERIVED] initial pose [x, y, psi] of the structure's centre of mass in map
+    # [m, m, rad]
+    initial_pose: [0.0, 0.0, 0.0]
+
+    # [DERIVED] simulated time after which the plant stops stepping and reports finished (0 =
+    # unlimited)
+    # [s] Range [0, inf].
+    duration_s: 0.0
+
+    # [DERIVED] start integrating at once; false = wait for the /sim/start service
+    autostart: true
+
+    # [DERIVED] matched subscriptions every imu and lidar/odom publisher needs before the plant
+    # starts (2 with a recorder: the EKF and the recorder), so no robot misses t0
+    # Range [1, inf].
+    start_min_subscribers: 1

@@ -42,40 +42,43 @@ _CUSTOM_NOISE = (
 _PAPER = NOISE_PRESETS["paper"]
 
 PARAM_SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec("module_params_file", "", "module parameter YAML ('' = roboat_model's installed module.yaml)"),
-    ParamSpec("layout", "parallel3", "structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'"),
+    ParamSpec("module_params_file", "", "the truth plant's module parameter YAML ('' = roboat_model's installed "
+              "module.yaml; in a run, the team's --module-params unless set): a plant whose modules differ from "
+              "the controllers' model"),
+    ParamSpec("layout", "parallel3", "structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'", role="derived"),
     ParamSpec("layout_rows", [], "layout as text rows (front row first; L leader, F follower, . empty); "
-              "overrides layout when not empty", item=str),
+              "overrides layout when not empty", item=str, role="derived"),
     ParamSpec("structure_model", "paper", "the plant's structure dynamics: the paper's scaling laws (the "
               "controllers' model) or the composite rigid body", choices=STRUCTURE_MODELS),
     ParamSpec("mode", "lockstep", "lockstep: publish /clock and advance when every robot commanded the period; "
-              "realtime: step on the wall clock with the latest commands", choices=MODES),
-    ParamSpec("control_rate_hz", 10.0, "control rate (one period = one lockstep step)", "Hz", min=0.1, max=1000.0),
+              "realtime: step on the wall clock with the latest commands", choices=MODES, role="derived"),
+    ParamSpec("control_rate_hz", 10.0, "control rate (one period = one lockstep step)", "Hz", min=0.1, max=1000.0, role="team"),
     ParamSpec("integration_dt_s", 0.02, "largest internal integration step (must divide the control period)",
-              "s", min=1e-5, max=1.0),
+              "s", min=1e-5, max=1.0, advanced=True),
     ParamSpec("imu_rate_hz", 50.0, "IMU sample rate (an integer multiple of control_rate_hz in lockstep)", "Hz",
               min=0.1, max=2000.0),
     ParamSpec("odom_rate_hz", 10.0, "LiDAR-NDT odometry rate (an integer multiple of control_rate_hz in lockstep)",
               "Hz", min=0.1, max=2000.0),
     ParamSpec("noise_preset", "paper", "sensor and actuation noise: paper (the paper's N(0, s I3) read as standard deviations), "
               "paper_covariance (read as covariances), "
-              "none, or custom (the noise_* parameters)", choices=tuple(NOISE_PRESETS) + ("custom",)),
-    *(ParamSpec(name, float(getattr(_PAPER, field)), desc + " (noise_preset custom only)", unit, min=0.0, max=100.0)
+              "none, or custom (the noise_* parameters)", choices=tuple(NOISE_PRESETS) + ("custom",), role="derived"),
+    *(ParamSpec(name, float(getattr(_PAPER, field)), desc + " (noise_preset custom only)", unit, min=0.0, max=100.0,
+                advanced=True)
       for name, field, unit, desc in _CUSTOM_NOISE),
     ParamSpec("thruster_time_constant_s", 0.0, "first-order thruster lag time constant (0 = no lag)", "s",
-              min=0.0, max=60.0),
+              min=0.0, max=60.0, advanced=True),
     ParamSpec("command_timeout_s", 0.5, "watchdog: a robot's thrusters go to zero when its newest valid command is "
               "older than this (simulated time in lockstep)", "s", min=1e-3, max=3600.0),
     ParamSpec("lockstep_timeout_s", 2.0, "wall-clock wait for the period's commands before stepping without the "
-              "missing ones (logged and counted)", "s", min=1e-3, max=3600.0),
-    ParamSpec("seed", 0, "seed of the plant's one random generator (all noise)", min=0),
+              "missing ones (logged and counted)", "s", min=1e-3, max=3600.0, advanced=True),
+    ParamSpec("seed", 0, "seed of the plant's one random generator (all noise)", min=0, role="derived"),
     ParamSpec("initial_pose", [0.0, 0.0, 0.0], "initial pose [x, y, psi] of the structure's centre of mass in map",
-              "m, m, rad"),
+              "m, m, rad", role="derived"),
     ParamSpec("duration_s", 0.0, "simulated time after which the plant stops stepping and reports finished "
-              "(0 = unlimited)", "s", min=0.0),
-    ParamSpec("autostart", True, "start integrating at once; false = wait for the /sim/start service"),
+              "(0 = unlimited)", "s", min=0.0, role="derived"),
+    ParamSpec("autostart", True, "start integrating at once; false = wait for the /sim/start service", role="derived"),
     ParamSpec("start_min_subscribers", 1, "matched subscriptions every imu and lidar/odom publisher needs before "
-              "the plant starts (2 with a recorder: the EKF and the recorder), so no robot misses t0", min=1),
+              "the plant starts (2 with a recorder: the EKF and the recorder), so no robot misses t0", min=1, role="derived"),
 )
 
 

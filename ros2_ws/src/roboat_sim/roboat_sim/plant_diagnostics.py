@@ -1,28 +1,18 @@
-"""The plant's health report: one entry per concern (the clock, then each robot's commands).
+"""The plant's health: one status per concern (the clock, then each robot's commands).
 
-The node turns each :class:`Report` into a ``diagnostic_msgs/DiagnosticStatus`` named
-``"<node fqn>: <concern>"``; keys carry their units.
+The clock's status is about the simulator (hardware_id ``sim``), each robot's about that robot
+(``r<k>``); keys carry their units.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Mapping
 
 from roboat_model.layout import robot_namespace
+from roboat_runtime.diagnostics import OK, WARN, Status
 
 from roboat_sim.command_buffer import CommandBuffer
-
-OK, WARN, ERROR = "ok", "warn", "error"
-
-
-@dataclass(frozen=True)
-class Report:
-    concern: str
-    hardware_id: str
-    level: str
-    message: str
-    values: Mapping[str, object] = field(default_factory=dict)
 
 
 @dataclass
@@ -39,7 +29,7 @@ class ClockStats:
     step_ms_mean: float = 0.0
 
 
-def clock_report(s: ClockStats) -> Report:
+def clock_status(s: ClockStats) -> Status:
     level = WARN if s.lockstep_timeouts > s.lockstep_timeouts_reported or s.realtime_skipped_s > 0.0 else OK
     if s.finished:
         message = "finished"
@@ -58,11 +48,12 @@ def clock_report(s: ClockStats) -> Report:
         "realtime_factor": s.realtime_factor,
         "step_ms_mean": s.step_ms_mean,
     }
-    return Report("clock", "sim", level, message, values)
+    return Status.from_values("clock", level, message, values, hardware_id="sim")
 
 
-def robot_reports(commands: CommandBuffer, rejected: Mapping[str, int], saturated: list[int], now_ns: int) -> list[Report]:
-    reports = []
+def robot_statuses(commands: CommandBuffer, rejected: Mapping[str, int], saturated: list[int],
+                   now_ns: int) -> list[Status]:
+    out = []
     for i, stats in enumerate(commands.stats):
         ns = robot_namespace(i + 1)
         age = commands.age_s(i, now_ns)
@@ -82,5 +73,5 @@ def robot_reports(commands: CommandBuffer, rejected: Mapping[str, int], saturate
             "command_age_s": age,
             "saturated_count": saturated[i],
         }
-        reports.append(Report(f"{ns} commands", ns, level, message, values))
-    return reports
+        out.append(Status.from_values(f"{ns} commands", level, message, values, hardware_id=ns))
+    return out

@@ -4,13 +4,13 @@ Publishes each robot's ``imu`` and ``lidar/odom``, the ground truth (``/sim/...`
 lockstep mode and ``/diagnostics``; subscribes each robot's ``thrusters/command``; serves
 ``/sim/start``. The clock protocol is docs/interfaces.md, "The clock and the control cycle".
 
-Lockstep: the node steps from its callbacks (the last command of a period, or the wall-clock
-lockstep-timeout timer), so the executor keeps spinning. Stamps are simulated time from 0.
-A robot whose command watchdog has tripped is not waited for (roboat_sim.command_buffer); when no
-robot is live any more, the plant steps on its 20 ms wall-clock tick.
-Realtime: a wall-clock timer steps the core up to the node clock's now with the latest commands;
-a plant more than REALTIME_MAX_CATCH_UP_PERIODS behind (an overloaded machine) skips the excess
-time with the state frozen, and reports it as realtime_skipped_s, instead of falling further behind.
+When to step, to what time and with which commands is roboat_sim.stepping's decision; the node
+asks it from its callbacks and runs what it returns.
+Lockstep: the node asks on every valid command and on its 20 ms wall-clock tick (which also
+measures the wall-clock wait for the lockstep timeout), so the executor keeps spinning. Stamps are
+simulated time from 0. When no robot is live any more, the plant steps on that tick.
+Realtime: a wall-clock timer steps the core up to the node clock's now with the latest commands,
+skipping (and reporting as realtime_skipped_s) what an overloaded machine fell behind.
 
 Starting: /sim/start refuses (success false, the message lists what is missing) until every
 robot's imu and lidar/odom have a matched subscriber and its thrusters/command a matched
@@ -25,7 +25,6 @@ import time
 from functools import partial
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
@@ -35,7 +34,8 @@ from std_srvs.srv import Trigger
 from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
 from roboat_runtime.rejects import RejectCounter
-from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
+from roboat_runtime.ros.convert import stamp_to_ns
+from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
 
@@ -45,11 +45,10 @@ from roboat_sim.plant_config import PARAM_SPECS, PlantConfig, plant_config
 from roboat_sim.plant_core import PeriodOutput, PlantCore
 from roboat_sim.ros import plant_msgs as msgs
 from roboat_sim.sensor_models import ImuSample
+from roboat_sim.stepping import Step, SteppingPolicy
 from roboat_sim.thrust_command import BadCommand, parse_thrusts
 
 START_SERVICE = "/sim/start"
-REALTIME_MAX_CATCH_UP_PERIODS = 5  # a realtime plant further behind skips time (counted) instead
-_LEVELS = {diag.OK: DiagnosticStatus.OK, diag.WARN: DiagnosticStatus.WARN, diag.ERROR: DiagnosticStatus.ERROR}
 
 
 class PlantNode(ContractNode):
@@ -60,6 +59,7 @@ class PlantNode(ContractNode):
             raise ConfigError("plant.use_sim_time", "a realtime plant stamps with the wall clock: set it false")
         self.core = PlantCore(self.cfg)
         self.commands = CommandBuffer(self.cfg.robots, self.cfg.command_timeout_ns)
+        self.stepping = SteppingPolicy(self.commands, self.cfg.control_period_ns, self.cfg.lockstep_timeout_s)
         self.rejects = RejectCounter()
         self._stale_log = RejectCounter()
         self.saturated = [0] * self.cfg.robots
@@ -147,8 +147,8 @@ class PlantNode(ContractNode):
         if not self.commands.offer_stamped(robot, t, thrusts):
             self._log_once(self._stale_log, robot_namespace(robot + 1),
                            f"stale command stamped {t * 1e-9:.3f} s (plant at {self.core.sim_time_s:.3f} s)")
-        elif self._can_step() and not self.commands.missing(self.core.t_ns):
-            self._step_lockstep()
+        elif self._can_step():
+            self._run(self.stepping.after_command(self.core.t_ns))
 
     def _log_once(self, counter: RejectCounter, source: str, reason: str) -> None:
         line = counter.reject(source, reason)
@@ -166,35 +166,23 @@ class PlantNode(ContractNode):
         elif not self._can_step():
             return
         elif self.cfg.mode == "realtime":
-            self._step_realtime()
-        elif not (missing := self.commands.missing(self.core.t_ns)):
-            self._step_lockstep()
-        elif time.monotonic() - self._waiting_since > self.cfg.lockstep_timeout_s:
-            self.stats.lockstep_timeouts += 1
-            names = ", ".join(robot_namespace(i + 1) for i in missing)
+            self._run(self.stepping.realtime_tick(self.core.t_ns, self.get_clock().now().nanoseconds))
+        else:
+            self._run(self.stepping.lockstep_tick(self.core.t_ns, time.monotonic() - self._waiting_since))
+
+    def _run(self, step: Step | None) -> None:
+        if step is None:
+            return
+        if step.timed_out:
+            names = ", ".join(robot_namespace(i + 1) for i in step.missing)
             self.get_logger().warning(
                 f"lockstep timeout at t = {self.core.sim_time_s:.3f} s: no command from {names}; holding their "
-                f"last valid command ({self.stats.lockstep_timeouts} timeouts so far)"
+                f"last valid command ({self.stepping.lockstep_timeouts} timeouts so far)"
             )
-            self._step_lockstep()
-
-    def _step_lockstep(self) -> None:
-        t_k = self.core.t_ns
-        out = self._timed_step(t_k + self.cfg.control_period_ns, self.commands.take_period(t_k))
-        self._publish(out)
+        if step.skip_to_ns is not None:
+            self.core.skip_to(step.skip_to_ns)
+        self._publish(self._timed_step(step.t_end_ns, step.commands))
         self._waiting_since = time.monotonic()
-        if self.core.finished:
-            self._on_finished()
-
-    def _step_realtime(self) -> None:
-        now = self.get_clock().now().nanoseconds
-        behind = now - self.core.t_ns
-        if behind <= 0:
-            return
-        if behind > REALTIME_MAX_CATCH_UP_PERIODS * self.cfg.control_period_ns:
-            self.stats.realtime_skipped_s += (behind - self.cfg.control_period_ns) * 1e-9
-            self.core.skip_to(now - self.cfg.control_period_ns)
-        self._publish(self._timed_step(now, self.commands.take_latest(self.core.t_ns)))
         if self.core.finished:
             self._on_finished()
 
@@ -239,18 +227,14 @@ class PlantNode(ContractNode):
         last_wall, last_sim = self._last_report
         s = self.stats
         s.finished, s.sim_time_s, s.periods = self.core.finished, sim, self.core.periods
+        s.lockstep_timeouts, s.realtime_skipped_s = self.stepping.lockstep_timeouts, self.stepping.realtime_skipped_s
         s.realtime_factor = (sim - last_sim) / max(wall - last_wall, 1e-9)
         s.step_ms_mean = 1e3 * sum(self._step_s) / len(self._step_s) if self._step_s else 0.0
-        reports = [diag.clock_report(s), *diag.robot_reports(
-            self.commands, self.rejects.counts, self.saturated, self._now_ns())]
+        now = self._now_ns()
+        statuses = [diag.clock_status(s), *diag.robot_statuses(self.commands, self.rejects.counts, self.saturated, now)]
         s.lockstep_timeouts_reported = s.lockstep_timeouts
         self._last_report, self._step_s = (wall, sim), []
-        array = DiagnosticArray()
-        array.header.stamp = ns_to_stamp(self._now_ns())
-        fqn = self.get_fully_qualified_name()
-        array.status = [msgs.diagnostic_status(f"{fqn}: {r.concern}", r.hardware_id, _LEVELS[r.level], r.message,
-                                               r.values) for r in reports]
-        self._diag_pub.publish(array)
+        self._diag_pub.publish(diagnostic_array(statuses, self.get_fully_qualified_name(), "sim", now))
 
 
 def main() -> None:

@@ -12,8 +12,8 @@ No ROS and no estimator: it isolates the law (tests, ``bench.py``). Per control 
 3. the structure (``plant_model``: the paper's model, or the composite rigid body) integrates
    [t_k, t_k + T] with the total wrench of eq. NForce held, by the Gauss-Legendre method.
 
-The followers' model (``structure_model``: ``paper`` or ``modules``, see
-``roboat_follower.consensus``) is scaled by ``model_scale`` (alpha); the plant's is not, so alpha is
+The followers' model (``model``, one of ``roboat_follower.variant.MODELS``; the paper's law
+verbatim by default, to show what the analysis predicts of it) is scaled by ``model_scale`` (alpha); the plant's is not, so alpha is
 the followers' model error. ``yaw_locked`` holds the heading (r = r_dot = 0, as if the yaw inertia
 were infinite): the translation-only setting of the paper's analysis
 (eq. XTranslationControlWithLocalMeasurement without rotation), which isolates the translation
@@ -48,14 +48,15 @@ def constant(wrench: tuple[float, float, float]) -> Wrench:
 
 
 @dataclass(frozen=True)
-class Scenario:
+class LoopSetup:
+    """One closed-loop case: the team, the leader's wrench, the followers' variant, the plant."""
+
     layout: Layout
     duration_s: float = 20.0
     leader_wrench: Wrench = field(default_factory=lambda: constant((4.0, 1.5, 0.8)))  # [N, N, N m]
     law: str = "paper"
-    convergence_gain: float = 1.0
-    structure_model: str = "paper"  # the followers' model: "paper" | "modules"
-    moment_correction: bool = False  # False: the paper's law verbatim (the node's default is True)
+    share_gain: float = 1.0  # law fixed_gain: g per period
+    model: str = "paper_verbatim"  # the followers' model (the node's default is paper_corrected)
     layout_moments: bool = False  # tell the followers the layout's second moments (as the orchestrator does)
     model_scale: float = 1.0  # alpha: followers' model / plant's model
     plant_model: str = "paper"  # "paper" | "composite"
@@ -100,26 +101,25 @@ class ClosedLoopResult:
         return float(self.t_s[outside[-1] + 1])
 
 
-def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
-    layout = scenario.layout
+def simulate(setup: LoopSetup, module: ModuleParams) -> ClosedLoopResult:
+    layout = setup.layout
     dims = layout.dims(module)
-    truth = plant_structure_model(module, layout, scenario.plant_model)
+    truth = plant_structure_model(module, layout, setup.plant_model)
     offsets = layout.offsets(module)
     config = follower_config({
         "robots": layout.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
-        "law": scenario.law, "convergence_gain": scenario.convergence_gain,
-        "structure_model": scenario.structure_model, "moment_correction": scenario.moment_correction,
-        "model_scale": scenario.model_scale, "control_rate_hz": scenario.control_rate_hz,
-        "structure_second_moments_m2": list(layout.second_moments(module)) if scenario.layout_moments else [],
+        "law": setup.law, "share_gain": setup.share_gain, "model": setup.model,
+        "model_scale": setup.model_scale, "control_rate_hz": setup.control_rate_hz,
+        "structure_second_moments_m2": list(layout.second_moments(module)) if setup.layout_moments else [],
     })
     followers = [FollowerController(config, module) for _ in range(layout.robots - 1)]
     leader_alloc = ThrustAllocator(module)
-    rng = np.random.default_rng(scenario.seed)
+    rng = np.random.default_rng(setup.seed)
     period_s = config.period_s
     period_ns = round(1e9 * period_s)
-    steps = int(round(scenario.duration_s / period_s))
-    h = period_s / scenario.substeps
-    keep = np.array([1.0, 1.0, 0.0, 1.0, 1.0, 0.0]) if scenario.yaw_locked else np.ones(6)
+    steps = int(round(setup.duration_s / period_s))
+    h = period_s / setup.substeps
+    keep = np.array([1.0, 1.0, 0.0, 1.0, 1.0, 0.0]) if setup.yaw_locked else np.ones(6)
 
     def rhs(tau: np.ndarray) -> Callable[[float, np.ndarray], np.ndarray]:
         return lambda _t, y: keep * state_derivative(truth, y, tau)
@@ -135,18 +135,18 @@ def simulate(scenario: Scenario, module: ModuleParams) -> ClosedLoopResult:
         nu = q[3:].copy()
         rate = keep[3:] * nu_dot(truth, nu, tau_prev)
         noise = rng.normal(size=(len(followers), 3, 3))
-        lead = leader_alloc.allocate(scenario.leader_wrench(t)).wrench
+        lead = leader_alloc.allocate(setup.leader_wrench(t)).wrench
         wrenches = [lead]
         for i, follower in enumerate(followers):
             r = offsets[i + 1]
-            nu_i = local_velocity(nu, r) + scenario.velocity_noise_std * noise[i, 0]
-            nu_dot_i = local_velocity_rate(rate, r) + scenario.accel_noise_std * noise[i, 1]
+            nu_i = local_velocity(nu, r) + setup.velocity_noise_std * noise[i, 0]
+            nu_dot_i = local_velocity_rate(rate, r) + setup.accel_noise_std * noise[i, 1]
             wrenches.append(follower.command(k * period_ns, nu_i, nu_dot_i).wrench)
         commanded = np.array(wrenches)
         applied = commanded.copy()
-        applied[1:] += scenario.actuation_noise_std * noise[:, 2]
+        applied[1:] += setup.actuation_noise_std * noise[:, 2]
         tau = structure_wrench(offsets, applied)
-        for j in range(scenario.substeps):
+        for j in range(setup.substeps):
             q = gauss_legendre2_step(rhs(tau), t + j * h, q, h, jac=jacobian)
         tau_prev = tau
         out_t.append(t)

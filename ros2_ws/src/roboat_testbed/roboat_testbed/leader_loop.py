@@ -6,15 +6,15 @@ with the paper's plant integrator (``roboat_model.integrators.gauss_legendre2_st
 tau_g of the period. The leader sees its own module's pose and body twist (``roboat_model.kinematics``
 at its offset r_1), exactly, and commands its thrusts f. The followers' wrench, per ``team``:
 
-* ``ideal``       every follower applies the leader's wrench at once: tau_g = N B f (what the NMPC's
-                  "team" model assumes).
+* ``instant``     every follower applies the leader's wrench at once: tau_g = N B f (the NMPC's
+                  ``InstantFollowers`` team model).
 * ``consensus``   the followers run eq. ConsensusLawWithoutCommunication,
                   d_i' = M_g nu_dot + C_g nu + D_g nu - N d_i, measured at the centre of mass at the
                   period boundary (the wrench of the period just ended) and integrated exactly over
                   the period. Identical followers share d_F, so tau_g = B f + (N - 1) d_F and
                   d_F <- a d_F + (1 - a) B f (one period late), 1 - a = (1 - e^{-NT}) / N: a lag
                   of about 1.1 s at N = 3 and 6.5 s at N = 65 at 10 Hz (1 s in continuous time).
-                  ``follower_gain`` g instead: the discrete share update d_F += g (S / N - d_F).
+                  ``follower_gain`` g instead: the fixed-gain share update d_F += g (S / N - d_F).
 * ``leader_only`` the followers are passive hulls: tau_g = B f.
 
 The followers' law uses the paper's structure model (what the robots know); with the composite
@@ -28,9 +28,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from roboat_leader.feedforward import steady_wrench
-from roboat_leader.ocp import followers_wrench_map, offset_wrench_map
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.leader_core import LeaderCommand, LeaderController
+from roboat_leader.team_model import TEAM_MODELS, followers_wrench_map, offset_wrench_map
 from roboat_model.integrators import ConvergenceError, gauss_legendre2_step, linear_decay_step
 from roboat_model.kinematics import local_velocity, module_pose
 from roboat_model.params import ModuleParams
@@ -38,7 +38,7 @@ from roboat_model.structure import paper_structure_model
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, state_derivative, state_jacobian, thrust_matrix, wrap_angle
 
-TEAMS = ("ideal", "consensus", "leader_only")
+TEAMS = TEAM_MODELS
 DIVERGED_SPEED = 50.0  # [m/s, rad/s] a structure this fast has left the physics behind
 
 
@@ -72,7 +72,7 @@ class SimulatedTeam:
         """Apply the leader's thrusts for one period; returns tau_g of that period."""
         d1 = self.B @ np.asarray(thrusts_n, dtype=float)
         n = self.robots
-        if self.team == "ideal":
+        if self.team == "instant":
             tau = n * d1  # the same wrench everywhere: the moments cancel
         elif self.team == "leader_only" or n == 1:
             tau = self._h1 @ d1
@@ -142,7 +142,7 @@ def run_closed_loop(
     module: ModuleParams,
     traj: Trajectory,
     duration_s: float | None = None,
-    team: str = "ideal",
+    team: str = "instant",
     plant_model: Dof3Model | None = None,
     q0: np.ndarray | None = None,
     shadow: LeaderConfig | None = None,

@@ -1,4 +1,4 @@
-"""Messages <-> the EKF's arrays: sensor messages in, estimates and diagnostics out.
+"""Messages <-> the EKF's arrays: sensor messages in, estimates out.
 
 Covariances are ROS 6x6 row-major (x y z roll pitch yaw); the planar block (x, y, yaw) is what the
 filter uses, unobserved axes carry 1e6 (docs/interfaces.md).
@@ -7,8 +7,6 @@ filter uses, unobserved axes carry 1e6 (docs/interfaces.md).
 from __future__ import annotations
 
 import numpy as np
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
@@ -20,12 +18,9 @@ from roboat_runtime.ros.convert import (
 )
 from roboat_estimation.ekf_config import EkfConfig
 from roboat_estimation.fusion import Estimate
-from roboat_estimation.health import ERROR, OK, WARN, Status
 from roboat_estimation.measurements import (
     InvalidMeasurement, Measurement, imu_measurement, odometry_measurement,
 )
-
-_LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
 
 
 def imu_from_msg(msg: Imu, config: EkfConfig) -> Measurement:
@@ -72,15 +67,4 @@ def accel_msg(est: Estimate, frame: str) -> AccelWithCovarianceStamped:
     accel = msg.accel.accel
     accel.linear.x, accel.linear.y, accel.angular.z = (float(v) for v in est.x[6:9])
     msg.accel.covariance = full_cov(est.P[6:9, 6:9])
-    return msg
-
-
-def diagnostics_msg(statuses: list[Status], node_name: str, hardware_id: str, now: Time) -> DiagnosticArray:
-    msg = DiagnosticArray()
-    msg.header.stamp = now
-    for status in statuses:
-        msg.status.append(DiagnosticStatus(
-            level=_LEVELS[status.level], name=f"{node_name}: {status.concern}", message=status.message,
-            hardware_id=hardware_id, values=[KeyValue(key=k, value=v) for k, v in status.values],
-        ))
     return msg

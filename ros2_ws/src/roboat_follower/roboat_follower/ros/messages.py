@@ -1,4 +1,4 @@
-"""Follower messages <-> arrays: estimates in, thruster command / wrench / diagnostics out.
+"""Follower messages -> arrays: the estimates and the leader's wrench in.
 
 Stamps stay integer nanoseconds end to end, so a command carries exactly its estimate's stamp.
 A message that breaks the contract (wrong frame, non-finite numbers) becomes a :class:`Reading`
@@ -10,11 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 
-from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
+from roboat_runtime.ros.convert import stamp_to_ns
 
 
 @dataclass(frozen=True)
@@ -50,29 +49,3 @@ def wrench_value(msg: WrenchStamped) -> Reading:
     w = msg.wrench
     value = np.array([w.force.x, w.force.y, w.torque.z], dtype=float)
     return _checked(stamp_to_ns(msg.header.stamp), value, "", "", "leader wrench")
-
-
-LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}
-
-
-def status(name: str, hardware_id: str, level: str, message: str, values: dict[str, object]) -> DiagnosticStatus:
-    """One DiagnosticStatus; ``level`` is "ok", "warn" or "error"."""
-    return DiagnosticStatus(
-        level=LEVELS[level], name=name, message=message, hardware_id=hardware_id,
-        values=[KeyValue(key=k, value=_fmt(v)) for k, v in values.items()],
-    )
-
-
-def diagnostic_array(ns: int, statuses: list[DiagnosticStatus]) -> DiagnosticArray:
-    msg = DiagnosticArray()
-    msg.header.stamp = ns_to_stamp(ns)
-    msg.status = statuses
-    return msg
-
-
-def _fmt(value: object) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, np.ndarray):
-        return "[" + ", ".join(f"{v:.6g}" for v in value) + "]"
-    return str(value)

@@ -1,21 +1,17 @@
-"""LeaderCommand / Status -> messages, and ekf/odom -> arrays (planar, SI units)."""
+"""LeaderCommand -> messages, and ekf/odom -> arrays (planar, SI units)."""
 
 from __future__ import annotations
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 
 from roboat_leader.leader_core import LeaderCommand
-from roboat_leader.leader_diagnostics import ERROR, OK, WARN, Status
 from roboat_runtime.contract import WORLD_FRAME
 from roboat_runtime.ros.convert import (
     ns_to_stamp, pose_to_eta, quaternion_is_planar_unit, set_pose, thrust_command_msg, twist_to_nu, wrench_msg,
 )
-
-_LEVELS = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN, ERROR: DiagnosticStatus.ERROR}
 
 
 def odometry_planar(msg: Odometry) -> tuple[np.ndarray, np.ndarray, str]:
@@ -54,10 +50,3 @@ def predicted_path(cmd: LeaderCommand, period_ns: int) -> Path:
         poses.append(pose)
     msg.poses = poses
     return msg
-
-
-def diagnostic_status(status: Status, node_name: str, hardware_id: str) -> DiagnosticStatus:
-    return DiagnosticStatus(
-        level=_LEVELS[status.level], name=f"{node_name}: {status.concern}", message=status.message,
-        hardware_id=hardware_id, values=[KeyValue(key=k, value=v) for k, v in status.values.items()],
-    )

@@ -7,9 +7,6 @@ it is safe, and it keeps the 65-robot plant's per-sample cost to a few field wri
 
 from __future__ import annotations
 
-from typing import Mapping
-
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, Pose, PoseArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
@@ -110,23 +107,3 @@ def applied_thrust(applied: AppliedThrust, names: list[str]) -> JointState:
 
 def clock(t_ns: int) -> Clock:
     return Clock(clock=ns_to_stamp(t_ns))
-
-
-def diagnostic_status(
-    name: str, hardware_id: str, level: bytes, message: str, values: Mapping[str, object]
-) -> DiagnosticStatus:
-    return DiagnosticStatus(
-        level=level, name=name, message=message, hardware_id=hardware_id,
-        values=[KeyValue(key=k, value=_text(v)) for k, v in values.items()],
-    )
-
-
-def _text(value: object) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if value is None:
-        return "none"
-    return str(value)
-

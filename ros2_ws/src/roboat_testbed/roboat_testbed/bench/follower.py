@@ -1,6 +1,6 @@
 """``./scripts/roboat bench --only follower``: the follower law's figures, side by side.
 
-Keys (N in 3, 9, 25, 65; laws ``paper``, ``discrete`` (g = 1) and ``discrete_g0.3``):
+Keys (N in 3, 9, 25, 65; laws ``paper``, ``fixed_gain`` (g = 1) and ``fixed_gain_g0.3``):
 
 * ``follower.<law>.n<N>.convergence_s`` - documented 5 % time from the law's poles (alpha = 1);
 * ``follower.<law>.n<N>.closed_loop_convergence_s`` - measured on the structure (paper model as
@@ -35,7 +35,7 @@ from roboat_model import paper_noise
 from roboat_model.layout import parse_layout
 from roboat_model.params import load_module_params
 
-from roboat_testbed.follower_loop import Scenario, constant, simulate
+from roboat_testbed.follower_loop import LoopSetup, constant, simulate
 from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import share_gain, steady_fraction
 from roboat_follower.controller import FollowerController
@@ -43,7 +43,7 @@ from roboat_follower.follower_config import follower_config
 from roboat_follower.stability import closed_loop_map, spectral_radius
 
 T = 0.1
-LAWS = {"paper": ("paper", 1.0), "discrete": ("discrete", 1.0), "discrete_g0.3": ("discrete", 0.3)}
+LAWS = {"paper": ("paper", 1.0), "fixed_gain": ("fixed_gain", 1.0), "fixed_gain_g0.3": ("fixed_gain", 0.3)}
 TRANSLATION_LAYOUTS = {3: "series3", 9: "3x3", 25: "5x5", 65: "canal65"}
 RIGID_LAYOUTS = {3: "series3", 9: "3x3", 25: "5x5", 65: "13x5"}
 SURGE = (4.0, 0.0, 0.0)  # [N]: a constant leader push that needs no rotation
@@ -69,10 +69,10 @@ def run(quick: bool = False) -> dict[str, Any]:
 def _law_figures(module, name: str, law: str, gain: float, n: int, layout_name: str, quick: bool,
                  rigid: bool) -> dict[str, Any]:
     layout = parse_layout(layout_name)
-    pairing = dict(structure_model="modules", plant_model="composite") if rigid else dict(yaw_locked=True)
+    pairing = dict(model="modules", plant_model="composite") if rigid else dict(yaw_locked=True)
     prefix = f"follower.rigid.{name}.n{n}" if rigid else f"follower.{name}.n{n}"
     documented = convergence_periods(share_gain(law, n, T, T, gain), n) * T
-    base = Scenario(layout, law=law, convergence_gain=gain, **pairing)
+    base = LoopSetup(layout, law=law, share_gain=gain, **pairing)
     result = simulate(replace(base, duration_s=documented + 5.0, leader_wrench=constant(SURGE)), module)
     figures = {
         f"{prefix}.layout": layout_name,
@@ -101,7 +101,7 @@ def _alpha_figures(module, quick: bool) -> dict[str, Any]:
             out[f"{key}.steady_fraction"] = round(steady_fraction(n, alpha), 4) if stable else "diverges"
             lam = 1.0 - share_gain("paper", n, T, T, 1.0) * (n - alpha * (n - 1)) / n
             settle_s = min(120.0, T * np.log(1e-3) / np.log(lam)) if stable else 30.0
-            res = simulate(Scenario(parse_layout(layout_name), duration_s=settle_s, leader_wrench=constant(SURGE),
+            res = simulate(LoopSetup(parse_layout(layout_name), duration_s=settle_s, leader_wrench=constant(SURGE),
                                     model_scale=alpha, yaw_locked=True), module)
             out[f"{key}.steady_fraction_closed_loop"] = round(float(np.mean(res.followers[-1, :, 0]) / SURGE[0]), 4)
     return out
@@ -114,7 +114,7 @@ def _stability_figures(module, quick: bool) -> dict[str, Any]:
         layout = parse_layout(layout_name)
         for plant, followers in (("paper", "paper"), ("composite", "paper"), ("paper", "modules"),
                                  ("composite", "modules")):
-            for law in ("paper", "discrete"):
+            for law in ("paper", "fixed_gain"):
                 key = f"follower.stability.{layout_name}.{plant}_plant.{followers}_followers.{law}.spectral_radius"
                 out[key] = round(spectral_radius(closed_loop_map(module, layout, plant, followers, law)), 5)
     return out

@@ -7,11 +7,13 @@ reference, its own warm start), so both solvers are measured side by side in one
 solve of each (cold start, lazy initialisation) is excluded.
 
 Tracking: position / heading RMS of the centre of mass against the reference for each team model
-the NMPC can assume (``team``, ``consensus``, ``leader_only``) and with / without the thrust
-feed-forward, on the same simulated consensus team, so the effect of each choice is measured. The
-full run adds the other solvers' timings, a plant with the composite (rigid-body sum) model (the
-followers keep the paper's: at N = 65 that team diverges, reported as ``diverged_at_s``) and
-followers on the deadbeat discrete law while the leader assumes the paper's.
+the NMPC can assume (``roboat_leader.team_model``: ``instant``, ``consensus``, ``leader_only``,
+obtained by telling the leader the followers' baseline that implies it) and with / without the
+thrust feed-forward, on the same simulated consensus team, so the effect of each assumption is
+measured. The full run adds the other solvers' timings, a plant with the composite (rigid-body
+sum) model (the followers keep the paper's: at N = 65 that team diverges, reported as
+``diverged_at_s``) and followers on the deadbeat fixed-gain law while the leader assumes the
+paper's.
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from roboat_testbed.leader_loop import ClosedLoopResult, run_closed_loop
-from roboat_leader.leader_config import PARAM_SPECS, TEAM_MODELS, LeaderConfig, leader_config
+from roboat_leader.leader_config import PARAM_SPECS, LeaderConfig, leader_config
+from roboat_leader.team_model import TEAM_MODELS
 from roboat_model.layout import parse_layout
 from roboat_model.params import ModuleParams, load_module_params
 from roboat_model.structure import composite_structure_model
@@ -31,6 +34,8 @@ from roboat_model.trajectory import Trajectory, TrajectoryBuilder
 
 LAYOUTS = {3: "parallel3", 65: "canal65"}
 DEFAULTS = {s.name: s.default for s in PARAM_SPECS}
+# the followers' baseline that makes the leader assume each team model
+BASELINE_OF_TEAM_MODEL = {"leader_only": "passive", "instant": "oracle", "consensus": "none"}
 
 
 def bench_reference(robots: int, quick: bool) -> Trajectory:
@@ -56,9 +61,9 @@ def team_config(robots: int, module: ModuleParams, **overrides: Any) -> LeaderCo
         "robots": robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
         "leader_offset_x_m": float(offset[0]), "leader_offset_y_m": float(offset[1]),
         "reference_source": "topic",
-        # the simulated followers of closed_loop sense at the centre of mass (no omega x r_i): the
+        # the simulated followers of leader_loop sense at the centre of mass (no omega x r_i): the
         # leader then predicts the uncorrected team yaw they have
-        "follower_moment_correction": False,
+        "followers.model": "paper_verbatim",
     }
     return leader_config(values | overrides)
 
@@ -98,7 +103,7 @@ def _tracking(prefix: str, res: ClosedLoopResult) -> dict[str, Any]:
 def run(quick: bool) -> dict[str, Any]:
     module = load_module_params()
     out: dict[str, Any] = {
-        "nmpc.solver": f"{DEFAULTS['solver']}+{DEFAULTS['qp_solver']}", "nmpc.team_model": DEFAULTS["team_model"],
+        "nmpc.solver": f"{DEFAULTS['solver']}+{DEFAULTS['qp_solver']}", "nmpc.team_model": "consensus",
         "nmpc.thrust_feedforward": str(DEFAULTS["thrust_feedforward"]).lower(),
         "nmpc.horizon_steps": int(round(DEFAULTS["horizon_s"] * DEFAULTS["control_rate_hz"])),
         "nmpc.simulated_team": "paper structure model + N-1 followers on the paper's consensus law, exact at 10 Hz",
@@ -131,26 +136,23 @@ def _comparison(module: ModuleParams, robots: int, traj: Trajectory, duration: f
     rms = {}
     for team_model in TEAM_MODELS:
         for ff in (True, False):
-            if quick and not ff and team_model != DEFAULTS["team_model"]:
+            if quick and not ff and team_model != "consensus":
                 continue
-            cfg = team_config(robots, module, team_model=team_model, thrust_feedforward=ff)
+            cfg = team_config(robots, module, thrust_feedforward=ff,
+                              **{"followers.baseline": BASELINE_OF_TEAM_MODEL[team_model]})
             res = run_closed_loop(cfg, module, traj, duration, team="consensus")
             key = f"nmpc.tracking.n{robots}.{team_model}.ff_{'on' if ff else 'off'}"
             out.update(_tracking(key, res))
             rms[(team_model, ff)] = (res.position_rms_m, res.heading_rms_rad)
     if not quick:
-        # the feed-forward's steady share instead of the share through the followers' lag
-        cfg = team_config(robots, module, feedforward_follower_lag=False)
-        res = run_closed_loop(cfg, module, traj, duration, team="consensus")
-        out.update(_tracking(f"nmpc.tracking.n{robots}.consensus.ff_steady_share", res))
         cfg = team_config(robots, module)
         # what the paper's model leaves out: the plant is the rigid-body sum of the modules
         res = run_closed_loop(cfg, module, traj, duration, team="consensus",
                               plant_model=composite_structure_model(module, parse_layout(LAYOUTS[robots])))
         out.update(_tracking(f"nmpc.tracking.n{robots}.composite_plant", res))
-        # the followers run the deadbeat discrete law (g = 1) while the leader assumes the paper's
+        # the followers run the deadbeat fixed-gain law (g = 1) while the leader assumes the paper's
         res = run_closed_loop(cfg, module, traj, duration, team="consensus", follower_gain=1.0)
-        out.update(_tracking(f"nmpc.tracking.n{robots}.followers_discrete_g1", res))
+        out.update(_tracking(f"nmpc.tracking.n{robots}.followers_fixed_gain_g1", res))
     out[f"_summary{robots}"] = f"N={robots} position/heading RMS on a simulated consensus team: " + ", ".join(
         f"{tm}{'' if ff else ' (no ff)'} {p:.3f} m/{h:.3f} rad" for (tm, ff), (p, h) in rms.items())
     return out

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from roboat_bringup.orchestrator import Team
-from roboat_bringup.run_config import RunOptions
+from roboat_bringup.team_plan import RunOptions
 
 
 def _run(scenario: str, duration_s: float | None, root: Path) -> dict[str, Any]:
