@@ -85,10 +85,10 @@ def test_the_watchdog_ends_a_run_that_leaves_its_reference_and_keeps_its_bag(tmp
 
 
 def test_compare_puts_recorded_runs_side_by_side(parallel3_run, tmp_path):
-    other = tmp_path / "discrete"
+    other = tmp_path / "fixed_gain"
     other.mkdir()
     manifest = json.loads((parallel3_run.run_dir / "manifest.json").read_text())
-    manifest["parameters"]["follower"]["law"] = "discrete"
+    manifest["parameters"]["follower"]["law"] = "fixed_gain"
     (other / "manifest.json").write_text(json.dumps(manifest))
     (other / "metrics.json").write_text(json.dumps(parallel3_run.metrics | {"position_rms_m": 0.5}))
     proc = roboat_command("compare", str(parallel3_run.run_dir), str(other), "--keys", "position_rms_m,rtf",
@@ -96,7 +96,7 @@ def test_compare_puts_recorded_runs_side_by_side(parallel3_run, tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = proc.stdout.splitlines()
     assert rows[2].startswith(f"| {parallel3_run.run_dir.name} | (baseline) |")
-    assert rows[3].startswith("| discrete | follower.law=discrete | 0.5 |")
+    assert rows[3].startswith("| fixed_gain | follower.law=fixed_gain | 0.5 |")
     assert roboat_command("compare", str(tmp_path), timeout_s=60).returncode == 2  # not a run directory
 
 

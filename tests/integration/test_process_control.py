@@ -53,8 +53,19 @@ def test_a_bad_parameter_stops_before_anything_starts(tmp_path):
     proc = roboat_command("run", "--set", "follower.law=fast", "--out", str(out), timeout_s=120)
     assert proc.returncode == 2
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
-    assert lines[-1] == "roboat run: configuration error: follower.law: must be one of paper, discrete, got 'fast'"
+    assert lines[-1] == "roboat run: configuration error: follower.law: must be one of paper, fixed_gain, got 'fast'"
     assert not out.exists()
+    # a team fact set on one node type, and the leader's copy of the followers' variant
+    for entry, line in (("follower.control_rate_hz=20", "follower.control_rate_hz: a team fact, the same for every "
+                         "node: set it once with --set team.control_rate_hz=HZ"),
+                        ("follower.robots=5", "follower.robots: a team fact, the same for every node: set it once "
+                         "with --robots or --layout"),
+                        ("leader.followers.model_scale=0.9", "leader.followers.model_scale: derived from the "
+                         "followers' own value: set follower.model_scale")):
+        proc = roboat_command("run", "--set", entry, "--out", str(out), timeout_s=120)
+        lines = [line for line in proc.stderr.splitlines() if line.strip()]
+        assert proc.returncode == 2 and lines == [f"roboat run: configuration error: {line}"], proc.stderr
+        assert not out.exists()
     proc = roboat_command("run", "--layout", "3x3", "--robots", "4", timeout_s=120)
     assert proc.returncode == 2 and "robots: --robots 4 but layout 3x3 has 9" in proc.stderr
 

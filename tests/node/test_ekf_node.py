@@ -1,5 +1,6 @@
-"""EKF node over real topics: a player node serves R2's IMU and odometry (simulated data) and the
-clock the way the lockstep plant does; the EKF node in namespace r2 publishes its estimates."""
+"""EKF node over real topics: a player node serves R2's IMU and odometry (simulated data, in the
+messages the plant's own SensorMessages builds) and the clock the way the lockstep plant does; the
+EKF node in namespace r2 publishes its estimates."""
 
 import math
 from dataclasses import replace
@@ -16,9 +17,10 @@ from sensor_msgs.msg import Imu
 from roboat_model.errors import ConfigError
 from roboat_runtime.ros.qos import qos_profile
 from roboat_estimation.ekf_node import EkfNode
-from roboat_testbed.ros.sensor_msgs import imu_sample_msg, odometry_sample_msg
 from roboat_runtime.ros.convert import ns_to_stamp, stamp_to_ns
-from roboat_testbed.sensor_data import ImuSample, SimSpec, arrivals, simulate
+from roboat_sim.ros.plant_msgs import SensorMessages
+from roboat_sim.sensor_models import ImuSample
+from roboat_testbed.sensor_data import SimSpec, arrivals, simulate
 
 T = 100_000_000
 FRAME = "r2/base_link"
@@ -27,7 +29,9 @@ FRAME = "r2/base_link"
 class Player:
     """Publishes what the plant would, and collects what the EKF publishes."""
 
-    def __init__(self, ros):
+    def __init__(self, ros, data):
+        # the plant's own messages for the one robot the samples hold (row 0)
+        self.sensors = SensorMessages((data.spec.robot,), data.spec.noise)
         node = ros.node("player")
         self.imu = node.create_publisher(Imu, "/r2/imu", qos_profile("sensor"))
         self.odom = node.create_publisher(Odometry, "/r2/lidar/odom", qos_profile("sensor"))
@@ -42,9 +46,9 @@ class Player:
 
     def send(self, sample):
         if isinstance(sample, ImuSample):
-            self.imu.publish(imu_sample_msg(sample, FRAME))
+            self.imu.publish(self.sensors.imu_msg(0, sample))
         else:
-            self.odom.publish(odometry_sample_msg(sample, FRAME))
+            self.odom.publish(self.sensors.odom_msg(0, sample))
 
     def tick(self, t_ns):
         self.clock.publish(Clock(clock=ns_to_stamp(t_ns)))
@@ -64,7 +68,7 @@ def test_ekf_node_publishes_at_boundaries_once_both_sensors_reached_them(ros):
     data = simulate(SimSpec(duration_s=3.0, seed=5))
     ekf = ros.make(EkfNode, namespace="r2",
                    params={"use_sim_time": True, "sync_grace_s": 5.0, "diagnostics_rate_hz": 5.0})
-    player = Player(ros)
+    player = Player(ros, data)
     assert ros.spin_until(lambda: player.imu.get_subscription_count() == 1
                           and player.odom.get_subscription_count() == 1
                           and ekf.count_subscribers("/r2/ekf/odom") >= 1
@@ -74,14 +78,14 @@ def test_ekf_node_publishes_at_boundaries_once_both_sensors_reached_them(ros):
     for k, group in enumerate(arrivals(data, T)):
         t_k = k * T
         if k == jump_k:
-            group = [replace(s, eta=s.eta + np.array([2.0, 0.0, 0.0])) if not isinstance(s, ImuSample) else s
+            group = [replace(s, pose=s.pose + np.array([2.0, 0.0, 0.0])) if not isinstance(s, ImuSample) else s
                      for s in group]
         held = [s for s in group if not isinstance(s, ImuSample)] if k == held_k else []
         for sample in group:
             if sample not in held:
                 player.send(sample)
         if k == nan_k:
-            bad = replace(group[0], stamp_ns=t_k - 10_000_000, accel=np.array([math.nan, 0.0]))
+            bad = replace(group[0], t_ns=t_k - 10_000_000, specific_force=np.array([[math.nan, 0.0]]))
             player.send(bad)
         player.tick(t_k)
         if held:

@@ -13,13 +13,15 @@ from scipy.stats import chi2
 from roboat_estimation.ekf_config import ekf_config
 from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.process_model import wrap
-from roboat_testbed.sensor_data import PAPER_NOISE, SimSpec, arrivals, feed, simulate
+from roboat_sim.noise import noise_spec
+from roboat_testbed.sensor_data import SimSpec, arrivals, feed, simulate
 
 SEED = 20260101
 RUNS = 6
 DURATION_S = 30.0
 BURN_IN_NS = 5_000_000_000
 SPACING = 10  # boundaries between NEES samples (1 s)
+PAPER_NOISE = noise_spec("paper")  # SimSpec's default noise
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +32,7 @@ def runs():
     for k in range(RUNS):
         data = simulate(SimSpec(duration_s=DURATION_S, seed=SEED + k))
         samples = [s for group in arrivals(data, config.period_ns) for s in group]
-        out.append((data, feed(EkfFusion(config), samples)))
+        out.append((data, feed(EkfFusion(config), samples, data.spec.noise)))
     return out
 
 
@@ -98,7 +100,8 @@ def test_without_the_odometry_twist_velocity_comes_from_pose_and_imu():
     """A driver that serves no twist: u, v, r are then observed only through the pose and the IMU."""
     config = ekf_config({"use_odom_twist": False})
     data = simulate(SimSpec(duration_s=20.0, seed=SEED + 100))
-    estimates = feed(EkfFusion(config), [s for group in arrivals(data, config.period_ns) for s in group])
+    samples = [s for group in arrivals(data, config.period_ns) for s in group]
+    estimates = feed(EkfFusion(config), samples, data.spec.noise)
     errs = np.array([err for err, _ in errors(data, estimates)])
     rms = np.sqrt(np.mean(errs**2, axis=0))
     assert np.all(rms[3:6] <= 0.5 * PAPER_NOISE.odom_linear_velocity_std_mps), f"RMS u, v, r = {rms[3:6]}"

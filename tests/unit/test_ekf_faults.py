@@ -12,18 +12,19 @@ from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.health import statuses
 from roboat_estimation.measurements import InvalidMeasurement
 from roboat_estimation.process_model import wrap
-from roboat_testbed.sensor_data import (
-    PAPER_COVARIANCE_NOISE, ImuSample, OdomSample, SimSpec, arrivals, simulate, to_measurement,
-)
+from roboat_sim.noise import noise_spec
+from roboat_sim.sensor_models import ImuSample, OdomSample
+from roboat_testbed.sensor_data import SimSpec, arrivals, simulate, to_measurement
 
 SEC = 1_000_000_000
 T = 100_000_000
+# the harsher reading of the paper's noise: a dropout then visibly drifts on the IMU alone
+NOISE = noise_spec("paper_covariance")
 
 
 @pytest.fixture(scope="module")
 def data():
-    # the harsher reading of the paper's noise: a dropout then visibly drifts on the IMU alone
-    return simulate(SimSpec(duration_s=20.0, seed=41, noise=PAPER_COVARIANCE_NOISE))
+    return simulate(SimSpec(duration_s=20.0, seed=41, noise=NOISE))
 
 
 def lockstep(data):
@@ -31,13 +32,15 @@ def lockstep(data):
 
 
 def run(samples, config=None, report_at=()):
-    """Feed as the node does (invalid messages rejected before the fusion); returns
+    """Feed as the node does (invalid messages rejected before the fusion); an item (sample,
+    covariances) is a message carrying those covariances instead of NOISE's. Returns
     (fusion, estimates by stamp, {t: {concern: Status}} taken when the boundary t is published)."""
     fusion = EkfFusion(config or ekf_config({}))
     estimates, reports = {}, {}
-    for sample in samples:
+    for item in samples:
+        sample, covariances = item if isinstance(item, tuple) else (item, {})
         try:
-            m = to_measurement(sample, fusion.config)
+            m = to_measurement(sample, NOISE, fusion.config, **covariances)
         except InvalidMeasurement as err:
             fusion.reject("imu" if isinstance(sample, ImuSample) else "odometry", str(err))
             continue
@@ -58,8 +61,8 @@ def test_a_2_m_jump_in_the_odometry_pose_is_rejected_not_fused(data):
     jump_at = {10 * SEC, 15 * SEC, 15 * SEC + T, 15 * SEC + 2 * T}  # one sample, then three in a row
 
     def jumped(s):
-        if isinstance(s, OdomSample) and s.stamp_ns in jump_at:
-            return replace(s, eta=s.eta + np.array([2.0, 0.0, 0.0]))
+        if isinstance(s, OdomSample) and s.t_ns in jump_at:
+            return replace(s, pose=s.pose + np.array([2.0, 0.0, 0.0]))
         return s
 
     fusion, estimates, _ = run([jumped(s) for s in lockstep(data)])
@@ -74,7 +77,7 @@ def test_a_2_m_jump_in_the_odometry_pose_is_rejected_not_fused(data):
 
 def test_a_2_s_odometry_dropout_is_survived_and_reported(data):
     start, end = 8 * SEC, 10 * SEC  # no odometry in (8, 10] s
-    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and start < s.stamp_ns <= end)]
+    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and start < s.t_ns <= end)]
     probe = (7 * SEC + 5 * T, 9 * SEC, 10 * SEC - T, 11 * SEC)
     fusion, estimates, reports = run(samples, report_at=probe)
     assert sorted(estimates) == [k * T for k in range(201)]  # every boundary, on the IMU alone meanwhile
@@ -99,7 +102,7 @@ def test_a_2_s_odometry_dropout_is_survived_and_reported(data):
 
 
 def test_a_long_dropout_reinitialises_from_the_next_fix(data):
-    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and 5 * SEC < s.stamp_ns <= 12 * SEC)]
+    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and 5 * SEC < s.t_ns <= 12 * SEC)]
     fusion, estimates, _ = run(samples)
     assert fusion.reinitialisations == 1
     assert np.hypot(*error(data, estimates[12 * SEC])[0:2]) > 0.1  # 7 s on the IMU alone
@@ -113,7 +116,7 @@ def test_a_persistent_jump_is_rejected_until_reinit_after_s_then_adopted(data):
     shift = np.array([2.0, 0.0, 0.0])
 
     def moved(s):
-        return replace(s, eta=s.eta + shift) if isinstance(s, OdomSample) and s.stamp_ns >= 6 * SEC else s
+        return replace(s, pose=s.pose + shift) if isinstance(s, OdomSample) and s.t_ns >= 6 * SEC else s
 
     fusion, estimates, _ = run([moved(s) for s in lockstep(data)], ekf_config({"reinit_after_s": 3.0}))
     assert fusion.reinitialisations == 1
@@ -124,23 +127,23 @@ def test_a_persistent_jump_is_rejected_until_reinit_after_s_then_adopted(data):
 @pytest.mark.parametrize(
     "corrupt",
     [
-        lambda s: replace(s, accel=np.array([np.nan, 0.0])) if isinstance(s, ImuSample) else s,
-        lambda s: replace(s, yaw_rate=np.inf) if isinstance(s, ImuSample) else s,
-        lambda s: replace(s, yaw_rate_var=np.nan) if isinstance(s, ImuSample) else s,
-        lambda s: replace(s, accel_cov=-np.eye(2)) if isinstance(s, ImuSample) else s,
-        lambda s: replace(s, eta=np.array([np.nan, 0.0, 0.0])) if isinstance(s, OdomSample) else s,
-        lambda s: replace(s, nu=np.array([0.0, -np.inf, 0.0])) if isinstance(s, OdomSample) else s,
-        lambda s: replace(s, pose_cov=np.full((3, 3), np.nan)) if isinstance(s, OdomSample) else s,
-        lambda s: replace(s, twist_cov=np.zeros((3, 3))) if isinstance(s, OdomSample) else s,
+        lambda s: replace(s, specific_force=np.array([[np.nan, 0.0]])) if isinstance(s, ImuSample) else s,
+        lambda s: replace(s, yaw_rate=np.array([np.inf])) if isinstance(s, ImuSample) else s,
+        lambda s: (s, {"yaw_rate_var": np.nan}) if isinstance(s, ImuSample) else s,
+        lambda s: (s, {"accel_cov": -np.eye(2)}) if isinstance(s, ImuSample) else s,
+        lambda s: replace(s, pose=np.array([[np.nan, 0.0, 0.0]])) if isinstance(s, OdomSample) else s,
+        lambda s: replace(s, twist=np.array([[0.0, -np.inf, 0.0]])) if isinstance(s, OdomSample) else s,
+        lambda s: (s, {"pose_cov": np.full((3, 3), np.nan)}) if isinstance(s, OdomSample) else s,
+        lambda s: (s, {"twist_cov": np.zeros((3, 3))}) if isinstance(s, OdomSample) else s,
     ],
     ids=["imu-accel-nan", "imu-rate-inf", "imu-var-nan", "imu-cov-negative", "odom-pose-nan",
          "odom-twist-inf", "odom-cov-nan", "odom-cov-zero"],
 )
 def test_non_finite_values_and_bad_covariances_are_rejected_counted_and_never_output(data, corrupt):
     bad_stamps = set(range(4 * SEC, 6 * SEC, 7 * 20_000_000))  # every 7th IMU period for 2 s
-    samples = [corrupt(s) if s.stamp_ns in bad_stamps else s for s in lockstep(data)]
+    samples = [corrupt(s) if s.t_ns in bad_stamps else s for s in lockstep(data)]
     sensor = "imu" if corrupt(data.imu[0]) is not data.imu[0] else "odometry"
-    expected = sum(1 for s in lockstep(data) if s.stamp_ns in bad_stamps and corrupt(s) is not s)
+    expected = sum(1 for s in lockstep(data) if s.t_ns in bad_stamps and corrupt(s) is not s)
     fusion, estimates, _ = run(samples)
     assert fusion.sensors[sensor].invalid == expected > 0
     assert fusion.sensors[sensor].rejected == expected
@@ -157,8 +160,8 @@ def test_absurd_but_finite_values_are_gated_and_never_output(data):
     spikes = {5 * SEC + k * 20_000_000 for k in range(0, 50, 5)}
 
     def spike(s):
-        if isinstance(s, ImuSample) and s.stamp_ns in spikes:
-            return replace(s, accel=np.array([1e200, -1e200]), yaw_rate=1e300)
+        if isinstance(s, ImuSample) and s.t_ns in spikes:
+            return replace(s, specific_force=np.array([[1e200, -1e200]]), yaw_rate=np.array([1e300]))
         return s
 
     fusion, estimates, _ = run([spike(s) for s in lockstep(data)])

@@ -8,7 +8,8 @@ import pytest
 from roboat_estimation.ekf_config import ekf_config
 from roboat_estimation.fusion import EkfFusion
 from roboat_estimation.health import statuses
-from roboat_testbed.sensor_data import ImuSample, OdomSample, SimSpec, arrivals, feed, simulate, to_measurement
+from roboat_sim.sensor_models import ImuSample, OdomSample
+from roboat_testbed.sensor_data import SimSpec, arrivals, feed, simulate, to_measurement
 
 T = 100_000_000  # ns
 SEC = 1_000_000_000
@@ -28,8 +29,8 @@ def test_boundaries_are_stamped_k_T_and_wait_for_both_sensors(data):
     newest = {"imu": -1, "odometry": -1}
     stamps = []
     for sample in lockstep(data):
-        newest["imu" if isinstance(sample, ImuSample) else "odometry"] = sample.stamp_ns
-        for est in fusion.add(to_measurement(sample, fusion.config), 0.0):
+        newest["imu" if isinstance(sample, ImuSample) else "odometry"] = sample.t_ns
+        for est in fusion.add(to_measurement(sample, data.spec.noise, fusion.config), 0.0):
             assert min(newest.values()) >= est.stamp_ns  # both sensors had reached the boundary
             stamps.append(est.stamp_ns)
     assert stamps == [k * T for k in range(len(stamps))]
@@ -38,8 +39,8 @@ def test_boundaries_are_stamped_k_T_and_wait_for_both_sensors(data):
 
 
 def test_arrival_order_within_a_period_does_not_change_a_bit(data):
-    reference = feed(EkfFusion(ekf_config({})), lockstep(data))
-    shuffled = feed(EkfFusion(ekf_config({})), lockstep(data, np.random.default_rng(5)))
+    reference = feed(EkfFusion(ekf_config({})), lockstep(data), data.spec.noise)
+    shuffled = feed(EkfFusion(ekf_config({})), lockstep(data, np.random.default_rng(5)), data.spec.noise)
     assert [e.stamp_ns for e in shuffled] == [e.stamp_ns for e in reference]
     for a, b in zip(reference, shuffled):
         assert np.array_equal(a.x, b.x) and np.array_equal(a.P, b.P)
@@ -47,16 +48,16 @@ def test_arrival_order_within_a_period_does_not_change_a_bit(data):
 
 def test_grace_closes_a_boundary_then_the_late_sample_is_reprocessed(data):
     samples = lockstep(data)
-    late = next(s for s in samples if isinstance(s, OdomSample) and s.stamp_ns == 3 * SEC)
+    late = next(s for s in samples if isinstance(s, OdomSample) and s.t_ns == 3 * SEC)
     held_back = [s for s in samples if s is not late]
-    in_time = feed(EkfFusion(ekf_config({})), samples)
+    in_time = feed(EkfFusion(ekf_config({})), samples, data.spec.noise)
 
     fusion = EkfFusion(ekf_config({"sync_grace_s": 0.25}))
     out = []
     for sample in held_back:
-        if sample.stamp_ns > 3 * SEC + 20_000_000:  # the plant would not go on; a lost-then-found sample
+        if sample.t_ns > 3 * SEC + 20_000_000:  # the plant would not go on; a lost-then-found sample
             break
-        out += fusion.add(to_measurement(sample, fusion.config), wall_now_s=10.0)
+        out += fusion.add(to_measurement(sample, data.spec.noise, fusion.config), wall_now_s=10.0)
     assert out[-1].stamp_ns == 3 * SEC - T  # boundary 3 s waits for the live odometry
     assert fusion.poll(wall_now_s=10.2) == []  # ... within the grace
     closed = fusion.poll(wall_now_s=10.3)
@@ -64,10 +65,10 @@ def test_grace_closes_a_boundary_then_the_late_sample_is_reprocessed(data):
     assert fusion.stats.late_publishes == 1 and fusion.stats.late_publishes_by_sensor["odometry"] == 1
     assert not np.array_equal(closed[0].x, in_time[30].x)  # published without the odometry sample
 
-    out = feed(fusion, [late], wall_now_s=10.3)  # it turns up after all: re-processed
+    out = feed(fusion, [late], data.spec.noise, wall_now_s=10.3)  # it turns up after all: re-processed
     assert fusion.sensors["odometry"].reprocessed == 1
-    rest = [s for s in held_back if s.stamp_ns > 3 * SEC + 20_000_000]
-    out += feed(fusion, rest, wall_now_s=10.3)
+    rest = [s for s in held_back if s.t_ns > 3 * SEC + 20_000_000]
+    out += feed(fusion, rest, data.spec.noise, wall_now_s=10.3)
     by_stamp = {e.stamp_ns: e for e in in_time}
     assert [e.stamp_ns for e in out] == [k * T for k in range(31, 61)]
     for est in out:  # identical to the run where the sample came in time
@@ -76,9 +77,9 @@ def test_grace_closes_a_boundary_then_the_late_sample_is_reprocessed(data):
 
 
 def test_a_timed_out_sensor_is_not_waited_for(data):
-    samples = [s for s in lockstep(data) if not (isinstance(s, ImuSample) and s.stamp_ns > 2 * SEC)]
+    samples = [s for s in lockstep(data) if not (isinstance(s, ImuSample) and s.t_ns > 2 * SEC)]
     fusion = EkfFusion(ekf_config({}))
-    stamps = [e.stamp_ns for e in feed(fusion, samples)]
+    stamps = [e.stamp_ns for e in feed(fusion, samples, data.spec.noise)]
     assert stamps == [k * T for k in range(61)]  # every boundary, the IMU's stamp timeout decides
     assert fusion.stats.late_publishes == 0
     report = {s.concern: s for s in statuses(fusion, 6 * SEC)}
@@ -88,12 +89,12 @@ def test_a_timed_out_sensor_is_not_waited_for(data):
 def test_too_old_and_duplicate_measurements_are_rejected_and_counted(data):
     samples = lockstep(data)
     fusion = EkfFusion(ekf_config({"history_s": 1.0}))
-    feed(fusion, [s for s in samples if s.stamp_ns <= 4 * SEC])
+    feed(fusion, [s for s in samples if s.t_ns <= 4 * SEC], data.spec.noise)
     before = fusion.ekf.x
-    old = next(s for s in data.odom if s.stamp_ns == 2 * SEC)
-    fusion.add(to_measurement(replace(old, stamp_ns=2 * SEC + 50_000_000), fusion.config), 0.0)
-    dup = next(s for s in data.imu if s.stamp_ns == 4 * SEC)
-    fusion.add(to_measurement(dup, fusion.config), 0.0)
+    old = next(s for s in data.odom if s.t_ns == 2 * SEC)
+    fusion.add(to_measurement(replace(old, t_ns=2 * SEC + 50_000_000), data.spec.noise, fusion.config), 0.0)
+    dup = next(s for s in data.imu if s.t_ns == 4 * SEC)
+    fusion.add(to_measurement(dup, data.spec.noise, fusion.config), 0.0)
     assert fusion.sensors["odometry"].too_old == 1
     assert fusion.sensors["imu"].duplicate == 1
     assert np.array_equal(fusion.ekf.x, before)
@@ -104,21 +105,21 @@ def test_too_old_and_duplicate_measurements_are_rejected_and_counted(data):
 
 
 def test_nothing_is_published_before_the_first_odometry_fix(data):
-    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and s.stamp_ns < 1 * SEC)]
+    samples = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and s.t_ns < 1 * SEC)]
     fusion = EkfFusion(ekf_config({}))
-    early = feed(fusion, [s for s in samples if s.stamp_ns < SEC])
+    early = feed(fusion, [s for s in samples if s.t_ns < SEC], data.spec.noise)
     assert early == []
     assert {s.concern: s for s in statuses(fusion, SEC)}["filter"].message == "waiting for the first odometry fix"
-    rest = feed(fusion, [s for s in samples if s.stamp_ns >= SEC])
+    rest = feed(fusion, [s for s in samples if s.t_ns >= SEC], data.spec.noise)
     assert rest[0].stamp_ns >= SEC and fusion.initialised
     assert fusion.reinitialisations == 0
 
 
 def test_a_stall_skips_to_the_newest_boundaries():
     data = simulate(SimSpec(duration_s=12.0, seed=3))
-    samples = [s for s in lockstep(data) if s.stamp_ns <= SEC or s.stamp_ns > 10 * SEC]
+    samples = [s for s in lockstep(data) if s.t_ns <= SEC or s.t_ns > 10 * SEC]
     fusion = EkfFusion(ekf_config({}))
-    out = feed(fusion, samples)
+    out = feed(fusion, samples, data.spec.noise)
     stamps = [e.stamp_ns for e in out]
     assert stamps[:11] == [k * T for k in range(11)]
     assert fusion.stats.skipped_boundaries > 0
@@ -129,14 +130,14 @@ def test_a_stall_skips_to_the_newest_boundaries():
 @pytest.mark.parametrize("odometry_first", [False, True])
 def test_a_sensor_back_from_a_timeout_gives_the_same_estimates_in_either_arrival_order(data, odometry_first):
     gap = (2 * SEC, 3 * SEC)  # no odometry in (2, 3] s: it times out, then comes back at 3.1 s
-    kept = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and gap[0] < s.stamp_ns <= gap[1])]
-    reference = feed(EkfFusion(ekf_config({})), kept)
+    kept = [s for s in lockstep(data) if not (isinstance(s, OdomSample) and gap[0] < s.t_ns <= gap[1])]
+    reference = feed(EkfFusion(ekf_config({})), kept, data.spec.noise)
 
     def order(s):  # the period's odometry sample before, or after, all its IMU samples
-        return (-(-s.stamp_ns // T), 0 if isinstance(s, OdomSample) == odometry_first else 1)
+        return (-(-s.t_ns // T), 0 if isinstance(s, OdomSample) == odometry_first else 1)
 
     reordered = sorted(kept, key=order)  # sort is stable: each topic keeps its own order
-    out = feed(EkfFusion(ekf_config({})), reordered)
+    out = feed(EkfFusion(ekf_config({})), reordered, data.spec.noise)
     assert [e.stamp_ns for e in out] == [k * T for k in range(61)]
     for a, b in zip(reference, out):
         assert np.array_equal(a.x, b.x) and np.array_equal(a.P, b.P), a.stamp_ns * 1e-9

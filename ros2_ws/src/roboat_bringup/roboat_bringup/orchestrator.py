@@ -53,10 +53,8 @@ def dds_profile_env(robots: int, env: dict[str, str]) -> dict[str, str]:
     """The Fast DDS profile for a team's processes: config/fastdds_profiles.xml (reliable writers
     heartbeat every 0.5 s, not 3 s) for teams up to FAST_HEARTBEAT_MAX_ROBOTS, unless the user set
     their own profile file. Every process waits at exit until its last samples are acknowledged,
-    which happens in answer to a heartbeat: stopping a parallel3 team (a 5 s run) took 3.6 s with
-    3 s, 1.9 s with 0.5 s. The pool runs' RTF did not change beyond its noise (ten interleaved
-    pairs of parallel3 runs: mean difference -0.01, from -0.26 to +0.37); canal65's did
-    (0.59-0.62 against 0.63-0.64, 40 s runs), so large teams keep Fast DDS's default."""
+    which happens in answer to a heartbeat, so a faster heartbeat stops a small team sooner; for a
+    large team the heartbeats cost more than they save (docs/design.md)."""
     if FASTDDS_PROFILES_ENV in env or robots > FAST_HEARTBEAT_MAX_ROBOTS:
         return {}
     return {FASTDDS_PROFILES_ENV: str(package_config("roboat_bringup", "fastdds_profiles.xml"))}

@@ -56,12 +56,10 @@ class Scenario:
 POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 
 # The pool's NMPC weights Q_m = Q_Nm on (x, y, psi, u, v, r). The paper gives its weights for the
-# canal simulation only (20, 20, 20, 40, 40, 40; the leader's defaults). With a position weight of 3
-# the leader corrects the noise's drift more slowly, at a pace the followers' law keeps up with (its
-# common mode takes 1.1 s at N = 3): its force at cruise deviates less from what the reference needs
-# (0.18-0.20 -> 0.10-0.11 N standard deviation), and the force consensus of the seed-1 runs goes
-# 0.151 -> 0.141 (parallel3), 0.162 -> 0.144 (series3). The price: position RMS 2 -> 5 cm, in a
-# 12 x 6 m pool. The heading weight 30 is for series3's heading. README "Results" has the sweep.
+# canal simulation only (the leader's defaults). A lower position weight makes the leader correct
+# the noise's drift at a pace the followers' law keeps up with, so they agree better, at some
+# tracking's price; the heading weight is for series3's heading (docs/design.md, the sweep in
+# docs/results.md).
 POOL_LEADER_WEIGHTS: dict[str, Any] = {"q_m_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0],
                                        "q_nm_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0]}
 
@@ -81,18 +79,8 @@ def pool_trajectory() -> Trajectory:
     measurements' omega x r (metrics.json has the consensus error per phase). Except the third:
     the pool's width leaves it 2 s at speed, less than the law's 3.4 s (5 %) at N = 3, so the
     followers are still catching up when it ends (series3, 2.7 m long, crosses the pool lengthwise
-    there). Holds of 3 s between the legs were tried (``.hold(3.0)`` between the ``.path`` calls,
-    ``./scripts/roboat run --scenario S --seed 1``): the force consensus worsens, 0.16 -> 0.18
-    parallel3, 0.19 -> 0.21 series3, each hold being a stop and a start more. Two other
-    trajectories were run with ``--trajectory`` (seed 1, force consensus parallel3 / series3):
-
-    * the third leg 6.6 m diagonally back across the pool, astern and sideways:
-      ``.path((("line", math.hypot(6.3, 2.0), 0.0),), speed=0.4, ramp_s=3.0,
-      heading_offset=math.pi / 2 + math.atan2(2.0, 6.3))`` in place of the third ``.path``:
-      0.12 / 0.16 (series3 moves sideways there; its sideways legs' cruise error is 0.11-0.15);
-    * a loop, ``TrajectoryBuilder((1.6, 1.0, 0.0)).hold(2.0).path((("line", 7.0, 0.0), ("arc",
-      2.0, math.pi), ("line", 7.0, 0.0)), speed=0.4, ramp_s=3.0).hold(3.0)``: 0.16 / 0.16, with
-      series3's heading at 3.2 deg RMS (35 % of the run turning)."""
+    there). Other references (holds between the legs, a diagonal third leg, a loop) and what they
+    gave: docs/design.md, "Tried and not kept"."""
     return (
         TrajectoryBuilder((2.0, 1.2, 0.0))
         .hold(2.0)
@@ -155,9 +143,9 @@ SCENARIOS: dict[str, Scenario] = {
             "canal65", canal_trajectory().duration_s, canal_trajectory, canal_walls(),
             # 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. model_scale 0.9: at
             # N = 65 the consensus with alpha = 1 leaves the structure near neutral (the followers
-            # supply 64/65 of its inertia, late and noisy) and the heading swings (20 deg RMS);
-            # alpha = 0.9 caps that loop gain at 0.886 (README "canal65": a sweep of alpha); the
-            # leader is told
+            # supply 64/65 of its inertia, late and noisy) and its heading swings; alpha = 0.9 caps
+            # that loop gain at 0.886 (docs/design.md; the sweep of alpha in docs/results.md). The
+            # leader predicts the followers it is given
             params={"plant": {"imu_rate_hz": 20.0}, "follower": {"model_scale": 0.9}},
         ),
     )

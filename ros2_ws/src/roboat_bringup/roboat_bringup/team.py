@@ -12,7 +12,7 @@ from roboat_model.layout import robot_namespace
 
 
 # rclpy's EventsExecutor: ~3x less CPU per message than the SingleThreadedExecutor, which rebuilds
-# its wait set for every callback (../shared/notes/measured-facts.md; our runs: see README).
+# its wait set for every callback (docs/design.md).
 EXECUTOR = "events"
 
 

@@ -10,20 +10,28 @@ layout offset carries the sensors (``roboat_model.kinematics``):
   IMU         yaw rate r and the specific force local_specific_force, at imu_rate_hz
   odometry    module pose and nu_i, at odom_rate_hz
 
-Noise is the plant's ``paper`` preset (std below), drawn from ``np.random.default_rng(seed)``;
-message covariances carry exactly these variances. Stamps are integer nanoseconds; a sample at t
-in (t_k, t_k + T] sees the wrench of period k (the plant integrates [t_k, t_k + T] with it, then
-publishes the period's samples).
+The samples are the plant's own ``roboat_sim.sensor_models.ImuSample`` / ``OdomSample`` for that
+one module (N = 1: arrays of length 1, row 0), so whatever takes the plant's samples takes these
+(``roboat_sim.ros.plant_msgs.SensorMessages`` turns them into the messages the plant publishes).
+The noise is a ``roboat_sim.noise.NoiseSpec``, by default the plant's ``paper`` preset; only its
+sensor standard deviations are used (the actuation noise is the maneuver's random part). It is
+drawn from ``np.random.default_rng(seed)`` (the wrenches' random part first, then each sample's
+noise in time order, IMU before odometry); the plant's core draws in its own order, so the two do
+not give the same realisation for one seed. A measurement carries the covariances the plant's
+messages carry for the spec (``roboat_sim.noise``), as the EKF node reads them. Stamps are integer
+nanoseconds; a sample at t in (t_k, t_k + T] sees the wrench of period k (the plant integrates
+[t_k, t_k + T] with it, then publishes the period's samples).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from roboat_model import kinematics, paper_noise
+from roboat_model import kinematics
 from roboat_model.integrators import rk4_step
 from roboat_model.layout import parse_layout
 from roboat_model.params import ModuleParams, load_module_params
@@ -32,30 +40,14 @@ from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, wrap_angle
 
 from roboat_estimation.ekf_config import EkfConfig
 from roboat_estimation.measurements import Measurement, imu_measurement, odometry_measurement
+from roboat_sim.noise import (
+    PLANAR_IDX, NoiseSpec, imu_angular_velocity_covariance, imu_linear_acceleration_covariance, noise_spec,
+    odom_pose_covariance, odom_twist_covariance,
+)
+from roboat_sim.sensor_models import ImuSample, OdomSample
 
 if TYPE_CHECKING:  # fusion imports nothing from here; only the type names are needed
     from roboat_estimation.fusion import EkfFusion, Estimate
-
-
-@dataclass(frozen=True)
-class SensorNoise:
-    """Standard deviations (1 sigma); defaults = the plant's ``paper`` preset."""
-
-    odom_position_std_m: float = paper_noise.NDT_POSITION_STD_M
-    odom_yaw_std_rad: float = paper_noise.NDT_YAW_STD_RAD
-    odom_linear_velocity_std_mps: float = paper_noise.VELOCITY_STD
-    odom_yaw_rate_std_radps: float = paper_noise.VELOCITY_STD
-    imu_yaw_rate_std_radps: float = paper_noise.VELOCITY_STD
-    imu_accel_std_mps2: float = paper_noise.ACCEL_STD_MPS2
-
-
-PAPER_NOISE = SensorNoise()  # the paper's N(0, 0.1 I3), N(0, 0.03 I3) read as standard deviations
-# ... read as covariances (the plant's "paper_covariance" preset)
-PAPER_COVARIANCE_NOISE = SensorNoise(
-    odom_linear_velocity_std_mps=paper_noise.VELOCITY_COVARIANCE_STD,
-    odom_yaw_rate_std_radps=paper_noise.VELOCITY_COVARIANCE_STD,
-    imu_yaw_rate_std_radps=paper_noise.VELOCITY_COVARIANCE_STD, imu_accel_std_mps2=paper_noise.ACCEL_COVARIANCE_STD_MPS2,
-)
 
 
 @dataclass(frozen=True)
@@ -80,26 +72,8 @@ class SimSpec:
     control_rate_hz: float = 10.0
     substeps: int = 2  # integration steps per IMU period
     start_eta: tuple[float, float, float] = (1.0, -2.0, 0.4)
-    noise: SensorNoise = PAPER_NOISE
+    noise: NoiseSpec = noise_spec("paper")
     maneuver: Maneuver = field(default_factory=Maneuver)
-
-
-@dataclass(frozen=True)
-class ImuSample:
-    stamp_ns: int
-    yaw_rate: float  # [rad/s]
-    accel: np.ndarray  # specific force x, y [m/s^2]
-    yaw_rate_var: float
-    accel_cov: np.ndarray  # 2 x 2
-
-
-@dataclass(frozen=True)
-class OdomSample:
-    stamp_ns: int
-    eta: np.ndarray  # module pose in map
-    nu: np.ndarray  # module body twist
-    pose_cov: np.ndarray  # 3 x 3 (x, y, yaw)
-    twist_cov: np.ndarray  # 3 x 3 (u, v, r)
 
 
 @dataclass(frozen=True)
@@ -110,7 +84,7 @@ class SimData:
     eta: np.ndarray  # n x 3 module pose
     nu: np.ndarray  # n x 3 module velocity
     nu_dot: np.ndarray  # n x 3 module velocity rates
-    imu: list[ImuSample]
+    imu: list[ImuSample]  # the plant's samples of one module (N = 1)
     odom: list[OdomSample]
 
     def truth_state(self, stamp_ns: int) -> np.ndarray:
@@ -176,29 +150,20 @@ def _sensors(
     spec: SimSpec, t_ns: np.ndarray, eta: np.ndarray, nu: np.ndarray, nud: np.ndarray,
     imu_ns: int, odom_ns: int, rng: np.random.Generator,
 ) -> tuple[list[ImuSample], list[OdomSample]]:
-    nz = spec.noise
-    accel_var = nz.imu_accel_std_mps2**2
-    pose_cov = np.diag([nz.odom_position_std_m**2] * 2 + [nz.odom_yaw_std_rad**2])
-    twist_cov = np.diag([nz.odom_linear_velocity_std_mps**2] * 2 + [nz.odom_yaw_rate_std_radps**2])
-    pose_std = np.sqrt(np.diag(pose_cov))
-    twist_std = np.sqrt(np.diag(twist_cov))
+    imu_std, odom_std = spec.noise.imu_std, spec.noise.odom_std  # yaw rate, a_x, a_y; x, y, psi, u, v, r
     imu: list[ImuSample] = []
     odom: list[OdomSample] = []
     for k, stamp in enumerate(t_ns):
         stamp = int(stamp)
         if stamp % imu_ns == 0:
-            force = kinematics.specific_force(nu[k], nud[k])
-            noise = rng.normal(0.0, 1.0, 3)
-            imu.append(ImuSample(
-                stamp, float(nu[k, 2] + nz.imu_yaw_rate_std_radps * noise[0]),
-                force + nz.imu_accel_std_mps2 * noise[1:], nz.imu_yaw_rate_std_radps**2,
-                np.eye(2) * accel_var,
-            ))
+            noise = imu_std * rng.normal(0.0, 1.0, 3)
+            force = kinematics.specific_force(nu[k], nud[k]) + noise[1:]
+            imu.append(ImuSample(stamp, np.array([nu[k, 2] + noise[0]]), force[None, :]))
         if stamp % odom_ns == 0:
-            noise = rng.normal(0.0, 1.0, 6)
-            pose = eta[k] + pose_std * noise[:3]
+            noise = odom_std * rng.normal(0.0, 1.0, 6)
+            pose = eta[k] + noise[:3]
             pose[2] = wrap_angle(pose[2])
-            odom.append(OdomSample(stamp, pose, nu[k] + twist_std * noise[3:], pose_cov.copy(), twist_cov.copy()))
+            odom.append(OdomSample(stamp, pose[None, :], (nu[k] + noise[3:])[None, :]))
     return imu, odom
 
 
@@ -213,7 +178,7 @@ def arrivals(data: SimData, period_ns: int, rng: np.random.Generator | None = No
     groups: dict[int, tuple[list[Sample], list[Sample]]] = {}
     for stream, samples in enumerate((data.imu, data.odom)):
         for sample in samples:
-            groups.setdefault(-(-sample.stamp_ns // period_ns), ([], []))[stream].append(sample)
+            groups.setdefault(-(-sample.t_ns // period_ns), ([], []))[stream].append(sample)
     out = []
     for key in sorted(groups):
         imu, odom = groups[key]
@@ -226,17 +191,46 @@ def arrivals(data: SimData, period_ns: int, rng: np.random.Generator | None = No
     return out
 
 
-def to_measurement(sample: Sample, config: EkfConfig) -> Measurement:
-    """The measurement the node would build from the message carrying ``sample``."""
+@lru_cache(maxsize=8)
+def _message_covariances(noise: NoiseSpec) -> dict[str, float | np.ndarray]:
+    """What the EKF node reads from the plant's messages for ``noise``: the gyro z variance, the
+    accelerometer's x, y block, the planar (x, y, yaw) blocks of the odometry's pose and twist."""
+    def planar(cov6: list[float]) -> np.ndarray:
+        return np.asarray(cov6).reshape(6, 6)[np.ix_(PLANAR_IDX, PLANAR_IDX)]
+
+    out: dict[str, float | np.ndarray] = {
+        "yaw_rate_var": imu_angular_velocity_covariance(noise)[8],
+        "accel_cov": np.asarray(imu_linear_acceleration_covariance(noise)).reshape(3, 3)[0:2, 0:2],
+        "pose_cov": planar(odom_pose_covariance(noise)),
+        "twist_cov": planar(odom_twist_covariance(noise)),
+    }
+    for value in out.values():
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False  # shared by every measurement of this spec
+    return out
+
+
+def to_measurement(
+    sample: Sample, noise: NoiseSpec, config: EkfConfig, **covariances: float | np.ndarray
+) -> Measurement:
+    """The measurement the EKF node builds from the plant's message carrying ``sample`` (its one
+    module, row 0) with ``noise``'s covariances. ``covariances`` replace some of those, as a
+    driver publishing other ones would: ``yaw_rate_var``, ``accel_cov`` (2 x 2) for the IMU,
+    ``pose_cov``, ``twist_cov`` (3 x 3, x y yaw / u v r) for the odometry."""
+    cov = _message_covariances(noise)
+    if covariances:
+        cov = {**cov, **covariances}
     if isinstance(sample, ImuSample):
-        return imu_measurement(sample.stamp_ns, sample.yaw_rate, sample.accel, sample.yaw_rate_var,
-                               sample.accel_cov, config)
-    return odometry_measurement(sample.stamp_ns, sample.eta, sample.nu, sample.pose_cov, sample.twist_cov, config)
+        return imu_measurement(sample.t_ns, float(sample.yaw_rate[0]), sample.specific_force[0],
+                               cov["yaw_rate_var"], cov["accel_cov"], config)
+    return odometry_measurement(sample.t_ns, sample.pose[0], sample.twist[0], cov["pose_cov"], cov["twist_cov"],
+                                config)
 
 
-def feed(fusion: "EkfFusion", samples: list[Sample], wall_now_s: float = 0.0) -> list["Estimate"]:
-    """Give ``samples`` to ``fusion`` in this order (as the node would, message by message)."""
+def feed(fusion: "EkfFusion", samples: list[Sample], noise: NoiseSpec, wall_now_s: float = 0.0) -> list["Estimate"]:
+    """Give ``samples`` (with ``noise``'s covariances) to ``fusion`` in this order, as the node
+    would, message by message."""
     out = []
     for sample in samples:
-        out += fusion.add(to_measurement(sample, fusion.config), wall_now_s)
+        out += fusion.add(to_measurement(sample, noise, fusion.config), wall_now_s)
     return out

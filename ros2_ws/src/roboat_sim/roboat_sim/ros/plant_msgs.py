@@ -25,11 +25,13 @@ STANDARD_GRAVITY = 9.80665  # [m/s^2] the accelerometer's z reads +g at rest (RE
 
 
 class SensorMessages:
-    """One reusable Imu and Odometry message per robot."""
+    """One reusable Imu and Odometry message per robot: robots 1..N, or the ``robots`` listed
+    (index i of the messages is the i-th robot served, row i of the samples)."""
 
-    def __init__(self, robots: int, spec: NoiseSpec) -> None:
-        self.imu = [self._imu_template(k, spec) for k in range(1, robots + 1)]
-        self.odom = [self._odom_template(k, spec) for k in range(1, robots + 1)]
+    def __init__(self, robots: int | tuple[int, ...], spec: NoiseSpec) -> None:
+        served = range(1, robots + 1) if isinstance(robots, int) else robots
+        self.imu = [self._imu_template(k, spec) for k in served]
+        self.odom = [self._odom_template(k, spec) for k in served]
 
     @staticmethod
     def _imu_template(k: int, spec: NoiseSpec) -> Imu:

@@ -21,6 +21,7 @@ PARTS: dict[str, str] = {
     "follower": "roboat_testbed.bench.follower:run",
     "plant": "roboat_testbed.bench.plant:run",
     "team": "roboat_testbed.bench.team:run",
+    "seeds": "roboat_testbed.bench.seeds:run",
 }
 
 

@@ -1,13 +1,15 @@
 """``./scripts/roboat bench --only ekf``: cost and accuracy of the EKF core (pure Python, no ROS).
 
-Replays simulated data (``simdata``: series3 structure, sensors on R2 at 0.9 m, paper noise,
-IMU 50 Hz, odometry 10 Hz) through the core and times, per call, with ``perf_counter_ns``:
+Replays simulated data (``roboat_testbed.sensor_data``: series3 structure, sensors on R2 at
+0.9 m, the plant's paper noise, IMU 50 Hz, odometry 10 Hz) through the core and times, per call,
+with ``perf_counter_ns``:
 
   ekf.predict_us_*        PlanarEkf.predict_to over one IMU period (0.02 s)
   ekf.update_imu_us_*     one IMU update (gate + Joseph update)
   ekf.update_odom_us_*    one odometry measurement (pose and twist blocks)
-  ekf.step_us_*           EkfFusion.add of one measurement (message already converted), the whole
-                          pipeline; most samples are only buffered, the work is done by
+  ekf.step_us_*           EkfFusion.add of one measurement, the whole pipeline, with the checks
+                          that build it from the sample (message fields already read); most
+                          samples are only buffered, the work is done by
   ekf.boundary_us_*       the add that closes a boundary: fuses its ~6 samples, predicts, estimates
   ekf.late_us_median      a measurement arriving after its boundary: re-processing the history
   ekf.cpu_per_robot_pct   sum of the step costs over the run / its simulated duration
@@ -33,11 +35,11 @@ def run(quick: bool = False) -> dict[str, float | int | str]:
     config = ekf_config({})
     data = simulate(SimSpec(duration_s=duration, seed=11))
     samples = [s for group in arrivals(data, config.period_ns) for s in group]
-    measurements = [to_measurement(s, config) for s in samples]
+    measurements = [to_measurement(s, data.spec.noise, config) for s in samples]
     out: dict[str, float | int | str] = {"ekf.samples": len(measurements), "ekf.sim_duration_s": duration}
     out.update(_core_costs(measurements, config))
     out.update(_pipeline_costs(data, samples, config, duration))
-    out.update(_late_cost(samples, config))
+    out.update(_late_cost(data, samples, config))
     return out
 
 
@@ -78,7 +80,7 @@ def _pipeline_costs(data: SimData, samples: list, config, duration: float) -> di
     clock = time.perf_counter_ns
     for sample in samples:
         t0 = clock()
-        new = fusion.add(to_measurement(sample, config), 0.0)
+        new = fusion.add(to_measurement(sample, data.spec.noise, config), 0.0)
         steps.append(clock() - t0)
         if new:
             boundaries.append(steps[-1])
@@ -98,7 +100,7 @@ def _pipeline_costs(data: SimData, samples: list, config, duration: float) -> di
     return out
 
 
-def _late_cost(samples: list, config) -> dict[str, float]:
+def _late_cost(data: SimData, samples: list, config) -> dict[str, float]:
     """Hold back every 10th odometry sample until its boundary has been closed by the grace."""
     grace_config = ekf_config({"sync_grace_s": 0.0})
     fusion = EkfFusion(grace_config)
@@ -106,7 +108,7 @@ def _late_cost(samples: list, config) -> dict[str, float]:
     clock = time.perf_counter_ns
     odom_seen = 0
     for sample in samples:
-        m = to_measurement(sample, config)
+        m = to_measurement(sample, data.spec.noise, config)
         if m.sensor != IMU:
             odom_seen += 1
             if odom_seen % 10 == 5:

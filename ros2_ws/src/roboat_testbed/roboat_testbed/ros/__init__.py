@@ -1,1 +1,0 @@
-"""rclpy side of the testbed."""
