@@ -49,3 +49,14 @@ def test_a_run_on_another_trajectory_file_says_so():
     base, other = manifest(), manifest()
     other["trajectory_file"] = "/data/my_pool.csv"
     assert differences(configuration(base), configuration(other)) == "trajectory_file=/data/my_pool.csv"
+
+
+def test_default_keys_an_older_run_lacks_show_a_dash_but_asked_for_keys_are_refused():
+    old = {"position_rms_m": 0.05, "rtf": 3.0}  # recorded before follower_thrust_fraction existed
+    table = compare_table([("old", manifest(), old)]).splitlines()
+    keys = [c.strip() for c in table[0].strip("|").split("|")][2:]
+    assert "follower_thrust_fraction" in keys and "leader_force_sd_n" in keys
+    cells = dict(zip(keys, [c.strip() for c in table[2].strip("|").split("|")][2:]))
+    assert cells["follower_thrust_fraction"] == "—" and cells["position_rms_m"] == "0.05"
+    with pytest.raises(ConfigError, match="no run has bogus"):
+        compare_table([("old", manifest(), old)], ("position_rms_m", "bogus"))

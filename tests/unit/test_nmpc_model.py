@@ -10,7 +10,7 @@ from roboat_testbed.leader_loop import SimulatedTeam, run_closed_loop
 from roboat_leader.feedforward import FeedForwardTable, steady_wrench
 from roboat_leader.leader_core import LeaderController
 from roboat_leader.leader_config import leader_config
-from roboat_leader.leader_diagnostics import ERROR, WARN, leader_statuses
+from roboat_leader.leader_diagnostics import ERROR, OK, WARN, leader_statuses
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.trajectory import Trajectory, TrajectoryBuilder
@@ -217,8 +217,11 @@ def test_diagnostics_report_holds_failures_and_unreachable_references(module):
     assert statuses["nmpc"].value("solve_ms_median") == "2.5"
     assert statuses["reference"].value("rejected_count") == "2"
     assert statuses["actuation"].level == WARN and float(statuses["actuation"].value("ff_unreachable_fraction")) > 0
-    assert all(k.endswith(("_s", "_ms", "_n", "_count", "_fraction", "_holds", "_stamps")) or k in (
-        "solver", "team_model", "iterations", "status", "outcome", "cost", "solves", "failures",
+    disturbance = statuses["disturbance"]
+    assert disturbance.level == OK and disturbance.value("model") == "wrench"  # far from its bound
+    assert float(disturbance.value("force_x_n")) == ctrl.disturbance_estimate[0]
+    assert all(k.endswith(("_s", "_ms", "_n", "_nm", "_count", "_fraction", "_holds", "_stamps")) or k in (
+        "solver", "team_model", "iterations", "status", "outcome", "cost", "solves", "failures", "model",
         "consecutive_failures", "fallback_plan_steps", "failure_statuses", "commands", "source",
         "solve_ms_median", "solve_ms_max") for s in statuses.values() for k in s.keys())
 

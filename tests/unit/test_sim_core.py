@@ -46,6 +46,7 @@ def test_equal_surge_commands_reach_sum_x_over_d11():
     run(core, 200, [1.0, 1.0, 0.0, 0.0])
     model = paper_structure_model(core.cfg.module, core.cfg.layout.dims(core.cfg.module))
     assert core.model == model
+    assert core.truth is None, "by default the plant integrates the controllers' model itself, bit for bit"
     u_ss = 3 * 2.0 / model.d11
     assert core.q[3] == pytest.approx(u_ss * (1 - math.exp(-20.0 * model.d11 / model.m11)), rel=1e-9)
     assert core.q[3] == pytest.approx(u_ss, rel=1e-3)

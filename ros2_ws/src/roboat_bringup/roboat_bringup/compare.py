@@ -17,7 +17,7 @@ from roboat_model.errors import ConfigError
 
 DEFAULT_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "consensus_force_rel_error",
                 "consensus_force_rel_error_floor", "consensus_torque_rel_error", "follower_force_share",
-                "min_wall_clearance_m", "messages_dropped", "rtf")
+                "follower_thrust_fraction", "leader_force_sd_n", "min_wall_clearance_m", "messages_dropped", "rtf")
 RUN_FIELDS = ("scenario", "trajectory_file", "seed", "noise", "mode", "plant")
 # set by the orchestrator for every run, so they differ between any two runs and say nothing
 PER_RUN_PARAMETERS = {"output_dir", "reference_file", "topics"}
@@ -63,11 +63,12 @@ def _cell(value: Any) -> str:
 
 def compare_table(runs: Iterable[tuple[str, dict[str, Any], dict[str, Any]]],
                   keys: tuple[str, ...] = DEFAULT_KEYS) -> str:
-    """Markdown: one row per (label, manifest, metrics); the first run is the baseline."""
+    """Markdown: one row per (label, manifest, metrics); the first run is the baseline. A key no run
+    has is refused, unless it is one of DEFAULT_KEYS (runs recorded before the key existed: —)."""
     runs = list(runs)
     if not runs:
         raise ConfigError("compare", "needs at least one run directory")
-    unknown = [k for k in keys if all(k not in metrics for _, _, metrics in runs)]
+    unknown = [k for k in keys if k not in DEFAULT_KEYS and all(k not in metrics for _, _, metrics in runs)]
     if unknown:
         raise ConfigError("compare.keys", f"no run has {', '.join(unknown)} in its metrics.json")
     base = configuration(runs[0][1])

@@ -20,7 +20,9 @@ from roboat_model.params import module_params_from_mapping
 from roboat_bringup import figures
 from roboat_bringup.consensus_floor import Wrenches, floor_metrics, ideal_run
 from roboat_bringup.geometry import footprint_clearance
-from roboat_bringup.metrics import consensus_errors, follower_share, percentile, rounded, tracking_errors, velocity_errors
+from roboat_bringup.metrics import (CONSENSUS_FROM_S, consensus_errors, follower_share, follower_thrust_fraction,
+                                    leader_force_sd, leader_saturated_fraction, percentile, rounded, team_span_from,
+                                    tracking_errors, velocity_errors)
 from roboat_bringup.run_data import RunData, read_run
 from roboat_bringup.scenarios import get_scenario
 
@@ -64,6 +66,33 @@ def _ideal_run(manifest: dict[str, Any], data: RunData) -> Wrenches | None:
         return None  # a run of an older version whose parameters this one no longer knows: no floor
 
 
+def _team_span_from(manifest: dict[str, Any], data: RunData) -> float:
+    """``metrics.team_span_from`` for the run's followers (law, gain, rate from the manifest), from
+    the leader's first wrench; CONSENSUS_FROM_S without followers or with parameters this version
+    does not know."""
+    follower = manifest["parameters"].get("follower")
+    t_first = float(data.wrench[1][0][0]) if 1 in data.wrench and len(data.wrench[1][0]) else 0.0
+    if not follower:
+        return CONSENSUS_FROM_S
+    try:
+        return team_span_from(follower["law"], int(manifest["layout"]["robots"]), 1.0 / float(follower["control_rate_hz"]),
+                              float(follower["share_gain"]), t_first)
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        return CONSENSUS_FROM_S
+
+
+def team_share_metrics(manifest: dict[str, Any], data: RunData) -> dict[str, Any]:
+    """team_span_from_s, follower_thrust_fraction, leader_force_sd_n, leader_saturated_fraction."""
+    t_from = _team_span_from(manifest, data)
+    return {
+        "team_span_from_s": t_from,
+        "follower_thrust_fraction": follower_thrust_fraction(data.wrench, t_from),
+        "leader_force_sd_n": leader_force_sd(data.wrench, t_from),
+        "leader_saturated_fraction": leader_saturated_fraction(*data.leader_thrust, t_from,
+                                                               float(manifest["module_params"]["thrust_max_n"])),
+    }
+
+
 def make_report(run_dir: Path) -> dict[str, Any]:
     run_dir = Path(run_dir)
     manifest = json.loads((run_dir / "manifest.json").read_text())
@@ -93,6 +122,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     ideal = _ideal_run(manifest, data)
     metrics.update(floor_metrics(ideal, data.reference))
     metrics["follower_force_share"] = follower_share(data.wrench)
+    metrics.update(team_share_metrics(manifest, data))
     clearance = footprint_clearance(data.modules_eta[::5], *size, walls) if walls else None
     metrics["min_wall_clearance_m"] = clearance
     solves = _solve_times(run_dir, data.diagnostics)

@@ -52,14 +52,17 @@ class RunData:
     message_count: int
     messages_by_topic: dict[str, int]
     diagnostics: list[tuple[float, str, dict[str, str]]]
+    # the leader's /r1/thrusters/command: (t, [left, right, anterior, rear] thrusts [N]) per period
+    leader_thrust: tuple[np.ndarray, np.ndarray] = field(default_factory=lambda: (np.zeros(0), np.zeros((0, 4))))
 
 
-WANTED = ("/sim/structure/odom", "/sim/modules/poses", "/r1/reference", "/diagnostics")
+LEADER_COMMAND = "/r1/thrusters/command"
+WANTED = ("/sim/structure/odom", "/sim/modules/poses", "/r1/reference", "/diagnostics", LEADER_COMMAND)
 
 
 def read_run(run_dir: Path) -> RunData:
     bag = Path(run_dir) / "bag"
-    truth, meas, wrench = Series(), defaultdict(Series), defaultdict(Series)
+    truth, meas, wrench, thrust = Series(), defaultdict(Series), defaultdict(Series), Series()
     mod_t: list[float] = []
     mod_eta: list[list[list[float]]] = []
     reference = None
@@ -85,6 +88,9 @@ def read_run(run_dir: Path) -> RunData:
                 mod_eta.append([[p.position.x, p.position.y, _yaw(p.orientation)] for p in msg.poses])
             elif topic == "/r1/reference":
                 reference = _trajectory(msg)
+            elif topic == LEADER_COMMAND:
+                thrust.t.append(_t(msg.header.stamp))
+                thrust.v.append([float(f) for f in msg.effort])
             elif topic == "/diagnostics":
                 for st in msg.status:
                     diagnostics.append((_t(msg.header.stamp), st.name, {kv.key: kv.value for kv in st.values}))
@@ -102,6 +108,7 @@ def read_run(run_dir: Path) -> RunData:
         reference = load_csv(Path(run_dir) / "reference.csv")
     tt, tv = truth.arrays()
     order = np.argsort(mod_t, kind="stable") if mod_t else []
+    leader_thrust = thrust.arrays() if thrust.t else (np.zeros(0), np.zeros((0, 4)))
     return RunData(
         truth_t=tt, truth_eta=tv[:, :3] if len(tv) else np.zeros((0, 3)), truth_nu=tv[:, 3:] if len(tv) else np.zeros((0, 3)),
         modules_t=np.asarray(mod_t)[order] if mod_t else np.zeros(0),
@@ -109,6 +116,7 @@ def read_run(run_dir: Path) -> RunData:
         wrench={k: s.arrays() for k, s in sorted(wrench.items())},
         measured_nu={k: s.arrays() for k, s in sorted(meas.items())},
         reference=reference, message_count=total, messages_by_topic=dict(sorted(by_topic.items())), diagnostics=diagnostics,
+        leader_thrust=leader_thrust,
     )
 
 

@@ -96,6 +96,17 @@
     # the steady offset); false = the paper's cost
     thrust_feedforward: true
 
+    # wrench: the leader estimates the unmodelled wrench on the structure (model error, current,
+    # wind) and predicts with it, so a constant one leaves no steady tracking error (offset-free;
+    # roboat_leader.disturbance); none: the paper's NMPC, which predicts with its model alone
+    # One of: wrench, none.
+    disturbance_model: wrench
+
+    # [ADVANCED] disturbance_model wrench: the time constant with which the estimate follows the
+    # one-period prediction error (longer: less estimation noise, slower)
+    # [s] Range [0.1, 600].
+    disturbance_time_constant_s: 2.0
+
     # [ADVANCED] sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; it
     # leaves out the dynamics' curvature), sqp_exact = the same with the exact Hessian, fatrop,
     # ipopt

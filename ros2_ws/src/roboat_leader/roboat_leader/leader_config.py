@@ -18,6 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from roboat_follower.variant import FollowerVariant, variant_from_values, variant_specs
+from roboat_leader.disturbance import DISTURBANCE_MODELS
 from roboat_leader.team_model import TeamModel, team_model_for
 from roboat_model.consensus_mode import alpha_limit
 from roboat_model.errors import ConfigError
@@ -58,6 +59,13 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's wrench M_g nu_dot_r + C_g nu_r + D_g nu_r while the modelled followers lag, "
               "allocated (removes the steady offset); false = the paper's cost", advanced=True),
+    ParamSpec("disturbance_model", "wrench", "wrench: the leader estimates the unmodelled wrench on the "
+              "structure (model error, current, wind) and predicts with it, so a constant one leaves no steady "
+              "tracking error (offset-free; roboat_leader.disturbance); none: the paper's NMPC, which predicts "
+              "with its model alone", choices=DISTURBANCE_MODELS),
+    ParamSpec("disturbance_time_constant_s", 2.0, "disturbance_model wrench: the time constant with which the "
+              "estimate follows the one-period prediction error (longer: less estimation noise, slower)", "s",
+              min=0.1, max=600.0, advanced=True),
     ParamSpec("solver", "sqp", "sqp = CasADi sqpmethod with the Gauss-Newton Hessian (the cost's own Hessian; "
               "it leaves out the dynamics' curvature), sqp_exact = the same with the exact Hessian, fatrop, ipopt",
               choices=SOLVERS, advanced=True),
@@ -106,6 +114,8 @@ class LeaderConfig:
     r_m_diag: tuple[float, ...]
     q_nm_diag: tuple[float, ...]
     thrust_feedforward: bool
+    disturbance_model: str
+    disturbance_time_constant_s: float
     solver: str
     qp_solver: str
     max_iter: int

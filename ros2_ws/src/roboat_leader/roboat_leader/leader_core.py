@@ -10,6 +10,10 @@ centre of mass with ``roboat_model.kinematics`` before it solves:
 
 which is the paper's formulation exactly when r_1 = 0.
 
+Offset-free (``disturbance_model`` wrench): the leader estimates the unmodelled wrench on the
+structure from what its NMPC's one-period prediction missed, predicts with it and answers it in
+the feed-forward (``roboat_leader.disturbance``).
+
 Holds (zero thrust, reported): a non-finite (or otherwise invalid) estimate, an estimate whose stamp
 is further than ``estimate_timeout_s`` from the node clock, no reference yet. The NMPC's own
 failures fall back as described in ``roboat_leader.nmpc``. Every command is finite and within the
@@ -23,11 +27,14 @@ own commands: d_F <- lambda d_F + b_F B f, from rest when the leader starts.
 
 from __future__ import annotations
 
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from roboat_leader.disturbance import (
+    PREDICTION_PERIODS, DisturbanceObserver, disturbance_answer, team_wrench_bound,
+)
 from roboat_leader.feedforward import FeedForwardTable, FollowerLag
 from roboat_leader.leader_config import LeaderConfig
 from roboat_leader.nmpc import HOLD, Nmpc, NmpcResult
@@ -93,6 +100,14 @@ class LeaderController:
             rk4_substeps=cfg.rk4_substeps,
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
+        # the unmodelled wrench on the structure (offset-free), None with disturbance_model none
+        self.disturbance: DisturbanceObserver | None = None
+        if cfg.disturbance_model == "wrench":
+            self.disturbance = DisturbanceObserver(self.model, cfg.period_s, cfg.disturbance_time_constant_s,
+                                                   team_wrench_bound(module, n, cfg.structure_length_m,
+                                                                     cfg.structure_width_m))
+        # the last periods' (stamp, NMPC state, thrusts applied), oldest first, for the observer
+        self._history: deque[tuple[int, np.ndarray, np.ndarray]] = deque(maxlen=PREDICTION_PERIODS)
         self.reference: ReferenceWindow | None = None
         self.stats = LeaderStats()
         self._last_stamp_ns: int | None = None
@@ -152,10 +167,15 @@ class LeaderController:
             return self._hold(stamp_ns, NO_REFERENCE)
         q0 = self.structure_state(eta_1, nu_1)
         q0[2] = self._continuous_heading(float(q0[2]))
+        self._observe_disturbance(stamp_ns, q0[3:])
+        d = self.disturbance_estimate
         window = self.reference.at(t_s, float(q0[2]))
+        f_ref = self._answer_disturbance(window.f_ref, d)
         x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.lagged else q0
-        result = self.nmpc.solve(x0, window.q_ref, window.f_ref)
+        result = self.nmpc.solve(x0, window.q_ref, f_ref, d)
         f = result.thrusts_n
+        if self.disturbance is not None:
+            self._history.append((stamp_ns, x0, f.copy()))
         self._observe_followers(f)
         plan = result.thrusts_plan_n
         at_limit = float(np.mean(np.abs(plan) >= self.module.thrust_max_n * (1.0 - 1e-3))) if plan.size else 0.0
@@ -169,6 +189,7 @@ class LeaderController:
         self.stats.holds[reason] += 1
         self.nmpc.reset()
         self._psi_prev = None
+        self._history.clear()  # no prediction across a period commanded without an estimate
         zero = np.zeros(4)
         self._observe_followers(zero)
         return LeaderCommand(stamp_ns, zero, np.zeros(3), HOLD, reason, np.zeros((0, 3)), None, 0.0, 0.0)
@@ -181,7 +202,38 @@ class LeaderController:
         self._psi_prev = psi
         return psi
 
+    @property
+    def disturbance_estimate(self) -> np.ndarray:
+        """d, the estimated unmodelled wrench on the structure [N, N, N m] (zero without an estimate)."""
+        return np.zeros(3) if self.disturbance is None else self.disturbance.estimate.copy()
+
+    def _observe_disturbance(self, stamp_ns: int, nu: np.ndarray) -> None:
+        """Correct d from the prediction over the last PREDICTION_PERIODS periods, once this
+        estimate ends a full, unbroken span of them."""
+        history = self._history
+        if self.disturbance is None or len(history) < PREDICTION_PERIODS:
+            return
+        start_ns, x, _ = history[0]
+        if stamp_ns - start_ns != PREDICTION_PERIODS * self.cfg.period_ns:
+            history.clear()  # a gap (a lost estimate): start a new span
+            return
+        d = self.disturbance.estimate
+        for _, _, f in history:
+            x = self.nmpc.ocp.propagate(x, f, d)
+        self.disturbance.update(nu, x[3:6], PREDICTION_PERIODS)
+
+    def _answer_disturbance(self, f_ref: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """The feed-forward plus the leader's steady answer to d (``roboat_leader.disturbance``)
+        where the thrusters reach it."""
+        if self.disturbance is None or not self.cfg.thrust_feedforward or not np.any(d):
+            return f_ref
+        answer = self.allocator.B_pinv @ disturbance_answer(self.team, tuple(self.cfg.leader_offset), d)
+        limit = self.module.thrust_max_n
+        return np.clip(f_ref + answer, -limit, limit)
+
     def _observe_followers(self, thrusts_n: np.ndarray) -> None:
         lagged = self.nmpc.spec.lagged  # the recursion the NMPC predicts with
         if lagged is not None:
-            self.follower_wrench = lagged.pole * self.follower_wrench + lagged.input_gain * (self.B @ thrusts_n)
+            # their law reads the unmodelled wrench in the motion as it reads the leader's
+            sensed = self.B @ thrusts_n + self.disturbance_estimate
+            self.follower_wrench = lagged.pole * self.follower_wrench + lagged.input_gain * sensed

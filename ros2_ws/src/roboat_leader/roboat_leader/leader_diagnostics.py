@@ -1,5 +1,5 @@
-"""The leader's health, one status per concern (nmpc, estimate, reference, actuation), as plain
-data (the node publishes it on /diagnostics). Keys carry their units."""
+"""The leader's health, one status per concern (nmpc, estimate, reference, actuation, disturbance),
+as plain data (the node publishes it on /diagnostics). Keys carry their units."""
 
 from __future__ import annotations
 
@@ -65,4 +65,22 @@ def leader_statuses(core: LeaderController, last: LeaderCommand | None, recent_s
         "ff_unreachable_fraction": float(ff_out),
         "thrusts_n": np.asarray(last.thrusts_n if last else np.zeros(4), dtype=float),
     })
-    return [nmpc, estimate, reference, actuation]
+    return [nmpc, estimate, reference, actuation, disturbance_status(core)]
+
+
+def disturbance_status(core: LeaderController) -> Status:
+    """The estimated unmodelled wrench on the structure (offset-free); WARN while it sits at its
+    bound (the whole team's thrust: the disturbance is beyond what any command can answer)."""
+    obs = core.disturbance
+    if obs is None:
+        return Status.from_values("disturbance", OK, "not estimated (disturbance_model none)", {"model": "none"})
+    at_bound = bool(np.any(np.abs(obs.estimate) >= obs.bound))
+    d = obs.estimate
+    return Status.from_values("disturbance", WARN if at_bound else OK,
+                              "at the bound: beyond the team's thrust" if at_bound else "ok", {
+        "model": core.cfg.disturbance_model,
+        "force_x_n": float(d[0]), "force_y_n": float(d[1]), "torque_z_nm": float(d[2]),
+        "bound_force_n": float(obs.bound[0]), "bound_torque_nm": float(obs.bound[2]),
+        "updates_count": obs.updates, "bound_hits_count": obs.bound_hits,
+        "time_constant_s": core.cfg.disturbance_time_constant_s,
+    })

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from roboat_leader.ocp import NU, OcpSpec, Transcription
+from roboat_leader.ocp import ND, NU, OcpSpec, Transcription
 from roboat_model.vessel import Dof3Model
 
 SOLVED, FALLBACK, HOLD = "solved", "fallback_plan", "hold"
@@ -78,16 +78,20 @@ class Nmpc:
         """Forget the previous plan (after a hold: it no longer describes what happened)."""
         self._plan = None
 
-    def solve(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray) -> NmpcResult:
+    def solve(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray,
+              disturbance: np.ndarray | None = None) -> NmpcResult:
         """x0: the centre-of-mass state q(t_k), followed by the modelled followers' wrench d_F
-        when the OCP models them; q_ref (H+1) x 6; f_ref H x 4."""
+        when the OCP models them; q_ref (H+1) x 6; f_ref H x 4; ``disturbance``: the estimated
+        unmodelled wrench d on the structure (zero if None), held over the horizon."""
+        d = np.zeros(ND) if disturbance is None else np.asarray(disturbance, dtype=float)
         self.counters.solves += 1
         x0 = np.asarray(x0, dtype=float)
-        inputs_ok = bool(np.all(np.isfinite(x0)) and np.all(np.isfinite(q_ref)) and np.all(np.isfinite(f_ref)))
+        inputs_ok = bool(np.all(np.isfinite(x0)) and np.all(np.isfinite(q_ref)) and np.all(np.isfinite(f_ref))
+                         and np.all(np.isfinite(d)))
         if not inputs_ok:
             return self._fail("non_finite_input", 0, 0.0)
-        w0, lam_x0, lam_g0 = self._guess(x0, q_ref, f_ref)
-        p = self.ocp.params(x0, q_ref, f_ref)
+        w0, lam_x0, lam_g0 = self._guess(x0, q_ref, f_ref, d)
+        p = self.ocp.params(x0, q_ref, f_ref, d)
         started = time.perf_counter()
         lbx, ubx = self.ocp.bounds(x0)
         try:
@@ -134,7 +138,7 @@ class Nmpc:
                           np.zeros((0, self.ocp.nx)), np.zeros((0, NU)))
 
     # -- warm start ----------------------------------------------------------------------------
-    def _guess(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _guess(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, ...]:
         plan = self._plan
         if plan is None:
             states = np.hstack([q_ref, np.tile(x0[q_ref.shape[1]:], (q_ref.shape[0], 1))])
@@ -142,7 +146,7 @@ class Nmpc:
             w = self.ocp.pack(states, np.clip(f_ref, -self.spec.thrust_max_n, self.spec.thrust_max_n))
             return w, np.zeros(self.ocp.nw), np.zeros(self.ocp.ng)
         shift = plan.age + 1
-        w = self._shift_primal(plan.w, shift)
+        w = self._shift_primal(plan.w, shift, d)
         w[:self.ocp.nx] = x0
         lam_x = self._shift_stages(plan.lam_x, shift, zero_tail=True)
         # q_0 is fixed by its bounds; their multiplier is minus the multiplier of the gap that led to
@@ -151,13 +155,13 @@ class Nmpc:
         lam_x[:nx] = -plan.lam_g[nx * (shift - 1):nx * shift]
         return w, lam_x, self._shift_rows(plan.lam_g, shift)
 
-    def _shift_primal(self, w: np.ndarray, shift: int) -> np.ndarray:
+    def _shift_primal(self, w: np.ndarray, shift: int, d: np.ndarray) -> np.ndarray:
         states, thrusts = self.ocp.unpack(w)
         h = self.spec.steps
         states = np.vstack([states[shift:], np.repeat(states[-1:], shift, axis=0)])
         thrusts = np.vstack([thrusts[shift:], np.repeat(thrusts[-1:], shift, axis=0)])
         for k in range(h + 1 - shift, h + 1):  # the repeated tail: keep it dynamically consistent
-            states[k] = self.ocp.propagate(states[k - 1], thrusts[k - 1])
+            states[k] = self.ocp.propagate(states[k - 1], thrusts[k - 1], d)
         return self.ocp.pack(states, thrusts)
 
     def _shift_stages(self, lam: np.ndarray, shift: int, zero_tail: bool) -> np.ndarray:

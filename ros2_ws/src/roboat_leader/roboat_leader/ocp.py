@@ -5,11 +5,13 @@ once into a CasADi NLP solver.
   input   f = [f1, f2, f3, f4]      the leader's thruster forces, |f_i| <= f_max
   model   q_{k+1} = F(q_k, f_k)     RK4 (roboat_model.casadi_model.rk4_map) of eq. MPCdynamics:
           kinematics (eq. kinematicequation) + the structure model M_g, C_g, D_g (eq. NRobotDynamics)
-          driven by the wrench of the team model (``roboat_leader.team_model``): tau = H_1^T B f
-          (the leader alone), N B f (followers applying the leader's wrench at once), or, with the
-          followers' consensus lag, the state grows by their common wrench d_F (3), held over each
-          period like the followers hold theirs:
-              tau_k = H_1^T B f_k + F d_F,k,   d_F,k+1 = lambda d_F,k + b_F B f_k
+          driven by the wrench of the team model (``roboat_leader.team_model``) plus the estimated
+          unmodelled wrench d (``roboat_leader.disturbance``, constant over the horizon):
+          tau = H_1^T B f + d (the leader alone), N B f + d (followers applying the leader's
+          wrench at once), or, with the followers' consensus lag, the state grows by their common
+          wrench d_F (3), held over each period like the followers hold theirs, and the followers'
+          law reads d in the measured wrench as it reads the leader's:
+              tau_k = H_1^T B f_k + F d_F,k + d,   d_F,k+1 = lambda d_F,k + b_F (B f_k + d)
   cost    sum_{k<H} e_k' Q e_k + (f_k - f_ref_k)' R (f_k - f_ref_k) + e_H' Q_N e_H,
           e = q - q_r,  Q = N Q_m,  R = R_m,  Q_N = N Q_Nm   (eq. StageCostFunction; f_ref = 0 is
           the paper's cost, f_ref = the feed-forward removes the steady offset)
@@ -22,8 +24,8 @@ Multiple shooting, variables interleaved stage by stage w = [q_0, f_0, q_1, f_1,
 constraints q_{k+1} - F(q_k, f_k) = 0 in the same order and q_0 fixed by its bounds: the layout that
 FATROP's structure detection (it rejects the opposite sign) and HPIPM's stage-wise QPs need; the
 other solvers do not mind.
-Parameters p = [q(t_k), q_r (row per stage), f_ref (row per stage)], so the reference varies over
-the whole horizon.
+Parameters p = [q(t_k), q_r (row per stage), f_ref (row per stage), d], so the reference varies
+over the whole horizon.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from roboat_model.casadi_model import rk4_map, structure_ode, thrust_ode
+from roboat_model.casadi_model import rk4_map, structure_ode
 from roboat_model.vessel import Dof3Model
 
 from roboat_leader.team_model import (
@@ -43,6 +45,7 @@ from roboat_leader.team_model import (
 
 NQ, NU = 6, 4  # centre-of-mass state, thrusts
 NZ = 3  # modelled followers' common wrench d_F
+ND = 3  # the estimated unmodelled wrench d on the structure (a parameter)
 
 
 @dataclass(frozen=True)
@@ -130,8 +133,8 @@ class Transcription:
         h = spec.steps
         self.step = _discrete_model(model, np.asarray(thrust_matrix, dtype=float), spec)
         w = ca.SX.sym("w", stage * h + nx)
-        p = ca.SX.sym("p", nx + NQ * (h + 1) + NU * h)
-        _, q_ref, f_ref = self._split_params(p)
+        p = ca.SX.sym("p", nx + NQ * (h + 1) + NU * h + ND)
+        _, q_ref, f_ref, d = self._split_params(p)
         xs = [w[stage * k:stage * k + nx] for k in range(h + 1)]
         us = [w[stage * k + nx:stage * (k + 1)] for k in range(h)]
         n = float(spec.robots)
@@ -142,7 +145,7 @@ class Transcription:
         for k in range(h):
             e, du = xs[k][:NQ] - q_ref[k], us[k] - f_ref[k]
             cost += ca.dot(q_w * e, e) + ca.dot(r_w * du, du)
-            gaps.append(xs[k + 1] - self.step(xs[k], us[k]))
+            gaps.append(xs[k + 1] - self.step(xs[k], us[k], d))
         e = xs[h][:NQ] - q_ref[h]
         cost += ca.dot(qn_w * e, e)
         g = ca.vertcat(*gaps)
@@ -161,18 +164,19 @@ class Transcription:
         lbx[:self.nx] = x0
         return lbx, ubx
 
-    def _split_params(self, p: ca.SX) -> tuple[ca.SX, list[ca.SX], list[ca.SX]]:
+    def _split_params(self, p: ca.SX) -> tuple[ca.SX, list[ca.SX], list[ca.SX], ca.SX]:
         h, nx = self.spec.steps, self.nx
         x0 = p[0:nx]
         base = nx
         q_ref = [p[base + NQ * k:base + NQ * (k + 1)] for k in range(h + 1)]
         base += NQ * (h + 1)
         f_ref = [p[base + NU * k:base + NU * (k + 1)] for k in range(h)]
-        return x0, q_ref, f_ref
+        base += NU * h
+        return x0, q_ref, f_ref, p[base:base + ND]
 
-    def params(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray) -> np.ndarray:
+    def params(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray, d: np.ndarray) -> np.ndarray:
         return np.concatenate([np.asarray(x0, dtype=float).ravel(), np.asarray(q_ref, dtype=float).ravel(),
-                               np.asarray(f_ref, dtype=float).ravel()])
+                               np.asarray(f_ref, dtype=float).ravel(), np.asarray(d, dtype=float).ravel()])
 
     def pack(self, states: np.ndarray, thrusts: np.ndarray) -> np.ndarray:
         """Interleave (H+1) x nx states and H x 4 thrusts into w."""
@@ -187,36 +191,39 @@ class Transcription:
         states = np.vstack([body[:, :self.nx], w[self.stage * h:][None, :]])
         return states, body[:, self.nx:].copy()
 
-    def propagate(self, x: np.ndarray, f: np.ndarray) -> np.ndarray:
-        return np.asarray(self.step(x, f), dtype=float).ravel()
+    def propagate(self, x: np.ndarray, f: np.ndarray, d: np.ndarray | None = None) -> np.ndarray:
+        """One period of the prediction model from x with thrusts f and the unmodelled wrench d."""
+        return np.asarray(self.step(x, f, np.zeros(ND) if d is None else d), dtype=float).ravel()
 
 
 def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) -> ca.Function:
-    """x_{k+1} = F(x_k, f_k) over one period, for the spec's team model.
+    """x_{k+1} = F(x_k, f_k, d) over one period, for the spec's team model.
 
     The leader's wrench acts at its offset r_1, so it turns the structure by r_1 x F_1 too (a
     leader at the front of the 65-robot structure, 4 m ahead of its centre, steers mostly that
     way). With every robot applying the same wrench those moments cancel (sum r_i = 0); the
-    lagged followers' common force acts, summed, at -r_1.
+    lagged followers' common force acts, summed, at -r_1. d is a wrench about the centre of mass.
     """
-    h1 = offset_wrench_map(spec.leader_offset)
-    team = spec.team
-    if isinstance(team, InstantFollowers) and team.robots > 1:
-        return rk4_map(thrust_ode(model, team.robots * thrust_matrix), spec.dt, spec.rk4_substeps)
-    lagged = spec.lagged
-    if lagged is None:
-        return rk4_map(thrust_ode(model, h1 @ thrust_matrix), spec.dt, spec.rk4_substeps)
-    # The followers' wrench is an input held over the period (RK4 of the structure under
-    # tau = H_1^T B f + F d_F), then d_F moves one period along the consensus common mode.
-    ode = structure_ode(model)
-    q, fz = ca.SX.sym("q", NQ), ca.SX.sym("fz", NU + NZ)
     b = ca.DM(thrust_matrix)
-    tau = ca.DM(h1) @ (b @ fz[:NU]) + ca.DM(followers_wrench_map(spec.leader_offset, lagged.followers)) @ fz[NU:]
-    driven = ca.Function("structure_with_followers", [q, fz], [ode(q, tau)], ["q", "u"], ["q_dot"])
+    team = spec.team
+    lagged = spec.lagged
+    if isinstance(team, InstantFollowers) and team.robots > 1:
+        leader = ca.DM(team.robots * thrust_matrix)
+    else:
+        leader = ca.DM(offset_wrench_map(spec.leader_offset)) @ b
+    ode = structure_ode(model)
+    nz = NZ if lagged else 0
+    q, u = ca.SX.sym("q", NQ), ca.SX.sym("u", NU + nz + ND)
+    tau = leader @ u[:NU] + u[NU + nz:]
+    if lagged:
+        # the followers' wrench is an input held over the period, as they hold theirs
+        tau = tau + ca.DM(followers_wrench_map(spec.leader_offset, lagged.followers)) @ u[NU:NU + nz]
+    driven = ca.Function("structure_driven", [q, u], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
-    x, f = ca.SX.sym("x", spec.nx), ca.SX.sym("f", NU)
-    z = x[NQ:NQ + NZ]
-    q_next = rigid(x[:NQ], ca.vertcat(f, z))
-    # what the followers' law reads as the leader's part of the measured wrench
-    x_next = ca.vertcat(q_next, lagged.pole * z + lagged.input_gain * (b @ f))
-    return ca.Function("leader_prediction", [x, f], [x_next], ["x", "f"], ["x_next"])
+    x, f, d = ca.SX.sym("x", spec.nx), ca.SX.sym("f", NU), ca.SX.sym("d", ND)
+    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:], d))
+    if lagged:
+        # then d_F moves one period along the consensus common mode; the followers' law reads the
+        # leader's wrench and the unmodelled one alike in the measured motion
+        q_next = ca.vertcat(q_next, lagged.pole * x[NQ:] + lagged.input_gain * (b @ f + d))
+    return ca.Function("leader_prediction", [x, f, d], [q_next], ["x", "f", "d"], ["x_next"])

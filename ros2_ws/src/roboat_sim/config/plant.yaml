@@ -13,7 +13,8 @@
   ros__parameters:
     # the truth plant's module parameter YAML ('' = roboat_model's installed module.yaml; in a run,
     # the team's --module-params unless set): a plant whose modules differ from the controllers'
-    # model
+    # model; it may add the quadratic drag keys x_uu_ns2_per_m2, y_vv_ns2_per_m2, n_rr_nms2_per_rad2
+    # (plant only; roboat_sim/config/module_truth_example.yaml)
     module_params_file: ""
 
     # [DERIVED] structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'
@@ -29,6 +30,17 @@
     # composite rigid body
     # One of: paper, composite.
     structure_model: paper
+
+    # constant water current [v_x, v_y] in map: the hydrodynamic terms act on the velocity relative
+    # to the water, the sensors measure the motion over ground
+    # [m/s]
+    current_mps: [0.0, 0.0]
+
+    # [ADVANCED] manufacturing spread: each module's mass and drag terms times factors drawn from
+    # N(1, spread) clipped to [0.5, 1.5], seeded from seed apart from the noise (composite model;
+    # the paper's model takes the mean factors)
+    # Range [0, 0.5].
+    module_spread: 0.0
 
     # [DERIVED] lockstep: publish /clock and advance when every robot commanded the period;
     # realtime: step on the wall clock with the latest commands
@@ -104,7 +116,8 @@
     # [s] Range [0.001, 3600].
     lockstep_timeout_s: 2.0
 
-    # [DERIVED] seed of the plant's one random generator (all noise)
+    # [DERIVED] seed of the plant's noise generator (all noise); the module spread draws from its
+    # own generator seeded [seed, 1]
     # Range [0, inf].
     seed: 0
 

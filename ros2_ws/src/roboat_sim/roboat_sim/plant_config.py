@@ -14,15 +14,17 @@ from typing import Any, Mapping
 
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, layout_from_text, parse_layout
-from roboat_model.params import ModuleParams, load_module_params
+from roboat_model.params import ModuleParams
 from roboat_runtime.paramspec import ParamSpec, resolve
 from roboat_model.structure import STRUCTURE_MODELS
 
 from roboat_sim.noise import NOISE_PRESETS, NoiseSpec, noise_spec
+from roboat_sim.truth_model import QuadraticDrag, load_truth_module
 
 OWNER = "plant"
 MODES = ("lockstep", "realtime")
 NS_PER_S = 1_000_000_000
+MAX_CURRENT_MPS = 5.0  # a current beyond a pool's or a canal's is a typo (the hull's top speed is ~1.5 m/s)
 
 # Custom noise parameters: name -> (NoiseSpec field, unit, description). Defaults are the "paper" preset.
 _CUSTOM_NOISE = (
@@ -44,12 +46,18 @@ _PAPER = NOISE_PRESETS["paper"]
 PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("module_params_file", "", "the truth plant's module parameter YAML ('' = roboat_model's installed "
               "module.yaml; in a run, the team's --module-params unless set): a plant whose modules differ from "
-              "the controllers' model"),
+              "the controllers' model; it may add the quadratic drag keys x_uu_ns2_per_m2, y_vv_ns2_per_m2, "
+              "n_rr_nms2_per_rad2 (plant only; roboat_sim/config/module_truth_example.yaml)"),
     ParamSpec("layout", "parallel3", "structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'", role="derived"),
     ParamSpec("layout_rows", [], "layout as text rows (front row first; L leader, F follower, . empty); "
               "overrides layout when not empty", item=str, role="derived"),
     ParamSpec("structure_model", "paper", "the plant's structure dynamics: the paper's scaling laws (the "
               "controllers' model) or the composite rigid body", choices=STRUCTURE_MODELS),
+    ParamSpec("current_mps", [0.0, 0.0], "constant water current [v_x, v_y] in map: the hydrodynamic terms act "
+              "on the velocity relative to the water, the sensors measure the motion over ground", "m/s"),
+    ParamSpec("module_spread", 0.0, "manufacturing spread: each module's mass and drag terms times factors "
+              "drawn from N(1, spread) clipped to [0.5, 1.5], seeded from seed apart from the noise (composite "
+              "model; the paper's model takes the mean factors)", min=0.0, max=0.5, advanced=True),
     ParamSpec("mode", "lockstep", "lockstep: publish /clock and advance when every robot commanded the period; "
               "realtime: step on the wall clock with the latest commands", choices=MODES, role="derived"),
     ParamSpec("control_rate_hz", 10.0, "control rate (one period = one lockstep step)", "Hz", min=0.1, max=1000.0, role="team"),
@@ -71,7 +79,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "older than this (simulated time in lockstep)", "s", min=1e-3, max=3600.0),
     ParamSpec("lockstep_timeout_s", 2.0, "wall-clock wait for the period's commands before stepping without the "
               "missing ones (logged and counted)", "s", min=1e-3, max=3600.0, advanced=True),
-    ParamSpec("seed", 0, "seed of the plant's one random generator (all noise)", min=0, role="derived"),
+    ParamSpec("seed", 0, "seed of the plant's noise generator (all noise); the module spread draws from its "
+              "own generator seeded [seed, 1]", min=0, role="derived"),
     ParamSpec("initial_pose", [0.0, 0.0, 0.0], "initial pose [x, y, psi] of the structure's centre of mass in map",
               "m, m, rad", role="derived"),
     ParamSpec("duration_s", 0.0, "simulated time after which the plant stops stepping and reports finished "
@@ -108,6 +117,9 @@ class PlantConfig:
     module: ModuleParams
     layout: Layout
     structure_model: str
+    quadratic_drag: QuadraticDrag  # the truth's extra module drag (roboat_sim.truth_model)
+    current_mps: tuple[float, float]  # [v_x, v_y] in map
+    module_spread: float  # 0 = identical modules
     mode: str
     control_period_ns: int
     integration_dt_ns: int
@@ -140,9 +152,9 @@ def _seconds_to_ns(value_s: float) -> int:
     return int(round(value_s * NS_PER_S))
 
 
-def _load_module(path: str) -> ModuleParams:
+def _load_module(path: str) -> tuple[ModuleParams, QuadraticDrag]:
     try:
-        return load_module_params(path or None)
+        return load_truth_module(path or None)
     except ConfigError as err:
         if err.field == "module_params_file":
             raise ConfigError(_field("module_params_file"), err.problem) from None
@@ -208,10 +220,20 @@ def plant_config(values: Mapping[str, Any]) -> PlantConfig:
     if any(not isinstance(r, str) for r in rows):
         raise ConfigError(_field("layout_rows"), f"expected a list of strings, got {rows!r}")
 
+    current = v["current_mps"]
+    if len(current) != 2:
+        raise ConfigError(_field("current_mps"), f"expected 2 numbers [v_x, v_y] in map, got {current!r}")
+    if math.hypot(*current) > MAX_CURRENT_MPS:
+        raise ConfigError(_field("current_mps"), f"must be at most {MAX_CURRENT_MPS:g} m/s, got {current!r}")
+
+    module, quadratic = _load_module(v["module_params_file"])
     return PlantConfig(
-        module=_load_module(v["module_params_file"]),
+        module=module,
         layout=_load_layout(v["layout"], rows),
         structure_model=v["structure_model"],
+        quadratic_drag=quadratic,
+        current_mps=(float(current[0]), float(current[1])),
+        module_spread=v["module_spread"],
         mode=mode,
         control_period_ns=period_ns,
         integration_dt_ns=dt_ns,

@@ -9,6 +9,8 @@ Notation (Fossen; roboat_model.vessel), SI units, REP-103 axes:
   tau_g = sum tau_i + [0, 0, sum r_i x F_i]  eq. NForce (roboat_model.structure.structure_wrench)
   M_g nu_dot + C_g(nu) nu + D_g nu = tau_g   eq. NRobotDynamics, with the paper's structure model
                                              (default) or the composite rigid body
+  Optionally a truth beyond that model (roboat_sim.truth_model): quadratic drag, a water current
+  (the hydrodynamic terms on nu_r = nu - nu_c), a per-module spread of mass and drag.
 
 One control period [t_k, t_k + T] with the commands f_cmd held:
 
@@ -17,13 +19,15 @@ One control period [t_k, t_k + T] with the commands f_cmd held:
    the exact solution of tau_f f' = f_cmd - f; f(t_k + T) comes from integrators.linear_decay_step.
    tau_g is linear in the thrusts, so tau_g(t) = G_cmd + (G_0 - G_cmd) exp(-(t - t_k)/tau_f) is exact.
 3. The structure is integrated with the 2-stage Gauss-Legendre method (the paper's plant integrator)
-   on vessel.state_derivative, with steps no longer than integration_dt_s that land on every sensor
+   on vessel.state_derivative (or the truth's, with its analytic Jacobian), with steps no longer than integration_dt_s that land on every sensor
    sample time in (t_k, t_k + T].
 4. Each sensor sample is the module's own measurement (roboat_sim.sensor_models) plus noise.
 
 Randomness: one ``np.random.default_rng(seed)``; per period the draws are, in this order, the
 actuation noise (N x 3), then each sample's noise in time order (IMU before odometry at equal
-times). No wall-clock time enters, so equal seeds and commands give bit-identical runs.
+times). No wall-clock time enters, so equal seeds and commands give bit-identical runs. The module
+spread draws once, at construction, from its own ``default_rng([seed, 1])``, so it leaves the
+noise unchanged.
 
 What ``truth_thrust`` reports for a period: the mean thrust over the period (equal to the
 saturated command without lag) plus the actuation noise mapped to thrusts by B's pseudo-inverse
@@ -43,6 +47,7 @@ from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, thrust_matr
 
 from roboat_sim.plant_config import NS_PER_S, PlantConfig
 from roboat_sim.sensor_models import ImuSample, OdomSample, imu_sample, module_poses, odom_sample
+from roboat_sim.truth_model import truth_dynamics
 
 
 @dataclass(frozen=True)
@@ -80,6 +85,8 @@ class PlantCore:
         self.model = structure_model(cfg)
         self.robots = cfg.robots
         self.offsets = cfg.layout.offsets(cfg.module)  # (N, 2) body axes
+        # None: no truth beyond the controllers' model, which is then integrated itself (bit for bit)
+        self.truth = truth_dynamics(cfg, self.model, self.offsets)
         self._offsets_t = np.ascontiguousarray(self.offsets.T)
         self.B = thrust_matrix(cfg.module)
         self._thrust_to_wrench = self.B.T  # (4, 3): f (N x 4) @ B^T = module wrenches (N x 3)
@@ -149,8 +156,14 @@ class PlantCore:
         def tau_g(s: float) -> np.ndarray:
             return g_cmd if tau_f <= 0.0 else g_cmd + (g_0 - g_cmd) * math.exp(-s / tau_f)
 
-        def rhs(s: float, q: np.ndarray) -> np.ndarray:
-            return state_derivative(self.model, q, tau_g(s))
+        if self.truth is None:
+            def rhs(s: float, q: np.ndarray) -> np.ndarray:
+                return state_derivative(self.model, q, tau_g(s))
+        else:
+            truth = self.truth
+
+            def rhs(s: float, q: np.ndarray) -> np.ndarray:
+                return truth.state_derivative(q, tau_g(s))
 
         out = PeriodOutput()
         for t_b in self._breakpoints(t_a, t_end_ns):
@@ -178,6 +191,8 @@ class PlantCore:
         return structure_wrench(self.offsets, thrusts @ self._thrust_to_wrench + noise)
 
     def _nu_dot(self, q: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        if self.truth is not None:
+            return self.truth.nu_dot(q, tau)
         return nu_dot(self.model, q[3:6], tau)
 
     def _breakpoints(self, t_a: int, t_end: int) -> list[int]:
@@ -191,7 +206,8 @@ class PlantCore:
         return sorted(times)
 
     def _jacobian(self, _s: float, q: np.ndarray) -> np.ndarray:
-        return state_jacobian(self.model, q)  # the wrench does not depend on the state
+        # the wrench does not depend on the state
+        return state_jacobian(self.model, q) if self.truth is None else self.truth.jacobian(q)
 
     def _integrate(self, rhs, t_a: int, t_from: int, t_to: int) -> None:
         gap = t_to - t_from

@@ -1,7 +1,8 @@
 """The plant's health: one status per concern (the clock, then each robot's commands).
 
 The clock's status is about the simulator (hardware_id ``sim``), each robot's about that robot
-(``r<k>``); keys carry their units.
+(``r<k>``); keys carry their units. The clock's also states the water current the plant applies
+(constant; [0, 0] in calm water), so a recording says what the team was up against.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ class ClockStats:
     realtime_skipped_s: float = 0.0
     realtime_factor: float = 0.0
     step_ms_mean: float = 0.0
+    current_mps: tuple[float, float] = (0.0, 0.0)  # the plant's water current [v_x, v_y] in map
 
 
 def clock_status(s: ClockStats) -> Status:
@@ -47,6 +49,8 @@ def clock_status(s: ClockStats) -> Status:
         "realtime_skipped_s": s.realtime_skipped_s,
         "realtime_factor": s.realtime_factor,
         "step_ms_mean": s.step_ms_mean,
+        "current_x_mps": s.current_mps[0],
+        "current_y_mps": s.current_mps[1],
     }
     return Status.from_values("clock", level, message, values, hardware_id="sim")
 

@@ -47,6 +47,7 @@ from roboat_sim.ros import plant_msgs as msgs
 from roboat_sim.sensor_models import ImuSample
 from roboat_sim.stepping import Step, SteppingPolicy
 from roboat_sim.thrust_command import BadCommand, parse_thrusts
+from roboat_sim.truth_model import describe_truth
 
 START_SERVICE = "/sim/start"
 
@@ -63,7 +64,7 @@ class PlantNode(ContractNode):
         self.rejects = RejectCounter()
         self._stale_log = RejectCounter()
         self.saturated = [0] * self.cfg.robots
-        self.stats = diag.ClockStats(self.cfg.mode)
+        self.stats = diag.ClockStats(self.cfg.mode, current_mps=self.cfg.current_mps)
         self._sensor_msgs = msgs.SensorMessages(self.cfg.robots, self.cfg.noise)
         self._thrust_names = msgs.applied_thrust_names(self.cfg.robots)
         self._make_interfaces()
@@ -77,7 +78,7 @@ class PlantNode(ContractNode):
         )
         self.get_logger().info(
             f"plant: {self.cfg.layout.name} ({self.cfg.robots} robots), {self.cfg.structure_model} model, "
-            f"{self.cfg.mode}, T = {self.cfg.control_period_s:g} s, seed {self.cfg.seed}"
+            f"{self.cfg.mode}, T = {self.cfg.control_period_s:g} s, seed {self.cfg.seed}; {describe_truth(self.cfg)}"
         )
 
     def _declare_parameters(self) -> dict[str, Any]:

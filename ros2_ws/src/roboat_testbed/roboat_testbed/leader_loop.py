@@ -18,7 +18,9 @@ at its offset r_1), exactly, and commands its thrusts f. The followers' wrench, 
 * ``leader_only`` the followers are passive hulls: tau_g = B f.
 
 The followers' law uses the paper's structure model (what the robots know); with the composite
-plant it therefore carries the paper model's error, as the real team would.
+plant it therefore carries the paper model's error, as the real team would. ``external_wrench``
+adds a constant wrench on the structure that no controller models (a current, wind): the
+followers' measured motion includes it, as on the water.
 """
 
 from __future__ import annotations
@@ -49,7 +51,8 @@ class TeamDiverged(RuntimeError):
 class SimulatedTeam:
     def __init__(self, plant_model: Dof3Model, follower_model: Dof3Model, module: ModuleParams, robots: int,
                  team: str, period_s: float, q0: np.ndarray, follower_gain: float | None = None,
-                 substeps: int = 2, leader_offset: tuple[float, float] = (0.0, 0.0)) -> None:
+                 substeps: int = 2, leader_offset: tuple[float, float] = (0.0, 0.0),
+                 external_wrench: np.ndarray | None = None) -> None:
         if team not in TEAMS:
             raise ValueError(f"team must be one of {TEAMS}, got {team!r}")
         self.plant_model = plant_model
@@ -63,6 +66,7 @@ class SimulatedTeam:
         # g of the followers' share update; None = the paper's law solved exactly over the period
         self.follower_gain = follower_gain
         self.follower_wrench = np.zeros(3)  # d_F, each follower's wrench
+        self.external_wrench = np.zeros(3) if external_wrench is None else np.asarray(external_wrench, float)
         self._last_tau = np.zeros(3)
         # the leader's wrench acts at r_1 (eq. NForce); the followers' forces, summed, at -r_1
         self._h1 = offset_wrench_map(leader_offset)
@@ -85,6 +89,7 @@ class SimulatedTeam:
             else:
                 self.follower_wrench = self.follower_wrench + self.follower_gain * (measured / n - self.follower_wrench)
             tau = self._h1 @ d1 + self._hf @ self.follower_wrench
+        tau = tau + self.external_wrench
         h = self.period_s / self.substeps
         for _ in range(self.substeps):
             self.q = gauss_legendre2_step(lambda _t, s: state_derivative(self.plant_model, s, tau), 0.0, self.q, h,
@@ -148,6 +153,7 @@ def run_closed_loop(
     shadow: LeaderConfig | None = None,
     corrupt: dict[int, str] | None = None,
     follower_gain: float | None = None,
+    external_wrench: np.ndarray | None = None,
 ) -> ClosedLoopResult:
     """Simulate ``duration_s`` (default: the reference plus 5 s). ``shadow``: a second controller
     (e.g. IPOPT) solving the very same problems each period, for timing side by side; it never
@@ -165,7 +171,7 @@ def run_closed_loop(
     # paper's, whatever the leader itself predicts with (e.g. the moment-corrected team yaw)
     truth = paper_structure_model(module, cfg.dims)
     sim = SimulatedTeam(plant_model or truth, truth, module, cfg.robots, team, cfg.period_s, q0,
-                        follower_gain, leader_offset=tuple(cfg.leader_offset))
+                        follower_gain, leader_offset=tuple(cfg.leader_offset), external_wrench=external_wrench)
     steps = int(round((duration_s if duration_s is not None else traj.duration_s + 5.0) * cfg.control_rate_hz))
     offset = cfg.leader_offset
     rows: dict[str, list] = {k: [] for k in ("t", "q", "q_ref", "f", "outcome", "ms", "it", "lim", "ff", "sms")}
