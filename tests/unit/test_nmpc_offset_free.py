@@ -14,7 +14,7 @@ from roboat_model.trajectory import TrajectoryBuilder
 from roboat_testbed.bench.nmpc import team_config
 from roboat_testbed.leader_loop import run_closed_loop
 
-CURRENT = np.array([3.0, -2.0, 0.0])  # [N, N, N m] on the structure, unmodelled (the forces are estimated)
+CURRENT = np.array([3.0, -2.0, 0.4])  # [N, N, N m] on the structure, unmodelled
 
 
 def settled_error(res, after_s):
@@ -26,23 +26,23 @@ def settled_error(res, after_s):
 def test_a_constant_unmodelled_wrench_leaves_no_steady_error(module, baseline, team):
     """Station keeping against a constant wrench (a current): the estimate takes it up and the
     structure returns to the reference; without the estimate it stays pushed off."""
-    traj = TrajectoryBuilder((1.0, 2.0, 0.3)).hold(40.0).build()
+    traj = TrajectoryBuilder((1.0, 2.0, 0.3)).hold(100.0).build()  # the torque's estimate takes ~60 s
     errors = {}
     for model in ("wrench", "none"):
         cfg = team_config(3, module, disturbance_model=model, **{"followers.baseline": baseline})
-        res = run_closed_loop(cfg, module, traj, 40.0, team=team, external_wrench=CURRENT)
+        res = run_closed_loop(cfg, module, traj, 100.0, team=team, external_wrench=CURRENT)
         assert set(res.outcomes) == {"solved"}
-        errors[model] = settled_error(res, 30.0)
-    assert errors["wrench"][0] < 0.005 and errors["wrench"][1] < 0.002
+        errors[model] = settled_error(res, 90.0)
+    assert errors["wrench"][0] < 0.005 and errors["wrench"][1] < 0.005
     assert errors["none"][0] > 0.2 and errors["none"][0] > 20 * errors["wrench"][0]
 
 
 def test_the_estimate_converges_to_the_unmodelled_wrench(module):
     cfg = team_config(3, module, **{"followers.baseline": "passive"})
     leader = LeaderController(cfg, module)
-    traj = TrajectoryBuilder((1.0, 2.0, 0.0)).hold(40.0).build()
-    res = run_closed_loop(cfg, module, traj, 40.0, team="leader_only", external_wrench=CURRENT)
-    assert settled_error(res, 30.0)[0] < 0.005
+    traj = TrajectoryBuilder((1.0, 2.0, 0.0)).hold(100.0).build()
+    res = run_closed_loop(cfg, module, traj, 100.0, team="leader_only", external_wrench=CURRENT)
+    assert settled_error(res, 90.0)[0] < 0.005
     # the run's own controller is internal to run_closed_loop: repeat the loop by hand to read d
     from roboat_testbed.leader_loop import SimulatedTeam, _observe
 
@@ -50,22 +50,23 @@ def test_the_estimate_converges_to_the_unmodelled_wrench(module):
     truth = paper_structure_model(module, cfg.dims)
     sim = SimulatedTeam(truth, truth, module, 3, "leader_only", cfg.period_s, np.r_[traj.eta[0], np.zeros(3)],
                         external_wrench=CURRENT)
-    for k in range(400):
+    for k in range(1000):
         eta, nu = _observe(sim.q, cfg.leader_offset)
         cmd = leader.step(k * cfg.period_ns, eta, nu, k * cfg.period_s)
         sim.step(cmd.thrusts_n)
     np.testing.assert_allclose(leader.disturbance_estimate, CURRENT, rtol=0.02, atol=0.02)
 
 
-def test_only_the_forces_are_estimated(module):
-    """The yaw torque is not estimated (roboat_leader.disturbance): its prediction error is the
-    followers' answers to a rotation, not a constant wrench."""
-    cfg = team_config(3, module, **{"followers.baseline": "passive"})
-    leader = LeaderController(cfg, module)
-    leader.set_reference(TrajectoryBuilder((0.0, 0.0, 0.0)).hold(5.0).build(), 0.0)
-    for k in range(2):
-        leader.step(k * cfg.period_ns, np.zeros(3), np.array([0.0, 0.0, 0.05 * k]), k * cfg.period_s)
-    assert leader.disturbance.updates == 1 and leader.disturbance_estimate[2] == 0.0
+def test_the_torque_is_estimated_more_slowly_than_the_forces(module):
+    """roboat_leader.disturbance: the yaw channel's prediction error is mostly the followers'
+    answers to a rotation, so its estimate follows TORQUE_TIME_FACTOR times more slowly."""
+    from roboat_leader.disturbance import TORQUE_TIME_FACTOR
+
+    model = paper_structure_model(module, team_config(3, module).dims)
+    obs = DisturbanceObserver(model, 0.1, 2.0, np.full(3, 1e6))
+    obs.update(np.array([0.01, 0.0, 0.01]), np.zeros(3))
+    assert obs.estimate[0] == pytest.approx((1 - np.exp(-0.1 / 2.0)) * model.m11 * 0.1)
+    assert obs.estimate[2] == pytest.approx((1 - np.exp(-0.1 / (2.0 * TORQUE_TIME_FACTOR))) * model.m33 * 0.1)
 
 
 def test_a_heavier_draggier_structure_cruises_without_a_steady_error(module):
@@ -89,7 +90,7 @@ def test_the_observer_moves_by_its_gain_and_stays_within_its_bound(module):
     model = paper_structure_model(module, team_config(3, module).dims)
     bound = np.array([1.0, 1.0, 0.5])
     obs = DisturbanceObserver(model, 0.1, 2.0, bound)
-    gain = 1.0 - np.exp(-0.1 / 2.0)
+    gain = 1.0 - np.exp(-0.1 / 2.0)  # the forces'; the torque's is slower
     obs.update(np.array([0.01, 0.0, 0.0]), np.zeros(3))
     assert obs.estimate[0] == pytest.approx(gain * model.m11 * 0.01 / 0.1)
     assert obs.estimate[1:].tolist() == [0.0, 0.0] and obs.bound_hits == 0
@@ -97,7 +98,7 @@ def test_the_observer_moves_by_its_gain_and_stays_within_its_bound(module):
     assert obs.estimate[0] == pytest.approx(gain * model.m11 * (0.01 / 0.1 + 0.005 / 0.5))
     for _ in range(200):
         obs.update(np.array([0.1, -0.1, 0.1]), np.zeros(3))
-    np.testing.assert_array_equal(obs.estimate, [1.0, -1.0, 0.0])
+    np.testing.assert_array_equal(obs.estimate, [1.0, -1.0, 0.5])
     assert obs.bound_hits > 0
     before = obs.estimate.copy()
     obs.update(np.array([np.nan, 0.0, 0.0]), np.zeros(3))  # a broken estimate moves nothing

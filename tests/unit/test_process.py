@@ -64,15 +64,22 @@ def test_stop_escalates_to_sigterm_then_sigkill_and_is_safe_twice(tmp_path):
     assert describe_exit(-signal.SIGKILL) == "killed by SIGKILL" and describe_exit(3) == "exit code 3"
 
 
-def test_only_a_kill_after_a_clean_exit_0_clean_up_is_a_warning(tmp_path):
+def test_only_our_stop_ending_a_process_after_a_clean_exit_0_clean_up_is_a_warning(tmp_path):
     from types import SimpleNamespace
 
     from roboat_bringup.orchestrator import exit_problem
 
-    killed = SimpleNamespace(name="r1", killed_by_us=True, killed_after_s=8.0, log_path=tmp_path / "r1.log")
-    crashed = SimpleNamespace(name="r2", killed_by_us=False, killed_after_s=None, log_path=tmp_path / "r2.log")
+    killed = SimpleNamespace(name="r1", stopped_by_us=True, killed_by_us=True, killed_after_s=8.0,
+                             log_path=tmp_path / "r1.log")
+    terminated = SimpleNamespace(name="r3", stopped_by_us=True, killed_by_us=False, killed_after_s=None,
+                                 log_path=tmp_path / "r3.log")
+    crashed = SimpleNamespace(name="r2", stopped_by_us=False, killed_by_us=False, killed_after_s=None,
+                              log_path=tmp_path / "r2.log")
     assert exit_problem(killed, 0, 0) is None
     assert exit_problem(killed, -signal.SIGKILL, 0)[0] == "warning"
+    assert exit_problem(terminated, -signal.SIGTERM, 0)[0] == "warning"  # ended by our SIGTERM in teardown
     assert exit_problem(killed, -signal.SIGKILL, 1)[0] == "failure"  # a callback had crashed
     assert exit_problem(killed, -signal.SIGKILL, None)[0] == "failure"  # clean-up never finished
+    assert exit_problem(terminated, -signal.SIGTERM, None)[0] == "failure"
     assert exit_problem(crashed, 1, 0) == ("failure", "[r2] exit code 1")
+    assert exit_problem(crashed, -signal.SIGTERM, 0)[0] == "failure"  # somebody else's signal

@@ -60,6 +60,10 @@ def dds_profile_env(robots: int, env: dict[str, str]) -> dict[str, str]:
     return {FASTDDS_PROFILES_ENV: str(package_config("roboat_bringup", "fastdds_profiles.xml"))}
 
 
+# every DDS packet of a run stays on this machine: the children's and the orchestrator's own
+LOCAL_DDS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": ""}
+
+
 class TeamError(RuntimeError):
     """The team could not start or a process failed; ``str()`` says which and why."""
 
@@ -79,13 +83,16 @@ class Summary:
 
 
 def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None) -> tuple[str, str] | None:
-    """None for exit 0; else ("failure" | "warning", the line to print). A process we had to kill
-    after its clean-up was done with exit 0 (``cleanup_code``, the runner's marker) hung in DDS
-    teardown: its exit flush and message counts are in, so the run's data is complete: a warning."""
+    """None for exit 0; else ("failure" | "warning", the line to print). A process that our stop
+    signals ended (SIGTERM or SIGKILL) after its clean-up was done with exit 0 (``cleanup_code``,
+    the runner's marker) was in DDS teardown: its exit flush and message counts are in, so the
+    run's data is complete: a warning. The run's exit code reflects lost data, not a slow
+    teardown."""
     if code == 0:
         return None
     message = f"[{process.name}] {describe_stop(process, code)}"
-    if process.killed_by_us and cleanup_code == 0:
+    ended_by_our_stop = process.stopped_by_us and code in (-signal.SIGTERM, -signal.SIGKILL)
+    if ended_by_our_stop and cleanup_code == 0:
         return "warning", (f"{message} (in DDS teardown: its clean-up, exit flush and message counts were done, so "
                            "the run's data is complete)")
     return "failure", message
@@ -144,10 +151,9 @@ class Team:
 
     def _child_env(self) -> dict[str, str]:
         env = dict(os.environ)
+        env.update(LOCAL_DDS_ENV)
         env.update({
             "ROS_DOMAIN_ID": str(self.domain_id),
-            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-            "ROS_STATIC_PEERS": "",
             "RMW_IMPLEMENTATION": env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
             STATS_DIR_ENV: str(self.run_dir / "stats"),
             "ROS_LOG_DIR": str(self.run_dir / "logs" / "ros"),
@@ -166,6 +172,9 @@ class Team:
         write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
         from roboat_bringup.ros.monitor import RunMonitor  # rclpy only from here on
 
+        # the orchestrator's own participant too: a Team used as a library may come from a
+        # process whose environment says nothing of the discovery range
+        os.environ.update(LOCAL_DDS_ENV)
         self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant,
                                   follow_clock=self.plan.lockstep)
         env = self._child_env()

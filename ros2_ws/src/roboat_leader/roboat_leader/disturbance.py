@@ -15,7 +15,7 @@ state at t_k-m with the thrusts applied since and d), nu_hat(t_k), is compared w
 nu(t_k); the wrench that would have closed the gap over those m periods, M (nu - nu_hat) / (m T)
 (M the model's mass matrix), moves d a fraction g = 1 - exp(-T / tau_d) of the way:
 
-    d <- clip(d + g S M (nu - nu_hat) / (m T), -d_max, d_max)
+    d <- clip(d + g M (nu - nu_hat) / (m T), -d_max, d_max)    (per axis)
 
 At a steady state the prediction is exact, so the NMPC's prediction is the structure's motion, and
 tracking it is tracking the reference: no steady error from any constant model error or external
@@ -23,11 +23,12 @@ force within reach. tau_d sets how fast d follows, and how much of the velocity 
 reaches d; a longer span m (``PREDICTION_PERIODS``) passes less noise but answers a changing
 disturbance later (measured in docs/results.md: one period tracks a heavier structure best). The bound d_max is the whole team's thrust (N modules at full
 thrust along each axis): beyond it no command can answer d, and an estimate there would only wind
-up. S selects what is estimated: the forces X, Y, not the yaw torque. The yaw channel's prediction
-error is dominated by the followers' answers to a rotation (their local omega x r_i), which a
-constant wrench does not describe: estimating a torque from it fed the yaw back through the
-followers' modelled common mode and made the series structure's heading oscillate
-(docs/results.md, the offset-free leader).
+up. The yaw torque's gain is that of a TORQUE_TIME_FACTOR times longer time constant: the yaw
+channel's one-period prediction error is mostly the followers' answers to a rotation (their local
+omega x r_i), which a constant torque does not describe, and a torque estimate as fast as the
+forces' fed it back through the followers' modelled common mode and made the series structure's
+heading oscillate; a slow one still takes up a steady torque, e.g. the Munk moment of a hull
+moving through a current (docs/results.md, the offset-free leader).
 
 The feed-forward (``feedforward``) is the thrust the reference needs without d; the leader adds the
 steady answer to d, the share Delta d_1 with A Delta d_1 = -E d (A the team's steady map, E = I +
@@ -48,7 +49,8 @@ from roboat_model.vessel import Dof3Model, mass_matrix
 
 DISTURBANCE_MODELS = ("wrench", "none")
 PREDICTION_PERIODS = 1  # m: the span of the prediction the observer compares with the estimate
-ESTIMATED_AXES = np.array([1.0, 1.0, 0.0])  # S: the forces X, Y (module docstring)
+# the yaw torque's estimate follows this many times slower than the forces' (module docstring)
+TORQUE_TIME_FACTOR = 25.0
 
 
 def team_wrench_bound(module: ModuleParams, robots: int, length_m: float, width_m: float) -> np.ndarray:
@@ -73,7 +75,8 @@ class DisturbanceObserver:
     bound_hits: int = 0  # updates whose result was clipped to the bound
 
     def __post_init__(self) -> None:
-        self.gain = 1.0 - math.exp(-self.period_s / self.time_constant_s)
+        time_constants = self.time_constant_s * np.array([1.0, 1.0, TORQUE_TIME_FACTOR])
+        self.gain = 1.0 - np.exp(-self.period_s / time_constants)  # per axis X, Y, N
         self._mass = np.diag(mass_matrix(self.model))
 
     def update(self, nu_measured: np.ndarray, nu_predicted: np.ndarray, periods: int = 1) -> None:
@@ -81,7 +84,7 @@ class DisturbanceObserver:
         gap = np.asarray(nu_measured, dtype=float) - np.asarray(nu_predicted, dtype=float)
         if not np.all(np.isfinite(gap)):
             return
-        moved = self.estimate + self.gain * ESTIMATED_AXES * self._mass * gap / (periods * self.period_s)
+        moved = self.estimate + self.gain * self._mass * gap / (periods * self.period_s)
         clipped = np.clip(moved, -self.bound, self.bound)
         self.bound_hits += int(not np.array_equal(clipped, moved))
         self.estimate = clipped

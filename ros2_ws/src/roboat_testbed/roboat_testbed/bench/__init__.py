@@ -1,12 +1,15 @@
 """``./scripts/roboat bench``: every part's benchmark, one JSON document.
 
-A part is a function ``run(quick: bool) -> dict[str, float | int | str]`` returning flat keys
-prefixed with the part's name (``"nmpc.median_ms"``). Benchmarks measure; tests never time.
+A part is a function ``run(quick: bool) -> dict[str, ...]`` returning keys prefixed with the
+part's name (``"nmpc.median_ms"``; ``"robustness"``: a list of table rows); a part that draws a
+figure also takes ``out``, the JSON's path, and writes its PNG beside it. Benchmarks measure;
+tests never time.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 import json
 import platform
 import sys
@@ -22,6 +25,7 @@ PARTS: dict[str, str] = {
     "plant": "roboat_testbed.bench.plant:run",
     "team": "roboat_testbed.bench.team:run",
     "seeds": "roboat_testbed.bench.seeds:run",
+    "robustness": "roboat_testbed.bench.robustness:run",
 }
 
 
@@ -56,7 +60,10 @@ def run_benchmarks(only: list[str] | None, out: Path | None, quick: bool = False
             raise SystemExit(f"bench: part {name!r} is not available ({err})") from None
         print(f"bench: {name} ...", file=sys.stderr, flush=True)
         started = time.monotonic()
-        result.update(getattr(module, func)(quick=quick))
+        part = getattr(module, func)
+        # a part that draws a figure takes the JSON's path and writes its PNG beside it
+        extra = {"out": out} if "out" in inspect.signature(part).parameters else {}
+        result.update(part(quick=quick, **extra))
         result[f"{name}.bench_wall_s"] = round(time.monotonic() - started, 3)
     text = json.dumps(result, indent=2, sort_keys=True)
     if out:
