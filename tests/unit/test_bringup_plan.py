@@ -200,6 +200,11 @@ def test_the_pool_scenarios_weigh_position_less_and_a_set_or_another_scenario_ke
     assert build_team_plan(RunOptions(scenario="canal65"), tmp_path).params["leader"]["q_m_diag"] == list(paper)
 
 
+def test_the_leader_estimates_the_unmodelled_force_except_in_the_65_robot_canal(tmp_path):
+    for name, model in (("parallel3", "wrench"), ("series3", "wrench"), ("canal65", "none")):
+        assert build_team_plan(RunOptions(scenario=name), tmp_path).params["leader"]["disturbance_model"] == model
+
+
 def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
     from roboat_bringup.team_plan import build_team_plan
 

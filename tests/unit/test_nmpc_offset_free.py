@@ -14,7 +14,8 @@ from roboat_model.trajectory import TrajectoryBuilder
 from roboat_testbed.bench.nmpc import team_config
 from roboat_testbed.leader_loop import run_closed_loop
 
-CURRENT = np.array([3.0, -2.0, 0.4])  # [N, N, N m] on the structure, unmodelled
+CURRENT = np.array([3.0, -2.0, 0.0])  # [N, N, N m] on the structure, unmodelled (a current's drag)
+TORQUE = np.array([0.0, 0.0, 0.4])  # a steady yaw torque (e.g. a Munk moment): estimated more slowly
 
 
 def settled_error(res, after_s):
@@ -26,35 +27,44 @@ def settled_error(res, after_s):
 def test_a_constant_unmodelled_wrench_leaves_no_steady_error(module, baseline, team):
     """Station keeping against a constant wrench (a current): the estimate takes it up and the
     structure returns to the reference; without the estimate it stays pushed off."""
-    traj = TrajectoryBuilder((1.0, 2.0, 0.3)).hold(100.0).build()  # the torque's estimate takes ~60 s
+    traj = TrajectoryBuilder((1.0, 2.0, 0.3)).hold(40.0).build()
     errors = {}
     for model in ("wrench", "none"):
         cfg = team_config(3, module, disturbance_model=model, **{"followers.baseline": baseline})
-        res = run_closed_loop(cfg, module, traj, 100.0, team=team, external_wrench=CURRENT)
+        res = run_closed_loop(cfg, module, traj, 40.0, team=team, external_wrench=CURRENT)
         assert set(res.outcomes) == {"solved"}
-        errors[model] = settled_error(res, 90.0)
+        errors[model] = settled_error(res, 30.0)
     assert errors["wrench"][0] < 0.005 and errors["wrench"][1] < 0.005
     assert errors["none"][0] > 0.2 and errors["none"][0] > 20 * errors["wrench"][0]
 
 
-def test_the_estimate_converges_to_the_unmodelled_wrench(module):
-    cfg = team_config(3, module, **{"followers.baseline": "passive"})
-    leader = LeaderController(cfg, module)
-    traj = TrajectoryBuilder((1.0, 2.0, 0.0)).hold(100.0).build()
-    res = run_closed_loop(cfg, module, traj, 100.0, team="leader_only", external_wrench=CURRENT)
-    assert settled_error(res, 90.0)[0] < 0.005
-    # the run's own controller is internal to run_closed_loop: repeat the loop by hand to read d
+def run_leader_alone(module, wrench, seconds):
+    """The leader alone at the centre of three modules, station keeping against ``wrench``:
+    (its controller, the simulated structure's final state)."""
     from roboat_testbed.leader_loop import SimulatedTeam, _observe
 
-    leader.set_reference(traj, 0.0)
+    cfg = team_config(3, module, **{"followers.baseline": "passive"})
+    leader = LeaderController(cfg, module)
+    leader.set_reference(TrajectoryBuilder((1.0, 2.0, 0.0)).hold(seconds).build(), 0.0)
     truth = paper_structure_model(module, cfg.dims)
-    sim = SimulatedTeam(truth, truth, module, 3, "leader_only", cfg.period_s, np.r_[traj.eta[0], np.zeros(3)],
-                        external_wrench=CURRENT)
-    for k in range(1000):
+    sim = SimulatedTeam(truth, truth, module, 3, "leader_only", cfg.period_s, np.array([1.0, 2.0, 0.0, 0, 0, 0]),
+                        external_wrench=wrench)
+    for k in range(int(round(seconds / cfg.period_s))):
         eta, nu = _observe(sim.q, cfg.leader_offset)
-        cmd = leader.step(k * cfg.period_ns, eta, nu, k * cfg.period_s)
-        sim.step(cmd.thrusts_n)
-    np.testing.assert_allclose(leader.disturbance_estimate, CURRENT, rtol=0.02, atol=0.02)
+        sim.step(leader.step(k * cfg.period_ns, eta, nu, k * cfg.period_s).thrusts_n)
+    return leader, sim.q
+
+
+def test_the_estimate_converges_to_the_unmodelled_force(module):
+    leader, q = run_leader_alone(module, CURRENT, 40.0)
+    np.testing.assert_allclose(leader.disturbance_estimate, CURRENT, atol=0.05)
+    assert np.linalg.norm(q[:2] - [1.0, 2.0]) < 0.005
+
+
+def test_a_steady_torque_is_taken_up_too(module):
+    leader, q = run_leader_alone(module, TORQUE, 250.0)  # the torque's time constant is 50 s
+    assert abs(leader.disturbance_estimate[2] - TORQUE[2]) < 0.03
+    assert abs(q[2]) < 0.002
 
 
 def test_the_torque_is_estimated_more_slowly_than_the_forces(module):

@@ -146,7 +146,12 @@ SCENARIOS: dict[str, Scenario] = {
             # supply 64/65 of its inertia, late and noisy) and its heading swings; alpha = 0.9 caps
             # that loop gain at 0.886 (docs/design.md; the sweep of alpha in docs/results.md). The
             # leader predicts the followers it is given
-            params={"plant": {"imu_rate_hz": 20.0}, "follower": {"model_scale": 0.9}},
+            # The paper's NMPC without the disturbance estimate: the leader's own thrust is 1.5 % of
+            # the team's, and an estimate of the whole structure's unmodelled force, noisy as the
+            # structure's velocity estimate times its 1 000 kg, becomes the leader's force chatter
+            # (docs/results.md, the offset-free leader at N = 65).
+            params={"plant": {"imu_rate_hz": 20.0}, "follower": {"model_scale": 0.9},
+                    "leader": {"disturbance_model": "none"}},
         ),
     )
 }
