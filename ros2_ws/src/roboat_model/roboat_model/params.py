@@ -75,9 +75,9 @@ def default_module_params_path() -> Path:
     return package_config("roboat_model", "module.yaml")
 
 
-def load_module_params(path: str | Path | None = None) -> ModuleParams:
-    """Load and validate a module parameter file (default: the installed ``module.yaml``)."""
-    path = Path(path) if path else default_module_params_path()
+def read_module_file(path: Path) -> Any:
+    """The parsed YAML of a module parameter file (an empty file reads as {}); ConfigError
+    naming ``module_params_file`` when it cannot be read or parsed."""
     try:
         text = path.read_text()
     except OSError as err:
@@ -88,4 +88,10 @@ def load_module_params(path: str | Path | None = None) -> ModuleParams:
         line = getattr(getattr(err, "problem_mark", None), "line", None)
         where = f" (line {line + 1})" if line is not None else ""
         raise ConfigError("module_params_file", f"{path} is not valid YAML{where}") from None
-    return module_params_from_mapping(data if data is not None else {}, source=str(path))
+    return {} if data is None else data
+
+
+def load_module_params(path: str | Path | None = None) -> ModuleParams:
+    """Load and validate a module parameter file (default: the installed ``module.yaml``)."""
+    path = Path(path) if path else default_module_params_path()
+    return module_params_from_mapping(read_module_file(path), source=str(path))

@@ -49,7 +49,7 @@ import numpy as np
 import yaml
 
 from roboat_model.errors import ConfigError, as_non_negative, as_positive
-from roboat_model.params import ModuleParams, default_module_params_path, module_params_from_mapping
+from roboat_model.params import ModuleParams, default_module_params_path, module_params_from_mapping, read_module_file
 from roboat_model.vessel import Dof3Model
 
 if TYPE_CHECKING:
@@ -80,17 +80,7 @@ class QuadraticDrag:
 
 # -- the plant's module parameter file -------------------------------------------------------------
 def _read_yaml(path: Path) -> dict[str, Any]:
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise ConfigError("module_params_file", f"cannot read {path}: {err.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        line = getattr(getattr(err, "problem_mark", None), "line", None)
-        where = f" (line {line + 1})" if line is not None else ""
-        raise ConfigError("module_params_file", f"{path} is not valid YAML{where}") from None
-    data = {} if data is None else data
+    data = read_module_file(path)
     if not isinstance(data, Mapping):
         raise ConfigError(str(path), f"expected a mapping of parameters, got {type(data).__name__}")
     return dict(data)
