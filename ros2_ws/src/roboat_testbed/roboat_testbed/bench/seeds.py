@@ -15,7 +15,7 @@ from roboat_bringup.orchestrator import Team
 from roboat_bringup.team_plan import RunOptions
 
 KEYS = ("position_rms_m", "heading_rms_deg", "consensus_force_rel_error", "consensus_force_rel_error_floor",
-        "follower_force_share", "messages_dropped")
+        "follower_force_share", "follower_thrust_fraction", "messages_dropped")
 
 
 def seed_rows(scenario: str, seeds: range, duration_s: float | None, root: Path) -> dict[str, Any]:
