@@ -82,6 +82,16 @@ class Summary:
         return not self.failures
 
 
+WAIT_REPORT_S = 5.0  # how often the wait for the graph says what it still waits for
+
+
+def waiting_line(phase: str, missing: list[str], total: int) -> str:
+    """One progress line of the start-up: how much of ``phase`` is ready, and the first gap."""
+    ready = max(0, total - len(missing))
+    more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
+    return f"roboat run: waiting for {phase}: {ready}/{total} ready; e.g. {missing[0]}{more}"
+
+
 def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None) -> tuple[str, str] | None:
     """None for exit 0; else ("failure" | "warning", the line to print). A process that our stop
     signals ended (SIGTERM or SIGKILL) after its clean-up was done with exit 0 (``cleanup_code``,
@@ -112,10 +122,11 @@ def default_run_dir(options: RunOptions) -> Path:
 
 class Team:
     def __init__(self, options: RunOptions, run_dir: Path | None = None, echo: IO[str] | None = sys.stdout,
-                 argv: list[str] | None = None) -> None:
+                 argv: list[str] | None = None, status: IO[str] | None = None) -> None:
         self.options = options
         self.run_dir = Path(run_dir or options.out or default_run_dir(options)).resolve()
-        self.echo = echo
+        self.echo = echo  # the nodes' output, prefixed [process]
+        self.status = status  # the orchestrator's own progress lines (the start-up's wait)
         self.argv = argv or []
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
         self.processes: list[ManagedProcess] = []
@@ -201,17 +212,22 @@ class Team:
         subscriptions as the graph shows (their publisher_matches reports)."""
         expectations = graph_expectations(self.plan)
         end = time.monotonic() + timeout_s
-        self._wait_for(f"graph not ready after {timeout_s:.0f} s", end, lambda: self.monitor.missing(expectations))
+        self._wait_for(f"graph not ready after {timeout_s:.0f} s", end, lambda: self.monitor.missing(expectations),
+                       "the graph: topics with their publishers and subscribers", len(expectations))
         if self.options.record:
             ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
             if not ok:
                 raise TeamError(f"the recorder did not match every publisher: {message}")
         own = own_topics(self.plan)
         self._wait_for(f"publishers not matched after {timeout_s:.0f} s", end,
-                       lambda: unmatched_publishers(expectations, own, self.monitor.publisher_matches()))
+                       lambda: unmatched_publishers(expectations, own, self.monitor.publisher_matches()),
+                       "our publishers matched by DDS", len(own))
 
-    def _wait_for(self, what: str, end: float, gaps: Callable[[], list[str]]) -> None:
+    def _wait_for(self, what: str, end: float, gaps: Callable[[], list[str]], phase: str = "",
+                  total: int = 0) -> None:
+        """Until ``gaps()`` is empty; every WAIT_REPORT_S says on ``status`` what is still missing."""
         missing: list[str] = []
+        next_report = time.monotonic() + WAIT_REPORT_S
         while time.monotonic() < end:
             self._check_children()
             missing = gaps()
@@ -219,6 +235,9 @@ class Team:
                 return
             if self._stop.is_set():
                 raise TeamError(f"stopped while waiting: {what}")
+            if self.status is not None and phase and time.monotonic() >= next_report:
+                print(waiting_line(phase, missing, total), file=self.status, flush=True)
+                next_report += WAIT_REPORT_S
             time.sleep(0.2)
         raise TeamError(f"{what}: {len(missing)} missing, e.g. {missing[:3]}")
 
@@ -358,7 +377,7 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
     the tracking watchdog), 2 on a bad configuration,
     130 when interrupted (the bag and report are still finalised)."""
     try:
-        team = Team(options, echo=None if quiet else echo, argv=argv)
+        team = Team(options, echo=None if quiet else echo, argv=argv, status=echo)
     except ConfigError as err:
         print(f"roboat run: configuration error: {err}", file=sys.stderr)
         return 2
