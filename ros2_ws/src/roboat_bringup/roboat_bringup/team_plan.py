@@ -34,6 +34,7 @@ from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, w
 from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
 from roboat_follower.variant import VARIANT_KEYS, FollowerVariant, variant_from_values
 from roboat_leader.leader_config import FOLLOWERS_PREFIX
+from roboat_leader.team_model import team_model_for
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, parse_layout, rectangle_layout
 from roboat_model.params import ModuleParams, load_module_params
@@ -103,9 +104,7 @@ class TeamPlan:
     @property
     def team_model(self) -> str:
         """What the leader's NMPC assumes of the followers (``roboat_leader.team_model``)."""
-        from roboat_leader.leader_config import leader_config
-
-        return leader_config(self.params["leader"]).team.kind
+        return team_model_for(self.followers, self.layout.robots, 1.0 / self.control_rate_hz).kind
 
 
 def layout_for(options: RunOptions, scenario: Scenario) -> Layout:

@@ -234,11 +234,16 @@ def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False)
     return names
 
 
+def _display_name(t: TopicSpec) -> str:
+    """The name the docs give a topic: per-robot ones as /r<k>/..., the leader's as /r1/..."""
+    return t.name if not t.per_robot else ("/r1/" if t.scope == "leader" else "/r<k>/") + t.name
+
+
 def markdown_table() -> str:
     """The topic table of docs/interfaces.md (a test keeps the doc equal to this)."""
     rows = ["| topic | type | scope | QoS | frame | rate | publisher → subscribers |", "|---|---|---|---|---|---|---|"]
     for t in TOPICS:
-        name = t.name if not t.per_robot else ("/r1/" if t.scope == "leader" else "/r<k>/") + t.name
+        name = _display_name(t)
         q = QOS[t.qos]
         qos = f"{t.qos}: {q.reliability}, {q.durability}, depth {q.depth}"
         frame = t.frame.replace("{ns}", "r<k>") or "—"
@@ -252,6 +257,6 @@ def markdown_table() -> str:
 def markdown_units() -> str:
     lines = []
     for t in TOPICS:
-        name = t.name if not t.per_robot else ("/r1/" if t.scope == "leader" else "/r<k>/") + t.name
+        name = _display_name(t)
         lines.append(f"- `{name}` — {t.description} Fields: {t.units}.")
     return "\n".join(lines)
