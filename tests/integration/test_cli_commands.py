@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import shutil
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -18,8 +19,9 @@ from roboat_bringup.scenarios import SCENARIOS
 from roboat_runtime.domain import lease_domain
 from roboat_model.trajectory import TrajectoryBuilder
 from roboat_model.trajectory_io import save_csv
+from roboat_bringup.report import TIMING_FIELDS
 
-TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
+TIMING = TIMING_FIELDS  # the keys that follow the machine, not the run
 
 
 def test_scenarios_lists_every_scenario():
@@ -106,10 +108,17 @@ def test_a_run_follows_the_users_trajectory_file_from_its_first_pose(tmp_path):
     csv = tmp_path / "my_pool.csv"
     save_csv(mine, csv)
     out = tmp_path / "mine"
-    proc = roboat_command("run", "--scenario", "series3", "--trajectory", str(csv), "--out", str(out), "--quiet")
+    started = time.monotonic()
+    proc = roboat_command("run", "--scenario", "series3", "--trajectory", str(csv), "--out", str(out))
+    command_s = time.monotonic() - started
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert f"(reference {csv})" in proc.stdout
+    # the echo: the two followers' identical start-up line once, with their count
+    follower_lines = [line for line in proc.stdout.splitlines() if "paper law" in line]
+    assert len(follower_lines) == 1 and follower_lines[0].startswith("[follower x2] [INFO] "), follower_lines
     metrics = json.loads((out / "metrics.json").read_text())
+    # ready_s: from the command's start to every node ready, before the run's own wall time
+    assert 0.5 < metrics["ready_s"] < command_s - metrics["wall_s"], (metrics["ready_s"], command_s)
     assert metrics["duration_s"] == pytest.approx(8.0, abs=0.11) and metrics["scenario"] == "series3"
     # tracked: the structure started at the file's first pose and followed it
     assert metrics["max_position_error_m"] < 0.3 and metrics["abort_reason"] is None

@@ -16,9 +16,10 @@ from teamkit import assert_clean_exit, roboat_command
 from roboat_bringup.metrics import PHASES
 from roboat_bringup.scenarios import get_scenario
 from roboat_runtime import contract
+from roboat_bringup.report import TIMING_FIELDS
 
 PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png", "consensus.png")
-TIMING = ("wall_s", "rtf", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
+TIMING = TIMING_FIELDS  # the keys that follow the machine, not the run
 
 
 def check_run(run_dir, metrics):

@@ -91,3 +91,20 @@ def test_the_start_up_says_how_much_of_the_graph_is_ready_and_what_it_waits_for(
     line = waiting_line("the graph", ["/r12/imu: 0/1 publishers", "/r13/imu: 0/1 publishers"], 130)
     assert line == "roboat run: waiting for the graph: 128/130 ready; e.g. /r12/imu: 0/1 publishers and 1 more"
     assert waiting_line("the graph", ["/clock: 0/1 publishers"], 5).endswith("4/5 ready; e.g. /clock: 0/1 publishers")
+
+
+def test_a_process_start_is_read_on_the_monotonic_clock():
+    import subprocess
+
+    from roboat_bringup.resources import process_started_monotonic
+
+    before = time.monotonic()
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        time.sleep(0.5)
+        # the kernel keeps a start time in clock ticks (10 ms)
+        assert before - 0.05 <= process_started_monotonic(child.pid) <= before + 0.25
+        assert process_started_monotonic() < before  # this test's own process started earlier
+    finally:
+        child.kill()
+        child.wait()

@@ -26,10 +26,11 @@ from typing import IO, Any, Callable
 import yaml
 
 from roboat_bringup.bag.repair import is_complete, repair_bag
+from roboat_bringup.echo import NodeEcho
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
 from roboat_bringup.progress import Progress
-from roboat_bringup.resources import RssSampler
+from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
 from roboat_bringup.team import graph_expectations, own_topics, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
@@ -122,10 +123,14 @@ def default_run_dir(options: RunOptions) -> Path:
 
 class Team:
     def __init__(self, options: RunOptions, run_dir: Path | None = None, echo: IO[str] | None = sys.stdout,
-                 argv: list[str] | None = None, status: IO[str] | None = None) -> None:
+                 argv: list[str] | None = None, status: IO[str] | None = None,
+                 started: float | None = None) -> None:
+        # the start of the command (time.monotonic()), from which ready_s counts; default: now
+        self.command_started = time.monotonic() if started is None else started
         self.options = options
         self.run_dir = Path(run_dir or options.out or default_run_dir(options)).resolve()
-        self.echo = echo  # the nodes' output, prefixed [process]
+        # the nodes' output, prefixed [process]; identical start-up lines of a node type folded
+        self.echo = NodeEcho(echo) if echo is not None else None
         self.status = status  # the orchestrator's own progress lines (the start-up's wait)
         self.argv = argv or []
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
@@ -134,6 +139,7 @@ class Team:
         self.monitor: Any = None
         self.rss = RssSampler(lambda: [p.pid for p in self.processes if p.running])
         self.started_wall: float | None = None
+        self.ready_wall: float | None = None  # every node ready: the graph, the recorder, the DDS matches
         self.plant_started_wall: float | None = None
         self.ended_wall: float | None = None
         self.failures: list[str] = []
@@ -212,16 +218,22 @@ class Team:
         subscriptions as the graph shows (their publisher_matches reports)."""
         expectations = graph_expectations(self.plan)
         end = time.monotonic() + timeout_s
-        self._wait_for(f"graph not ready after {timeout_s:.0f} s", end, lambda: self.monitor.missing(expectations),
-                       "the graph: topics with their publishers and subscribers", len(expectations))
-        if self.options.record:
-            ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
-            if not ok:
-                raise TeamError(f"the recorder did not match every publisher: {message}")
-        own = own_topics(self.plan)
-        self._wait_for(f"publishers not matched after {timeout_s:.0f} s", end,
-                       lambda: unmatched_publishers(expectations, own, self.monitor.publisher_matches()),
-                       "our publishers matched by DDS", len(own))
+        try:
+            self._wait_for(f"graph not ready after {timeout_s:.0f} s", end,
+                           lambda: self.monitor.missing(expectations),
+                           "the graph: topics with their publishers and subscribers", len(expectations))
+            if self.options.record:
+                ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
+                if not ok:
+                    raise TeamError(f"the recorder did not match every publisher: {message}")
+            own = own_topics(self.plan)
+            self._wait_for(f"publishers not matched after {timeout_s:.0f} s", end,
+                           lambda: unmatched_publishers(expectations, own, self.monitor.publisher_matches()),
+                           "our publishers matched by DDS", len(own))
+            self.ready_wall = time.monotonic()
+        finally:
+            if self.echo is not None:
+                self.echo.end_startup()  # the start-up lines, one per node type and message
 
     def _wait_for(self, what: str, end: float, gaps: Callable[[], list[str]], phase: str = "",
                   total: int = 0) -> None:
@@ -323,6 +335,8 @@ class Team:
         """Stop the team, check exit codes, make the bag whole, count drops, write the report."""
         if self._finished is not None:
             return self._finished
+        if self.echo is not None:
+            self.echo.end_startup()  # a team stopped before it was ready: its held lines too
         if self.ended_wall is None:
             self.ended_wall = time.monotonic()
         codes = self.stop()
@@ -359,8 +373,10 @@ class Team:
         if self.monitor is not None:
             sim_t = self.monitor.latest()[0]
         dropped, detail = count_drops(self.run_dir / "stats") if self.options.record else (None, {})
+        ready = None if self.ready_wall is None else round(self.ready_wall - self.command_started, 2)
         return {
             "wall_s": wall,
+            "ready_s": ready,
             "sim_s_seen": sim_t,
             "peak_rss_mb": round(self.rss.peak_total_mb, 1),
             "cpu_s_by_process": {p.name: round(self.rss.cpu_s_by_pid.get(p.pid, 0.0), 2) for p in self.processes},
@@ -377,7 +393,8 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
     the tracking watchdog), 2 on a bad configuration,
     130 when interrupted (the bag and report are still finalised)."""
     try:
-        team = Team(options, echo=None if quiet else echo, argv=argv, status=echo)
+        team = Team(options, echo=None if quiet else echo, argv=argv, status=echo,
+                    started=process_started_monotonic())
     except ConfigError as err:
         print(f"roboat run: configuration error: {err}", file=sys.stderr)
         return 2

@@ -2,8 +2,9 @@
 
 * Each child runs in its own session (its own process group), so a signal to the orchestrator's
   terminal does not reach it directly and its whole group can be stopped.
-* Output: every line is prefixed ``[name]`` on the terminal (optional) and kept verbatim in
-  ``logs/<name>.log``.
+* Output: every line is prefixed ``[name]`` on the terminal (optional; a shared
+  :class:`roboat_bringup.echo.NodeEcho` folds a team's identical start-up lines) and kept verbatim
+  in ``logs/<name>.log``.
 * :meth:`ManagedProcess.stop`: SIGINT, wait; SIGTERM, wait; SIGKILL - to the whole process group;
   safe to call twice and from several threads.
 """
@@ -18,6 +19,8 @@ import threading
 from pathlib import Path
 from typing import IO, Callable, Sequence
 
+from roboat_bringup.echo import NodeEcho
+
 STOP_TIMEOUTS_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
 
 
@@ -28,13 +31,16 @@ class ManagedProcess:
         argv: Sequence[str],
         env: dict[str, str],
         log_path: Path,
-        echo: IO[str] | None = None,
+        echo: IO[str] | NodeEcho | None = None,
         cwd: Path | None = None,
         preexec: Callable[[], None] | None = None,
     ) -> None:
         self.name = name
         self.argv = list(argv)
         self.log_path = Path(log_path)
+        if echo is not None and not isinstance(echo, NodeEcho):
+            echo = NodeEcho(echo)
+            echo.end_startup()  # a stream of its own: nothing to fold with
         self._echo = echo
         self._lock = threading.Lock()
         self.stopped_by_us = False
@@ -62,11 +68,7 @@ class ManagedProcess:
         for line in self.proc.stdout:
             self._log.write(line)
             if self._echo is not None:
-                try:
-                    self._echo.write(f"[{self.name}] {line}")
-                    self._echo.flush()
-                except (OSError, ValueError):
-                    pass
+                self._echo.write(self.name, line)
         self._log.flush()
 
     @property

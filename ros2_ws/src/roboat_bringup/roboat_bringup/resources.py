@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import threading
+import time
+from pathlib import Path
 from typing import Callable
 
 import psutil
@@ -47,3 +50,15 @@ class RssSampler:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=2.0)
+
+
+def process_started_monotonic(pid: int | None = None) -> float:
+    """When process ``pid`` (default: this one) started, on ``time.monotonic()``'s clock. For
+    ``./scripts/roboat`` that is the start of the command: the script execs Python in its own
+    process, so its environment set-up counts too. From the kernel's start time in clock ticks
+    since boot (``/proc/<pid>/stat``; psutil's create_time adds a boot time rounded to the
+    second)."""
+    stat = Path(f"/proc/{pid or os.getpid()}/stat").read_text()
+    start_ticks = int(stat[stat.rindex(")") + 2:].split()[19])  # field 22, starttime
+    age_s = time.clock_gettime(time.CLOCK_BOOTTIME) - start_ticks / os.sysconf("SC_CLK_TCK")
+    return time.monotonic() - max(0.0, age_s)
