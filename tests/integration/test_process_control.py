@@ -53,7 +53,7 @@ def test_a_bad_parameter_stops_before_anything_starts(tmp_path):
     proc = roboat_command("run", "--set", "follower.law=fast", "--out", str(out), timeout_s=120)
     assert proc.returncode == 2
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
-    assert lines[-1] == "roboat run: configuration error: follower.law: must be one of paper, fixed_gain, got 'fast'"
+    assert lines[-1] == "roboat run: configuration error: follower.law: must be one of paper, fixed_gain, margin, got 'fast'"
     assert not out.exists()
     # a team fact set on one node type, and the leader's copy of the followers' variant
     for entry, line in (("follower.control_rate_hz=20", "follower.control_rate_hz: a team fact, the same for every "

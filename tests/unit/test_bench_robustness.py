@@ -33,8 +33,12 @@ def test_each_row_runs_its_scenario_on_a_plant_scaled_as_it_says(tmp_path, monke
     monkeypatch.setattr(robustness, "Team", FakeTeam)
     result = robustness.run(quick=True, out=tmp_path / "bench.json")
     rows = result["robustness"]
-    assert [(r["scenario"], r["plant_scale"]) for r in rows] == [
-        (s, k) for s in ("parallel3", "series3") for k in (0.8, 1.0, 1.2)]
+    assert [(r["scenario"], r["follower"], r["plant_scale"]) for r in rows] == [
+        (s, f, k) for s in ("parallel3", "series3") for f in ("paper", "identified") for k in (0.8, 1.0, 1.2)]
+    # each row's followers are told their variant, both with the paper's alpha
+    for options, row in zip(seen, rows):
+        assert set(robustness.FOLLOWER_VARIANTS[row["follower"]]) <= set(options.sets)
+        assert "follower.model_scale=1.0" in options.sets
     for row in rows:
         assert abs(row["position_rms_m"] - row["plant_scale"]) < 1e-9  # the plant was scaled as the row says
         assert {"scenario", "plant_scale", "follower", "position_rms_m", "heading_rms_deg", "min_wall_clearance_m",

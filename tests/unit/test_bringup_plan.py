@@ -161,7 +161,34 @@ def test_the_leaders_model_of_the_followers_is_derived_from_theirs(tmp_path):
     assert build_team_plan(RunOptions(sets=("follower.baseline=oracle",)), tmp_path).team_model == "instant"
     assert build_team_plan(RunOptions(sets=("follower.baseline=passive",)), tmp_path).team_model == "leader_only"
     canal = build_team_plan(RunOptions(scenario="canal65"), tmp_path)
-    assert canal.params["follower"]["model_scale"] == canal.params["leader"]["followers.model_scale"] == 0.9
+    assert canal.params["follower"]["law"] == canal.params["leader"]["followers.law"] == "margin"
+    assert canal.params["follower"]["loop_gain"] == canal.params["leader"]["followers.loop_gain"] == 0.9
+
+
+def test_the_identification_manoeuvre_comes_before_the_mission_in_lockstep_only(tmp_path):
+    from roboat_model.identification import Manoeuvre
+
+    plain = build_team_plan(RunOptions(scenario="series3", sets=("follower.identification=none",)), tmp_path)
+    plan = build_team_plan(RunOptions(scenario="series3"), tmp_path)  # the scenario's own
+    end = Manoeuvre().end_s
+    assert plain.mission_start_s == 0.0 and plan.mission_start_s == pytest.approx(end)
+    assert plan.params["leader"]["reference_start_s"] == pytest.approx(end)
+    assert plan.params["leader"]["followers.identification"] == "manoeuvre"
+    # the mission keeps its length; the run is longer by the manoeuvre
+    assert plan.duration_s == pytest.approx(plain.duration_s + end)
+    assert plan.params["plant"]["duration_s"] == pytest.approx(plan.duration_s)
+    assert plain.notes == plan.notes == ()
+    with pytest.raises(ConfigError, match=r"^follower\.identification: manoeuvre needs the team's common start"):
+        build_team_plan(RunOptions(scenario="series3", mode="realtime", sets=("follower.identification=manoeuvre",)),
+                        tmp_path)
+    # a scenario's own manoeuvre in real time: the model as given, and the run says so
+    realtime = build_team_plan(RunOptions(scenario="series3", mode="realtime"), tmp_path)
+    assert realtime.params["follower"]["identification"] == "none" and realtime.mission_start_s == 0.0
+    assert len(realtime.notes) == 1 and "lockstep" in realtime.notes[0]
+    # a baseline does not run the law, nor the manoeuvre
+    oracle = build_team_plan(RunOptions(scenario="series3", sets=("follower.identification=manoeuvre",
+                                                                  "follower.baseline=oracle")), tmp_path)
+    assert oracle.mission_start_s == 0.0
 
 
 def test_the_truth_plant_is_set_apart_from_the_controllers(tmp_path):
@@ -215,10 +242,10 @@ def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
             assert value == scenario.params[kind][key], (scenario.name, key)
     # typed on a command line they do what the scenario does: canal65's given to a pool team
     canal = get_scenario("canal65")
-    assert "follower.model_scale=0.9" in canal.sets
+    assert "follower.loop_gain=0.9" in canal.sets
     pool = build_team_plan(RunOptions(scenario="parallel3", sets=canal.sets), tmp_path).params
-    assert pool["follower"]["model_scale"] == 0.9 and pool["plant"]["imu_rate_hz"] == 20.0
-    assert pool["leader"]["followers.model_scale"] == 0.9  # and what the scenario implies follows
+    assert pool["follower"]["loop_gain"] == 0.9 and pool["plant"]["imu_rate_hz"] == 20.0
+    assert pool["leader"]["followers.loop_gain"] == 0.9  # and what the scenario implies follows
 
 
 def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):
@@ -268,12 +295,13 @@ def test_a_trajectory_file_replaces_the_scenarios_reference_and_keeps_its_layout
     path = tmp_path / "mine.csv"
     save_csv(mine, path)
     plan = build_team_plan(RunOptions(scenario="series3", trajectory_file=str(path)), tmp_path / "run")
-    assert plan.duration_s == pytest.approx(7.0)
+    assert plan.duration_s == pytest.approx(plan.mission_start_s + 7.0)  # its duration, after the manoeuvre
     assert plan.params["plant"]["initial_pose"] == pytest.approx([3.0, 2.0, 0.5])
     assert plan.scenario.walls == get_scenario("series3").walls and plan.layout.name == "series3"
     ref = plan.scenario.trajectory()
     assert ref.sample(4.0).eta == pytest.approx(mine.sample(4.0).eta, abs=1e-6)  # what the leader is given
-    assert build_team_plan(RunOptions(trajectory_file=str(path), duration_s=3.0), tmp_path / "run").duration_s == 3.0
+    short = build_team_plan(RunOptions(trajectory_file=str(path), duration_s=3.0), tmp_path / "run")
+    assert short.duration_s == pytest.approx(short.mission_start_s + 3.0)
     assert get_scenario("series3").duration_s > 60  # the registry's own scenario is untouched
     source = trajectory_source(str(path))
     assert source["trajectory_file"] == str(path.resolve()) and len(source["trajectory_sha256"]) == 64

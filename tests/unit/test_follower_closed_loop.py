@@ -7,7 +7,7 @@ import pytest
 from roboat_model.layout import parse_layout
 from roboat_testbed.follower_loop import LoopSetup, constant, simulate
 from roboat_follower.consensus import convergence_periods
-from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
+from roboat_model.consensus_mode import common_pole, effective_alpha, followers_loop_gain, share_gain, steady_fraction
 from roboat_follower.stability import closed_loop_map, spectral_radius
 
 T = 0.1
@@ -62,6 +62,40 @@ def test_model_error_gives_the_analysed_steady_wrench(module, law, layout_name, 
     k = np.arange(len(res.t_s))
     predicted = frac * 1.0 * (1.0 - lam**k)
     np.testing.assert_allclose(res.followers[:, :, 0], np.repeat(predicted[:, None], n - 1, axis=1), atol=1e-6)
+
+
+@pytest.mark.parametrize("layout_name", ["series3", "canal65"])
+@pytest.mark.parametrize("alpha", [0.8, 0.9, 1.0, 1.1, 1.2])
+def test_margin_law_share_against_its_analysis(module, layout_name, alpha):
+    """Law margin: the paper's recursion with alpha -> c alpha, c = min(1, L* N / (N - 1)); its
+    loop gain c alpha (N - 1) / N stays <= L* alpha, so at N = 65 the share stays finite for every
+    alpha here (the paper's law diverges from alpha = 65 / 64 on)."""
+    layout = parse_layout(layout_name)
+    n = layout.robots
+    c_alpha = effective_alpha("margin", n, 0.8, alpha)
+    assert followers_loop_gain(n, c_alpha) <= 0.8 * alpha + 1e-12
+    if n == 3:
+        assert c_alpha == alpha  # (N - 1) / N = 2/3 < L*: the paper's law itself
+    frac, lam = steady_fraction(n, c_alpha), common_pole(share_gain("margin", n, T, T, 1.0), n, c_alpha)
+    assert 0.0 < lam < 1.0 and frac > 0.0
+    res = simulate(LoopSetup(layout, duration_s=8.0, leader_wrench=constant((0.2, 0.0, 0.0)), law="margin",
+                            loop_gain=0.8, model_scale=alpha, yaw_locked=True), module)
+    k = np.arange(len(res.t_s))
+    predicted = frac * 0.2 * (1.0 - lam**k)
+    np.testing.assert_allclose(res.followers[:, :, 0], np.repeat(predicted[:, None], n - 1, axis=1), atol=1e-6)
+    # the followers' steady thrust fraction is the loop gain: (N - 1) d_f / (d_L + (N - 1) d_f)
+    steady = (n - 1) * frac / (1.0 + (n - 1) * frac)
+    assert steady == pytest.approx(followers_loop_gain(n, c_alpha))
+
+
+def test_at_n65_the_paper_law_runs_away_where_the_margin_law_settles(module):
+    """alpha = 1.2 (a plant 1/1.2 of the followers' model): the paper's loop gain 1.18 > 1."""
+    layout = parse_layout("canal65")
+    runs = {law: simulate(LoopSetup(layout, duration_s=30.0, leader_wrench=constant((0.2, 0.0, 0.0)), law=law,
+                                    model_scale=1.2, yaw_locked=True), module) for law in ("paper", "margin")}
+    assert np.max(np.abs(runs["paper"].followers[-1, :, 0])) == pytest.approx(12.0)  # pinned at the limit
+    c_alpha = effective_alpha("margin", 65, 0.8, 1.2)
+    np.testing.assert_allclose(runs["margin"].followers[-1, :, 0], steady_fraction(65, c_alpha) * 0.2, rtol=1e-3)
 
 
 def test_model_error_steady_state_is_reached(module):

@@ -9,7 +9,7 @@ from roboat_follower.variant import FollowerVariant
 
 def test_the_defaults_are_the_papers_law_with_the_corrected_model():
     cfg = follower_config({})
-    assert cfg.variant == FollowerVariant("paper", 1.0, "paper_corrected", 1.0, "none")
+    assert cfg.variant == FollowerVariant("paper", 1.0, 0.8, "paper_corrected", 1.0, "none", "none")
     assert cfg.variant.corrects_yaw and cfg.variant.structure_model == "paper"
     assert cfg.period_s == pytest.approx(0.1)
 
@@ -25,6 +25,7 @@ def test_the_variants_models_say_what_a_predictor_of_the_team_needs():
     ({"law": "discrete"}, r"^follower\.law: must be one of paper, fixed_gain"),
     ({"share_gain": 0.0}, r"^follower\.share_gain: must be >= 1e-06"),
     ({"share_gain": 1.5}, r"^follower\.share_gain: must be <= 1"),
+    ({"loop_gain": 1.0}, r"^follower\.loop_gain: must be <= 0\.999"),
     ({"robots": 1}, r"^follower\.robots: must be >= 2"),
     ({"baseline": "radio"}, r"^follower\.baseline: must be one of none, oracle, passive"),
     ({"model": "composite"}, r"^follower\.model: must be one of paper_corrected, paper_verbatim, modules"),
@@ -39,5 +40,8 @@ def test_bad_values_name_the_field(values, message):
 
 
 def test_model_scale_stability_is_reported_not_rejected():
-    assert follower_config({"robots": 65, "model_scale": 1.01}).model_stable
-    assert not follower_config({"robots": 65, "model_scale": 1.02}).model_stable  # N/(N-1) = 1.0156
+    assert follower_config({"robots": 65, "law": "paper", "model_scale": 1.01}).model_stable
+    assert not follower_config({"robots": 65, "law": "paper", "model_scale": 1.02}).model_stable  # N/(N-1) = 1.0156
+    # law margin: stable while L* x model_scale < 1, whatever N
+    assert follower_config({"robots": 65, "law": "margin", "loop_gain": 0.8, "model_scale": 1.24}).model_stable
+    assert not follower_config({"robots": 65, "law": "margin", "loop_gain": 0.8, "model_scale": 1.26}).model_stable

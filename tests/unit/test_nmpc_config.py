@@ -36,7 +36,9 @@ def test_defaults_are_the_papers_and_need_a_reference_file():
     ({"followers.law": "discrete"}, "leader.followers.law"),
     ({"robots": 0}, "leader.robots"),
     ({"bogus": 1}, "leader.bogus"),
-    ({"robots": 65, "followers.model_scale": 1.02}, "leader.followers.model_scale"),
+    ({"robots": 65, "followers.law": "paper", "followers.model_scale": 1.02}, "leader.followers.model_scale"),
+    ({"robots": 65, "followers.law": "margin", "followers.loop_gain": 0.8, "followers.model_scale": 1.26},
+     "leader.followers.model_scale"),
     ({"robots": 3, "followers.model_scale": 1.5}, "leader.followers.model_scale"),
 ])
 def test_bad_values_name_their_field(values, field):
@@ -46,8 +48,11 @@ def test_bad_values_name_their_field(values, field):
 
 
 def test_follower_pole_matches_the_followers_law():
-    paper = leader_config(FILE | {"robots": 65}).team
+    paper = leader_config(FILE | {"robots": 65, "followers.law": "paper"}).team
     assert paper.pole == pytest.approx(1.0 - (1.0 - np.exp(-6.5)) / 65)
+    # margin: beta = N - c (N - 1) = 65 - 0.8 * 65 = 13, so lambda = 1 - g 13 / 65 = 1 - g / 5
+    margin = leader_config(FILE | {"robots": 65, "followers.law": "margin", "followers.loop_gain": 0.8}).team
+    assert margin.pole == pytest.approx(1.0 - (1.0 - np.exp(-6.5)) / 5)
     deadbeat = leader_config(FILE | {"robots": 3, "followers.law": "fixed_gain", "followers.share_gain": 1.0}).team
     assert deadbeat.pole == pytest.approx(2.0 / 3.0)
     assert deadbeat.input_gain == pytest.approx(1.0 / 3.0)  # steady: the leader's wrench
@@ -78,12 +83,15 @@ def test_followers_with_a_scaled_model_settle_where_their_law_does(module):
     steady share of roboat_follower.consensus (the followers' own analysis)."""
     from roboat_model.consensus_mode import common_pole, share_gain, steady_fraction
 
-    for n, alpha in ((3, 1.0), (3, 0.9), (65, 0.95)):
-        team = leader_config(FILE | {"robots": n, "followers.model_scale": alpha}).team
-        g = share_gain("paper", n, 0.1, 0.1, 1.0)
-        assert team.pole == pytest.approx(common_pole(g, n, alpha), abs=1e-12)
-        assert team.input_gain / (1.0 - team.pole) == pytest.approx(steady_fraction(n, alpha))
-        assert team.steady_fraction == pytest.approx(steady_fraction(n, alpha))
+    g = {n: share_gain("paper", n, 0.1, 0.1, 1.0) for n in (3, 65)}
+    for law, n, alpha, effective in (("paper", 3, 1.0, 1.0), ("paper", 3, 0.9, 0.9), ("paper", 65, 0.95, 0.95),
+                                     ("margin", 3, 1.0, 1.0), ("margin", 65, 1.0, 0.8 * 65 / 64),
+                                     ("margin", 65, 1.2, 1.2 * 0.8 * 65 / 64)):
+        team = leader_config(FILE | {"robots": n, "followers.law": law, "followers.loop_gain": 0.8,
+                                     "followers.model_scale": alpha}).team
+        assert team.pole == pytest.approx(common_pole(g[n], n, effective), abs=1e-12)
+        assert team.input_gain / (1.0 - team.pole) == pytest.approx(steady_fraction(n, effective))
+        assert team.steady_fraction == pytest.approx(steady_fraction(n, effective))
 
 
 def test_bench_reports_the_required_keys(module, monkeypatch):

@@ -50,3 +50,11 @@ def test_the_last_error_checked_is_kept_for_the_progress_line():
     assert dog.last_error_m == pytest.approx(0.3)
     dog.check(1.0, [math.nan, 2.0, 0.0])  # a non-finite pose leaves the last good figure
     assert dog.last_error_m == pytest.approx(0.3)
+
+
+def test_after_an_identification_manoeuvre_the_reference_starts_later():
+    """start_s: the reference's t = 0 on the run's clock (the team plan's mission start)."""
+    dog = TrackingWatchdog(REFERENCE, max_position_error_m=0.5, start_s=15.4)
+    end = REFERENCE.sample(12.0).eta
+    assert dog.position_error_m(15.4 + 12.0, end) == pytest.approx(0.0, abs=1e-9)
+    assert dog.check(10.0, REFERENCE.sample(0.0).eta) is None  # during the manoeuvre: the first pose

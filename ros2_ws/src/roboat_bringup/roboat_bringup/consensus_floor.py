@@ -37,7 +37,7 @@ from roboat_model.structure import structure_wrench
 from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model
 
-from roboat_bringup.metrics import PHASES, consensus_errors
+from roboat_bringup.metrics import CONSENSUS_FROM_S, PHASES, consensus_errors
 
 FLOOR_KEYS = ("consensus_force_rel_error_floor", "consensus_torque_rel_error_floor",
               "consensus_force_rel_error_floor_by_phase")
@@ -58,7 +58,8 @@ def ideal_wrenches(ref: Trajectory, times: np.ndarray, layout: Layout, module: M
     ``RunData.wrench``. ``times`` must increase strictly (the control periods)."""
     times = np.asarray(times, dtype=float)
     offsets = layout.offsets(module)
-    config = follower_config(dict(follower_values) | {"baseline": "none"})
+    # the law itself: no baseline, and the exact model the ideal run gives it (no manoeuvre)
+    config = follower_config(dict(follower_values) | {"baseline": "none", "identification": "none"})
     controllers = [FollowerController(config, module) for _ in range(1, layout.robots)]
     _, nu, nu_dot = ref.sample_many(times)
     tau_r = steady_wrench(plant_model, nu, nu_dot)
@@ -82,10 +83,10 @@ def ideal_run(ref: Trajectory | None, times: np.ndarray, layout: Layout, module:
     return ideal_wrenches(ref, times, layout, module, follower_values, plant_model)
 
 
-def floor_metrics(ideal: Wrenches | None, ref: Trajectory | None) -> dict[str, Any]:
-    """The ideal run's ``consensus_errors`` under the floor's names: ``*_floor`` for the overall
-    medians, ``consensus_force_rel_error_floor_by_phase`` for the force's per phase."""
-    errors = consensus_errors(ideal, ref=ref) if ideal is not None and ref is not None else {}
+def floor_metrics(ideal: Wrenches | None, ref: Trajectory | None, t_from: float = CONSENSUS_FROM_S) -> dict[str, Any]:
+    """The ideal run's ``consensus_errors`` (from ``t_from``) under the floor's names: ``*_floor``
+    for the overall medians, ``consensus_force_rel_error_floor_by_phase`` for the force's per phase."""
+    errors = consensus_errors(ideal, t_from, ref=ref) if ideal is not None and ref is not None else {}
     return {
         FLOOR_KEYS[0]: errors.get("consensus_force_rel_error"),
         FLOOR_KEYS[1]: errors.get("consensus_torque_rel_error"),

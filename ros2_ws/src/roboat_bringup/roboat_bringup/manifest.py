@@ -59,6 +59,8 @@ def write_manifest(path: Path, plan: TeamPlan, argv: list[str], domain_id: int, 
         "noise": o.noise,
         "plant": o.plant,
         "duration_s": plan.duration_s,
+        "mission_start_s": plan.mission_start_s,  # the reference's t = 0 (after the identification manoeuvre)
+        "notes": list(plan.notes),
         **trajectory_source(o.trajectory_file),
         "max_position_error_m": o.max_position_error_m,
         "ros_domain_id": domain_id,

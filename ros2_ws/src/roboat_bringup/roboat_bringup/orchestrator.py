@@ -271,7 +271,8 @@ class Team:
         """Until sim time reaches the duration (True), a stop request or the timeout (False).
         Raises TeamError if a process fails, sim time stalls for ``stall_s`` or the watchdog finds
         the structure too far from its reference."""
-        watchdog = TrackingWatchdog(self.plan.scenario.trajectory(), self.options.max_position_error_m)
+        watchdog = TrackingWatchdog(self.plan.scenario.trajectory(), self.options.max_position_error_m,
+                                    self.plan.mission_start_s)
         end = None if timeout_s is None else time.monotonic() + timeout_s
         last_t, last_change = None, time.monotonic()
         while True:
@@ -413,6 +414,11 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
         print(f"roboat run: {team.plan.scenario.name}{reference}, {team.plan.layout.robots} robots "
               f"({'x'.join(map(str, (team.plan.layout.l, team.plan.layout.w)))}), seed {options.seed}, "
               f"{options.mode}, noise {options.noise} -> {team.run_dir}", file=echo, flush=True)
+        for note in team.plan.notes:
+            print(f"roboat run: note: {note}", file=echo, flush=True)
+        if team.plan.mission_start_s > 0.0:
+            print(f"roboat run: identification manoeuvre first; the mission starts at t = "
+                  f"{team.plan.mission_start_s:.1f} s", file=echo, flush=True)
         team.start()
         print(f"roboat run: ROS_DOMAIN_ID={team.domain_id}, {len(team.processes)} processes; waiting for the graph",
               file=echo, flush=True)

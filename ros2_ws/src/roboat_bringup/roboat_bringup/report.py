@@ -66,19 +66,27 @@ def _ideal_run(manifest: dict[str, Any], data: RunData) -> Wrenches | None:
         return None  # a run of an older version whose parameters this one no longer knows: no floor
 
 
+def mission_start_s(data: RunData) -> float:
+    """When the run's reference starts (after the team's identification manoeuvre, if it ran one):
+    tracking and the team's figures are the mission's, from there on."""
+    return float(data.reference.t[0]) if data.reference is not None and len(data.reference.t) else 0.0
+
+
 def _team_span_from(manifest: dict[str, Any], data: RunData) -> float:
     """``metrics.team_span_from`` for the run's followers (law, gain, rate from the manifest), from
     the leader's first wrench; CONSENSUS_FROM_S without followers or with parameters this version
     does not know."""
     follower = manifest["parameters"].get("follower")
-    t_first = float(data.wrench[1][0][0]) if 1 in data.wrench and len(data.wrench[1][0]) else 0.0
+    t0 = mission_start_s(data)
+    t_first = max(t0, float(data.wrench[1][0][0]) if 1 in data.wrench and len(data.wrench[1][0]) else 0.0)
     if not follower:
-        return CONSENSUS_FROM_S
+        return t0 + CONSENSUS_FROM_S
     try:
-        return team_span_from(follower["law"], int(manifest["layout"]["robots"]), 1.0 / float(follower["control_rate_hz"]),
+        span = team_span_from(follower["law"], int(manifest["layout"]["robots"]), 1.0 / float(follower["control_rate_hz"]),
                               float(follower["share_gain"]), t_first)
     except (KeyError, TypeError, ValueError, ZeroDivisionError):
-        return CONSENSUS_FROM_S
+        span = CONSENSUS_FROM_S
+    return max(span, t0 + CONSENSUS_FROM_S)  # never before the consensus errors' start
 
 
 def team_share_metrics(manifest: dict[str, Any], data: RunData) -> dict[str, Any]:
@@ -115,13 +123,15 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     wall_s = stats.get("wall_s")
     metrics["wall_s"] = wall_s
     metrics["rtf"] = (metrics["duration_s"] / wall_s) if (wall_s and metrics["duration_s"]) else None
-    if data.reference is not None and len(data.truth_t):
-        metrics.update(tracking_errors(data.truth_t, data.truth_eta, data.reference))
-        metrics.update(velocity_errors(data.truth_t, data.truth_nu, data.reference))
-    metrics.update(consensus_errors(data.wrench, ref=data.reference))
+    t0 = mission_start_s(data)
+    mission = data.truth_t >= t0 - 1e-9
+    if data.reference is not None and np.any(mission):
+        metrics.update(tracking_errors(data.truth_t[mission], data.truth_eta[mission], data.reference))
+        metrics.update(velocity_errors(data.truth_t[mission], data.truth_nu[mission], data.reference))
+    metrics.update(consensus_errors(data.wrench, t0 + CONSENSUS_FROM_S, ref=data.reference))
     ideal = _ideal_run(manifest, data)
-    metrics.update(floor_metrics(ideal, data.reference))
-    metrics["follower_force_share"] = follower_share(data.wrench)
+    metrics.update(floor_metrics(ideal, data.reference, t0 + CONSENSUS_FROM_S))
+    metrics["follower_force_share"] = follower_share(data.wrench, t0 + CONSENSUS_FROM_S)
     metrics.update(team_share_metrics(manifest, data))
     clearance = footprint_clearance(data.modules_eta[::5], *size, walls) if walls else None
     metrics["min_wall_clearance_m"] = clearance

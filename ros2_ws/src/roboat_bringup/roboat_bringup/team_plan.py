@@ -36,6 +36,7 @@ from roboat_follower.variant import VARIANT_KEYS, FollowerVariant, variant_from_
 from roboat_leader.leader_config import FOLLOWERS_PREFIX
 from roboat_leader.team_model import team_model_for
 from roboat_model.errors import ConfigError
+from roboat_model.identification import Manoeuvre
 from roboat_model.layout import Layout, parse_layout, rectangle_layout
 from roboat_model.params import ModuleParams, load_module_params
 from roboat_model.trajectory_io import load_csv
@@ -92,6 +93,8 @@ class TeamPlan:
     followers: FollowerVariant  # what every follower runs (the defaults in a team of one)
     robot_groups: tuple[tuple[int, ...], ...]  # robots hosted together, one process each
     params: dict[str, dict[str, Any]]  # node type -> the values of its params/<type>.yaml
+    mission_start_s: float = 0.0  # the reference's t = 0 on the run's clock (after the identification manoeuvre)
+    notes: tuple[str, ...] = ()  # what the run says about its plan before it starts (and keeps in its manifest)
 
     @property
     def lockstep(self) -> bool:
@@ -238,8 +241,9 @@ def derived_params(plan_facts: dict[str, Any], own: dict[str, dict[str, Any]], r
         "leader": own["leader"] | _team_facts_of("leader", team) | {
             "leader_offset_x_m": float(offsets[0, 0]), "leader_offset_y_m": float(offsets[0, 1]),
             "reference_file": str(run_dir / "reference.csv"),
-            # lockstep time starts at 0; real time (wall-clock stamps) starts at the first estimate
-            "reference_start_s": 0.0 if lockstep else -1.0,
+            # lockstep time starts at 0 (after the identification manoeuvre, if the team runs it);
+            # real time (wall-clock stamps) starts at the first estimate
+            "reference_start_s": plan_facts["mission_start_s"] if lockstep else -1.0,
             **{FOLLOWERS_PREFIX + key: variant[key] for key in VARIANT_KEYS},
         },
         "follower": own["follower"] | _team_facts_of("follower", team),
@@ -264,6 +268,34 @@ def validate_node_params(kind: str, values: dict[str, Any]) -> dict[str, Any]:
     return resolved
 
 
+def _mission_start_s(follower_own: dict[str, Any], options: RunOptions) -> float:
+    """When the reference starts on the run's clock: after the team's identification manoeuvre
+    (``roboat_model.identification``) if the followers run it, else at 0. The manoeuvre needs the
+    team's common start instant, which only lockstep time gives every robot (sim time 0)."""
+    variant = resolve(NODE_TYPES["follower"].param_specs(), follower_own, "follower")
+    if variant["identification"] != "manoeuvre" or variant["baseline"] != "none":
+        return 0.0
+    if options.mode != "lockstep":
+        raise ConfigError("follower.identification", "manoeuvre needs the team's common start instant, which only "
+                          "--mode lockstep gives every robot (sim time 0); use identification none in real time")
+    return Manoeuvre(start_s=0.0).end_s
+
+
+def _for_mode(params: dict[str, dict[str, Any]], sets: dict[str, dict[str, Any]],
+              mode: str) -> tuple[dict[str, dict[str, Any]], tuple[str, ...]]:
+    """A scenario's parameters for this mode, and what the run must tell about them. A scenario's
+    identification manoeuvre needs the team's common start instant, which only lockstep gives:
+    in real time the followers keep the model as given (said, not refused: the user did not ask
+    for the manoeuvre; a --set that does is refused by _mission_start_s)."""
+    follower = params.get("follower", {})
+    if (mode == "lockstep" or follower.get("identification") != "manoeuvre"
+            or "identification" in sets.get("follower", {})):
+        return params, ()
+    trimmed = dict(params) | {"follower": {k: v for k, v in follower.items() if k != "identification"}}
+    return trimmed, ("the scenario's identification manoeuvre needs the team's common start instant, which only "
+                     "--mode lockstep has: the followers keep the model as given",)
+
+
 def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
     if options.mode not in MODES:
         raise ConfigError("mode", f"must be one of {', '.join(MODES)}, got {options.mode!r}")
@@ -280,11 +312,14 @@ def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
     scenario = get_scenario(options.scenario)
     if options.trajectory_file:
         scenario = with_trajectory(scenario, load_csv(options.trajectory_file, "trajectory"), options.trajectory_file)
-    own = {kind: own_values(kind, scenario.params.get(kind, {}), sets.get(kind, {})) for kind in NODE_TYPES}
+    scenario_params, notes = _for_mode(scenario.params, sets, options.mode)
+    own = {kind: own_values(kind, scenario_params.get(kind, {}), sets.get(kind, {})) for kind in NODE_TYPES}
     module = load_module_params(options.module_params_file or None)
     layout = layout_for(options, scenario)
+    mission_start_s = _mission_start_s(own["follower"], options)
     facts = {"options": options, "scenario": scenario, "layout": layout, "module": module,
-             "duration_s": options.duration_s or scenario.duration_s,
+             "mission_start_s": mission_start_s,
+             "duration_s": mission_start_s + (options.duration_s or scenario.duration_s),
              "control_rate_hz": sets.get(TEAM, {}).get("control_rate_hz", TEAM_SETTABLE["control_rate_hz"])}
     params = derived_params(facts, own, run_dir)
     kinds = [k for k in NODE_TYPES if k != "follower" or layout.robots > 1]  # a team of one has no follower
@@ -293,4 +328,5 @@ def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
         checked[kind] = validate_node_params(kind, params[kind] | {"use_sim_time": options.mode == "lockstep"})
     followers = variant_from_values(checked["follower"]) if "follower" in checked else FollowerVariant()
     return TeamPlan(options, scenario, layout, module, facts["duration_s"], float(checked["ekf"]["control_rate_hz"]),
-                    followers, robot_groups(layout.robots, options.robots_per_process), checked)
+                    followers, robot_groups(layout.robots, options.robots_per_process), checked, mission_start_s,
+                    notes)

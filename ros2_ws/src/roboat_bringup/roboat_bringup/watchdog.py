@@ -18,8 +18,10 @@ DEFAULT_MAX_POSITION_ERROR_M = 5.0  # out of the 12 x 6 m pool, or through a can
 
 
 class TrackingWatchdog:
-    def __init__(self, reference: Trajectory, max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M) -> None:
+    def __init__(self, reference: Trajectory, max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M,
+                 start_s: float = 0.0) -> None:
         self.reference = reference
+        self.start_s = float(start_s)  # the reference's t = 0 on the run's clock (after a manoeuvre)
         self.max_position_error_m = float(max_position_error_m)
         self.last_error_m: float | None = None  # at the last finite pose checked (the progress line shows it)
 
@@ -28,7 +30,7 @@ class TrackingWatchdog:
         return self.max_position_error_m > 0
 
     def position_error_m(self, t_s: float, eta: Sequence[float]) -> float:
-        ref = self.reference.sample(t_s).eta
+        ref = self.reference.sample(t_s - self.start_s).eta
         return math.hypot(float(eta[0]) - ref[0], float(eta[1]) - ref[1])
 
     def check(self, t_s: float, eta: Sequence[float]) -> str | None:

@@ -38,14 +38,20 @@
     structure_second_moments_m2: []
 
     # paper: the paper's law solved exactly over each period; fixed_gain: the share update with
-    # share_gain per period
-    # One of: paper, fixed_gain.
+    # share_gain per period; margin: the paper's law with the followers' loop gain capped at
+    # loop_gain (the same as paper for N <= 1 / (1 - loop_gain))
+    # One of: paper, fixed_gain, margin.
     law: paper
 
     # [ADVANCED] law fixed_gain: g, the fraction of the way to S/N per period (1 = deadbeat
     # agreement between followers)
     # Range [1e-06, 1].
     share_gain: 1.0
+
+    # law margin: L*, the followers' loop gain at most; the team is stable while the followers'
+    # model is below 1 / L* x the truth, and they carry L* x (model / truth) of the thrust
+    # Range [0.01, 0.999].
+    loop_gain: 0.8
 
     # the structure model a follower believes: paper_corrected (the paper's scaling laws, yaw row
     # corrected for the moment of the followers' answers to a rotation), paper_verbatim (the paper's
@@ -58,6 +64,12 @@
     # for alpha >= N/(N-1))
     # Range [0.01, 100].
     model_scale: 1.0
+
+    # none: the model as given; manoeuvre: the whole team first applies a known wrench (a doublet
+    # per axis, roboat_model.identification) and every robot fits its model's scale per axis from
+    # its own motion; the mission starts after it (lockstep)
+    # One of: none, manoeuvre.
+    identification: none
 
     # none: the communication-free law; oracle: apply the leader's wrench from
     # /baseline/leader_wrench; passive: apply nothing (experiment baselines outside the

@@ -21,7 +21,10 @@ Discrete time. The command for the control period [t_k, t_k + T) is computed at 
 measured at t_k; it describes the wrenches of the period just ended. Both laws offered here are
 the same "share" update, d_i moving a fraction g of the way to its share S_i / N of the total:
 
-  d_i[k] = d_i[k-1] + g (S_i[k] / N - d_i[k-1])                         (share update)
+  d_i[k] = d_i[k-1] + g (c S_i[k] / N - d_i[k-1])                       (share update)
+
+with c = 1 (``paper``, ``fixed_gain``) or the ``margin`` law's share scale
+c = min(1, L* N / (N - 1)) (``roboat_model.consensus_mode.share_scale``).
 
 * ``paper``: the law's exact solution over dt with S_i held (it is linear in d_i), i.e.
   ``roboat_model.integrators.linear_decay_step`` with rate N, which is the share update with
@@ -30,6 +33,10 @@ the same "share" update, d_i moving a fraction g of the way to its share S_i / N
 * ``fixed_gain``: the share update with a chosen gain g = ``share_gain`` in (0, 1] per control
   period T (for another dt, g_dt = 1 - (1 - g)^(dt / T)). g = 1 is deadbeat: d_i = S_i / N, the
   followers agree after one period.
+* ``margin``: ``paper``'s gain with the share scale c < 1 once (N - 1) / N exceeds L*. The analysis
+  below holds with alpha replaced by c alpha: the loop gain is c alpha (N - 1) / N <= L* alpha, so
+  the team is stable for alpha < 1 / L* whatever N (the paper's law: alpha < N / (N - 1)), and the
+  followers carry the steady fraction L* alpha of the thrust (the paper's: alpha (N - 1) / N).
 
 Analysis (N - 1 followers, constant leader wrench d_L, followers' model = alpha x the plant's, ideal
 measurement S[k] = alpha sum_j d_j[k-1]; rho = (N - 1) / N, beta = N - alpha (N - 1); the common-mode
@@ -71,7 +78,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roboat_model.consensus_mode import LAWS, common_pole, share_gain
+from roboat_model.consensus_mode import LAWS, common_pole, share_gain, share_scale
 from roboat_model.integrators import linear_decay_step
 from roboat_model.layout import StructureDims
 from roboat_model.params import ModuleParams
@@ -124,10 +131,11 @@ def disagreement_pole(gain: float) -> float:
     return 1.0 - gain
 
 
-def convergence_periods(gain: float, robots: int, tolerance: float = 0.05) -> int:
+def convergence_periods(gain: float, robots: int, tolerance: float = 0.05, alpha: float = 1.0) -> int:
     """Control periods after the leader's first command until the error is within ``tolerance``
-    (alpha = 1, followers starting at rest): the smallest k with lambda^k <= tolerance."""
-    lam = abs(common_pole(gain, robots))
+    (followers starting at rest; alpha: the effective model scale c alpha, 1 for the paper's law
+    with the exact model): the smallest k with lambda^k <= tolerance."""
+    lam = abs(common_pole(gain, robots, alpha))
     if lam <= tolerance:
         return 1
     return math.ceil(math.log(tolerance) / math.log(lam) - 1e-12)
@@ -142,10 +150,13 @@ class ConsensusLaw:
     law: str  # "paper" | "fixed_gain"
     period_s: float  # T
     share_gain: float  # g for law "fixed_gain"
+    loop_gain: float = 1.0  # L* for law "margin"
+    row_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)  # S row by row x this (1 / identified scale)
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
             raise ValueError(f"unknown law {self.law!r} (use one of {', '.join(LAWS)})")
+        object.__setattr__(self, "_c", share_scale(self.law, self.robots, self.loop_gain))
         # M_g and D_g once: the law runs for every follower every period.
         object.__setattr__(self, "_m", mass_matrix(self.model))
         object.__setattr__(self, "_d", damping_matrix(self.model))
@@ -154,18 +165,28 @@ class ConsensusLaw:
         return share_gain(self.law, self.robots, self.period_s if dt_s is None else dt_s,
                           self.period_s, self.share_gain)
 
+    @property
+    def share_scale(self) -> float:
+        """c: the fraction of its measured share S / N the follower applies."""
+        return self._c
+
     def sum_estimate(self, nu_i: np.ndarray, nu_dot_i: np.ndarray) -> np.ndarray:
         """S_i (same as :func:`structure_wrench_estimate`, with the matrices cached)."""
         nu_i = np.asarray(nu_i, dtype=float)
-        return self._m @ np.asarray(nu_dot_i, dtype=float) + (coriolis_matrix(self.model, nu_i) + self._d) @ nu_i
+        s_i = self._m @ np.asarray(nu_dot_i, dtype=float) + (coriolis_matrix(self.model, nu_i) + self._d) @ nu_i
+        return s_i if self.row_scale == (1.0, 1.0, 1.0) else np.asarray(self.row_scale) * s_i
 
     def step(self, d_i: np.ndarray, s_i: np.ndarray, dt_s: float) -> np.ndarray:
         """d_i after dt_s with the measured sum S_i held."""
         d_i = np.asarray(d_i, dtype=float)
-        if self.law == "paper":
-            return linear_decay_step(d_i, np.asarray(s_i, dtype=float), float(self.robots), dt_s)
-        return d_i + self.gain(dt_s) * (np.asarray(s_i, dtype=float) / self.robots - d_i)
+        s_i = np.asarray(s_i, dtype=float)
+        if self._c != 1.0:
+            s_i = self._c * s_i
+        if self.law in ("paper", "margin"):
+            return linear_decay_step(d_i, s_i, float(self.robots), dt_s)
+        return d_i + self.gain(dt_s) * (s_i / self.robots - d_i)
 
     def convergence_time_s(self, tolerance: float = 0.05) -> float:
-        """Documented convergence time of this law (alpha = 1, ideal measurement, from rest)."""
-        return convergence_periods(self.gain(), self.robots, tolerance) * self.period_s
+        """Documented convergence time of this law (the followers' model exact, ideal measurement,
+        from rest)."""
+        return convergence_periods(self.gain(), self.robots, tolerance, self._c) * self.period_s

@@ -10,6 +10,11 @@ Per estimate stamp t_k (integer nanoseconds) the controller returns exactly one 
   d <- d exp(-dt / decay_time_s). When good estimates return, the law resumes from there.
 * ``oracle`` / ``passive``: experiment baselines outside the communication-free system: apply
   the leader's wrench (what a communicating team would reach), or nothing.
+* ``identify`` (variant ``identification`` manoeuvre): within the team's identification manoeuvre
+  (``roboat_model.identification``) the robot applies the manoeuvre's wrench and collects its
+  measured S_i (with its model's rigid-body form: nobody answers a rotation then); when it ends,
+  the law measures with its model divided, row by row, by the scale it identified, and starts
+  from rest.
 
 The step dt is the difference of consecutive stamps (the nominal period for the first), capped at
 estimate_timeout_s so that a long gap can't be integrated as if the estimate had been held.
@@ -20,17 +25,18 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.params import ModuleParams
+from roboat_model.identification import IdentifiedScale, Manoeuvre, ScaleEstimator
 
-from roboat_follower.consensus import ConsensusLaw, follower_structure_model
+from roboat_follower.consensus import ConsensusLaw, follower_structure_model, structure_wrench_estimate
 from roboat_follower.follower_config import FollowerConfig
 
-MODES = ("law", "decay", "oracle", "passive")
+MODES = ("law", "decay", "oracle", "passive", "identify")
 
 
 @dataclass(frozen=True)
@@ -49,13 +55,24 @@ class FollowerController:
         self.config = config
         variant = config.variant
         model = follower_structure_model(module, config.dims, variant.model, variant.model_scale)
-        self.law = ConsensusLaw(model, config.robots, variant.law, config.period_s, variant.share_gain)
+        self.law = ConsensusLaw(model, config.robots, variant.law, config.period_s, variant.share_gain,
+                                variant.loop_gain)
         self.allocator = ThrustAllocator(module, config.allocation_priority)
         self.state = np.zeros(3)  # d_i: the achieved wrench of the last command
         self.last_stamp_ns: int | None = None
         self.counts: Counter[str] = Counter()  # commands per mode, "saturated", decay reasons
         self.last_mode = ""  # mode of the last command
         self.last_reason = ""  # why the last command decayed ("" if it did not)
+        # the identification manoeuvre (None: the model as given) and, once it is over, its result
+        self.manoeuvre: Manoeuvre | None = None
+        self.identified: IdentifiedScale | None = None
+        if variant.identifies:
+            self.manoeuvre = Manoeuvre(start_s=0.0)
+            self._estimator = ScaleEstimator(self.manoeuvre, config.robots, config.period_s)
+            # the rigid-body form of the followers' model: what the motion obeys while every robot
+            # applies the manoeuvre's wrench (no answers to a rotation to correct for)
+            rigid = "modules" if variant.model == "modules" else "paper_verbatim"
+            self._rigid_model = follower_structure_model(module, config.dims, rigid, variant.model_scale)
 
     def command(
         self,
@@ -72,6 +89,10 @@ class FollowerController:
         """
         dt = self._advance(stamp_ns)
         reason = self._invalid_reason(nu_i, nu_dot_i, stale)
+        if self.manoeuvre is not None and self.identified is None:
+            if self.manoeuvre.active(stamp_ns * 1e-9):
+                return self._identify(stamp_ns, None if reason else (nu_i, nu_dot_i))
+            self._finish_identification()
         if reason:
             return self._decay(stamp_ns, dt, reason)
         if self.config.variant.baseline == "passive":
@@ -92,6 +113,19 @@ class FollowerController:
         return self._decay(stamp_ns, self._advance(stamp_ns), reason)
 
     # -- internals ----------------------------------------------------------------------------
+    def _identify(self, stamp_ns: int, motion: tuple[np.ndarray, np.ndarray] | None) -> Command:
+        t_s = stamp_ns * 1e-9
+        if motion is not None:
+            self._estimator.add(t_s, structure_wrench_estimate(self._rigid_model, *motion))
+        return self._apply(stamp_ns, self.manoeuvre.wrench_at(t_s), "identify")
+
+    def _finish_identification(self) -> None:
+        """The manoeuvre is over: the law measures with its model over the identified scale, and
+        starts from rest (the team does, as at the start of a run)."""
+        self.identified = self._estimator.result()
+        self.law = replace(self.law, row_scale=tuple(1.0 / self.identified.alpha))
+        self.state = np.zeros(3)
+
     def _advance(self, stamp_ns: int) -> float:
         if self.last_stamp_ns is not None and stamp_ns <= self.last_stamp_ns:
             raise ValueError(f"stamp {stamp_ns} ns is not after the last command's {self.last_stamp_ns} ns")

@@ -7,6 +7,7 @@ from collections import Counter
 
 from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import common_pole
+from roboat_model.identification import AXES
 from roboat_follower.controller import FollowerController
 from roboat_runtime.diagnostics import ERROR, OK, WARN, Status
 
@@ -15,6 +16,7 @@ def law_status(controller: FollowerController) -> Status:
     cfg = controller.config
     variant = cfg.variant
     g = controller.law.gain()
+    alpha = variant.effective_alpha(cfg.robots)
     values: dict[str, object] = {
         "law": variant.law,
         "model": variant.model,
@@ -22,20 +24,28 @@ def law_status(controller: FollowerController) -> Status:
         "robots": cfg.robots,
         "model_scale": variant.model_scale,
         "share_gain": g,
-        "common_pole": common_pole(g, cfg.robots, variant.model_scale),
-        "convergence_time_s": convergence_periods(g, cfg.robots) * cfg.period_s,
+        "share_scale": controller.law.share_scale,
+        "common_pole": common_pole(g, cfg.robots, alpha),
+        "convergence_time_s": convergence_periods(g, cfg.robots, alpha=controller.law.share_scale) * cfg.period_s,
         "wrench_x_n": float(controller.state[0]),
         "wrench_y_n": float(controller.state[1]),
         "torque_z_nm": float(controller.state[2]),
         "saturated_count": controller.counts["saturated"],
     }
-    values.update({f"{mode}_count": controller.counts[mode] for mode in ("law", "decay", "oracle", "passive")})
-    if variant.baseline != "none":
-        return Status.from_values("law", WARN, f"baseline {variant.baseline}: outside the communication-free system",
-                                  values)
-    if not cfg.model_stable:
-        return Status.from_values("law", WARN, f"model_scale {variant.model_scale:g} >= N/(N-1): the law diverges",
-                                  values)
+    values.update({f"{mode}_count": controller.counts[mode] for mode in ("law", "decay", "oracle", "passive",
+                                                                        "identify")})
+    identified = controller.identified
+    values["identification"] = variant.identification
+    if identified is not None:
+        for axis, name in enumerate(AXES):
+            values[f"identified_scale_{name}"] = float(identified.alpha[axis])
+            values[f"identified_fit_{name}"] = identified.fit[axis]
+            values[f"identified_relative_se_{name}"] = identified.relative_se[axis]
+            values[f"identified_samples_{name}"] = identified.samples[axis]
+        refused = [name for name, ok in zip(AXES, identified.ok) if not ok]
+        if refused:
+            return Status.from_values("law", WARN, f"identification without a fit on {', '.join(refused)}: the "
+                                      "model as given there", values)
     return Status.from_values("law", OK, f"{variant.law} law, {variant.model} model, N = {cfg.robots}", values)
 
 

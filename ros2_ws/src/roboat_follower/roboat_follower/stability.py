@@ -33,7 +33,7 @@ from roboat_model.structure import composite_structure_model, paper_structure_mo
 from roboat_model.vessel import Dof3Model, damping_matrix, mass_matrix
 
 from roboat_follower.consensus import follower_structure_model
-from roboat_model.consensus_mode import share_gain
+from roboat_model.consensus_mode import share_gain, share_scale
 
 
 def plant_structure_model(module: ModuleParams, layout: Layout, kind: str) -> Dof3Model:
@@ -60,15 +60,17 @@ def closed_loop_map(
     alpha: float = 1.0,
     period_s: float = 0.1,
     layout_moments: bool = False,
+    loop_gain: float = 1.0,
 ) -> np.ndarray:
     """The linear one-period map x[k] -> x[k+1] described in the module docstring.
-    ``layout_moments``: the followers know the layout's second moments (else the rectangle's)."""
+    ``layout_moments``: the followers know the layout's second moments (else the rectangle's);
+    ``loop_gain``: L* of law ``margin`` (its share scale c enters as c x the followers' model)."""
     n = layout.robots
     plant = plant_structure_model(module, layout, plant_model)
     dims = layout.dims(module)
     if layout_moments:
         dims = replace(dims, second_moments_m2=layout.second_moments(module))
-    follower = follower_structure_model(module, dims, follower_model, alpha)
+    follower = follower_structure_model(module, dims, follower_model, alpha * share_scale(law, n, loop_gain))
     g = share_gain(law, n, period_s, period_s, share_gain_per_period)
     m_p, d_p = mass_matrix(plant), damping_matrix(plant)
     m_inv = np.linalg.inv(m_p)

@@ -192,10 +192,10 @@ def leader_config(values: Mapping[str, Any]) -> LeaderConfig:
         raise ConfigError(f"{OWNER}.leader_offset_y_m", f"|{v['leader_offset_y_m']:g}| m lies outside the structure "
                           f"(structure_width_m = {v['structure_width_m']:g} m)")
     v["followers"] = variant_from_values(v, FOLLOWERS_PREFIX)
-    n, alpha = v["robots"], v["followers"].model_scale
+    n, alpha = v["robots"], v["followers"].effective_alpha(v["robots"])
     if v["followers"].baseline == "none" and n > 1 and alpha >= alpha_limit(n):
-        raise ConfigError(f"{OWNER}.{FOLLOWERS_PREFIX}model_scale", f"followers with model_scale {alpha:g} >= "
-                          f"N/(N-1) = {alpha_limit(n):.4g} diverge: no steady team to predict")
+        raise ConfigError(f"{OWNER}.{FOLLOWERS_PREFIX}model_scale", f"followers with (share scale x) model_scale "
+                          f"{alpha:g} >= N/(N-1) = {alpha_limit(n):.4g} diverge: no steady team to predict")
     if v["reference_source"] == "file" and not v["reference_file"]:
         raise ConfigError(f"{OWNER}.reference_file", "required when reference_source is file")
     return LeaderConfig(**{k: v[k] for k in LeaderConfig.__dataclass_fields__})

@@ -19,6 +19,12 @@ is further than ``estimate_timeout_s`` from the node clock, no reference yet. Th
 failures fall back as described in ``roboat_leader.nmpc``. Every command is finite and within the
 thrust limits.
 
+Identification manoeuvre (the followers' variant ``identification`` manoeuvre): from the team's
+start the leader applies the manoeuvre's wrench like every robot (``roboat_model.identification``),
+whatever its estimate says, and its reference starts when the manoeuvre ends (the team plan sets
+``reference_start_s``). Then it starts as a leader does at the start of a run: no plan, no
+observer history, the followers' modelled wrench at rest (they restart their law from rest).
+
 Team model: what the followers add, derived from their variant (``roboat_leader.team_model``). With
 their consensus lag the NMPC predicts the followers' common wrench d_F too (``roboat_leader.ocp``);
 the leader observes it without communication by running the followers' law (common mode) on its
@@ -42,6 +48,7 @@ from roboat_leader.ocp import OcpSpec, SolverSpec
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_leader.team_model import LaggedFollowers, followers_wrench_map, offset_wrench_map, steady_team_map
 from roboat_model.allocation import ThrustAllocator
+from roboat_model.identification import Manoeuvre
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
 from roboat_model.params import ModuleParams
 from roboat_model.structure import moment_corrected_model, structure_model_from_dims
@@ -49,6 +56,7 @@ from roboat_model.trajectory import Trajectory
 from roboat_model.vessel import Dof3Model, thrust_matrix, wrap_angle
 
 INVALID_ESTIMATE, STALE_ESTIMATE, NO_REFERENCE = "invalid_estimate", "stale_estimate", "no_reference"
+MANOEUVRE = "manoeuvre"  # the outcome of a period of the identification manoeuvre
 
 
 @dataclass(frozen=True)
@@ -56,7 +64,7 @@ class LeaderCommand:
     stamp_ns: int  # t_k: the estimate's stamp, which the command carries
     thrusts_n: np.ndarray  # f1..f4 [N]
     wrench: np.ndarray  # B f [N, N, N m]: the leader module's own wrench d_1
-    outcome: str  # "solved" | "fallback_plan" | "hold"
+    outcome: str  # "solved" | "fallback_plan" | "hold" | MANOEUVRE
     hold_reason: str  # "" | INVALID_ESTIMATE | STALE_ESTIMATE | NO_REFERENCE | "solver" (NMPC fell back to hold)
     path: np.ndarray  # predicted centre-of-mass poses (x, y, psi), one per period from t_k (0 x 3 on hold)
     nmpc: NmpcResult | None
@@ -68,6 +76,7 @@ class LeaderCommand:
 class LeaderStats:
     commands: int = 0
     holds: Counter[str] = field(default_factory=Counter)
+    manoeuvre_periods: int = 0
     ignored_old_stamps: int = 0
     last_age_s: float = float("nan")
 
@@ -115,6 +124,9 @@ class LeaderController:
         # with the followers' consensus lag: their common wrench d_F, observed without
         # communication by running their law's common mode on the leader's own commands
         self.follower_wrench = np.zeros(3)
+        # the identification manoeuvre the whole team runs first (None: none)
+        self.manoeuvre: Manoeuvre | None = Manoeuvre(start_s=0.0) if cfg.followers.identifies else None
+        self._in_manoeuvre = self.manoeuvre is not None
 
     # -- reference -----------------------------------------------------------------------------
     def set_reference(self, traj: Trajectory, start_s: float) -> None:
@@ -159,6 +171,10 @@ class LeaderController:
         t_s = stamp_ns * 1e-9
         age = float(now_s) - t_s
         self.stats.last_age_s = age
+        if self._in_manoeuvre:
+            if self.manoeuvre.active(t_s):
+                return self._manoeuvre_command(stamp_ns, t_s)
+            self._end_manoeuvre()
         if not (np.all(np.isfinite(eta_1)) and np.all(np.isfinite(nu_1))):
             return self._hold(stamp_ns, INVALID_ESTIMATE)
         if not abs(age) <= self.cfg.estimate_timeout_s:
@@ -184,6 +200,19 @@ class LeaderController:
             self.stats.holds["solver"] += 1
         return LeaderCommand(stamp_ns, f, self.B @ f, result.outcome, "solver" if result.outcome == HOLD else "",
                              result.states[:, :3].copy(), result, at_limit, ff_out)
+
+    def _manoeuvre_command(self, stamp_ns: int, t_s: float) -> LeaderCommand:
+        self.stats.manoeuvre_periods += 1
+        alloc = self.allocator.allocate(self.manoeuvre.wrench_at(t_s))
+        return LeaderCommand(stamp_ns, alloc.thrusts_n, alloc.wrench, MANOEUVRE, "", np.zeros((0, 3)), None,
+                             0.0, 0.0)
+
+    def _end_manoeuvre(self) -> None:
+        self._in_manoeuvre = False
+        self.nmpc.reset()
+        self._history.clear()
+        self._psi_prev = None
+        self.follower_wrench = np.zeros(3)
 
     def _hold(self, stamp_ns: int, reason: str) -> LeaderCommand:
         self.stats.holds[reason] += 1

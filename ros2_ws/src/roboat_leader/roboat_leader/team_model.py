@@ -11,7 +11,8 @@ variant (``roboat_follower.variant``), never set apart from it (pure).
 
       tau = H_1^T B f + F d_F,   d_F[k+1] = lambda d_F[k] + b_F B f[k],
 
-  lambda = 1 - g beta / N, b_F = g alpha / N, beta = N - alpha (N - 1), g the law's share gain, and
+  lambda = 1 - g beta / N, b_F = g alpha / N, beta = N - alpha (N - 1), g the law's share gain
+  (alpha: the followers' model scale times their law's share scale c, 1 but for law margin), and
   F = ``followers_wrench_map`` (their forces act, summed, at -r_1). It settles at alpha / beta of
   the leader's wrench.
 """
@@ -60,7 +61,7 @@ def team_model_for(followers: FollowerVariant, robots: int, period_s: float) -> 
     if followers.baseline == "oracle":
         return InstantFollowers(robots)
     g = share_gain(followers.law, robots, period_s, period_s, followers.share_gain)
-    alpha = followers.model_scale
+    alpha = followers.effective_alpha(robots)  # c alpha: the share scale of law margin included
     return LaggedFollowers(robots - 1, g, common_pole(g, robots, alpha), common_input_gain(g, robots, alpha),
                            steady_fraction(robots, alpha))
 

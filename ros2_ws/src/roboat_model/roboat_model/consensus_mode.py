@@ -10,19 +10,24 @@ wrench obeys
 
 settling at alpha / beta of the leader's wrench d_L; stable for 0 < alpha < N / (N - 1). The
 followers' analysis and the leader's NMPC (team model "consensus") both read these functions.
+
+The law ``margin`` applies a fraction c of that share, d_i += g (c S_i / N - d_i), with
+c = min(1, L* N / (N - 1)) (``share_scale``): the followers' loop gain c alpha (N - 1) / N is then
+at most L* alpha whatever N, where the paper's, alpha (N - 1) / N, reaches 1 - 1/N. Every formula
+above holds for it with alpha replaced by c alpha (``effective_alpha``).
 """
 
 from __future__ import annotations
 
 import math
 
-LAWS = ("paper", "fixed_gain")
+LAWS = ("paper", "fixed_gain", "margin")
 
 
 def share_gain(law: str, robots: int, dt_s: float, period_s: float, fixed_gain: float) -> float:
     """g of the share update over a step of dt_s: ``paper`` = the law solved exactly (rate N),
-    ``fixed_gain`` = ``fixed_gain`` per period."""
-    if law == "paper":
+    ``fixed_gain`` = ``fixed_gain`` per period; ``margin`` integrates as ``paper``."""
+    if law in ("paper", "margin"):
         return 1.0 - math.exp(-robots * dt_s)
     if law == "fixed_gain":
         return 1.0 - (1.0 - fixed_gain) ** (dt_s / period_s)
@@ -48,3 +53,25 @@ def steady_fraction(robots: int, alpha: float) -> float:
 def alpha_limit(robots: int) -> float:
     """The share update (any gain in (0, 2)) is stable for 0 < alpha < N / (N - 1)."""
     return robots / (robots - 1)
+
+
+def share_scale(law: str, robots: int, loop_gain: float) -> float:
+    """c, the fraction of its measured share S / N a follower applies: 1 for ``paper`` and
+    ``fixed_gain``; for ``margin`` the largest c <= 1 whose loop gain c (N - 1) / N is at most
+    ``loop_gain`` (L*), min(1, L* N / (N - 1))."""
+    if law not in LAWS:
+        raise ValueError(f"unknown law {law!r} (use one of {', '.join(LAWS)})")
+    if law != "margin" or robots < 2:
+        return 1.0
+    return min(1.0, loop_gain * robots / (robots - 1))
+
+
+def effective_alpha(law: str, robots: int, loop_gain: float, alpha: float) -> float:
+    """c alpha: the model scale the common-mode formulas take for a law with share scale c."""
+    return share_scale(law, robots, loop_gain) * alpha
+
+
+def followers_loop_gain(robots: int, alpha: float) -> float:
+    """The followers' DC loop gain alpha (N - 1) / N (alpha: effective); the team's steady
+    follower thrust fraction, and stable below 1."""
+    return alpha * (robots - 1) / robots

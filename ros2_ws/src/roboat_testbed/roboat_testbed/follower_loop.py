@@ -56,9 +56,11 @@ class LoopSetup:
     leader_wrench: Wrench = field(default_factory=lambda: constant((4.0, 1.5, 0.8)))  # [N, N, N m]
     law: str = "paper"
     share_gain: float = 1.0  # law fixed_gain: g per period
+    loop_gain: float = 0.8  # law margin: L*
     model: str = "paper_verbatim"  # the followers' model (the node's default is paper_corrected)
     layout_moments: bool = False  # tell the followers the layout's second moments (as the orchestrator does)
     model_scale: float = 1.0  # alpha: followers' model / plant's model
+    identification: str = "none"  # "manoeuvre": the team's identification manoeuvre first (the leader too)
     plant_model: str = "paper"  # "paper" | "composite"
     yaw_locked: bool = False  # hold r = r_dot = 0 (translation only)
     control_rate_hz: float = 10.0
@@ -108,8 +110,9 @@ def simulate(setup: LoopSetup, module: ModuleParams) -> ClosedLoopResult:
     offsets = layout.offsets(module)
     config = follower_config({
         "robots": layout.robots, "structure_length_m": dims.length_m, "structure_width_m": dims.width_m,
-        "law": setup.law, "share_gain": setup.share_gain, "model": setup.model,
+        "law": setup.law, "share_gain": setup.share_gain, "loop_gain": setup.loop_gain, "model": setup.model,
         "model_scale": setup.model_scale, "control_rate_hz": setup.control_rate_hz,
+        "identification": setup.identification,
         "structure_second_moments_m2": list(layout.second_moments(module)) if setup.layout_moments else [],
     })
     followers = [FollowerController(config, module) for _ in range(layout.robots - 1)]
@@ -135,7 +138,10 @@ def simulate(setup: LoopSetup, module: ModuleParams) -> ClosedLoopResult:
         nu = q[3:].copy()
         rate = keep[3:] * nu_dot(truth, nu, tau_prev)
         noise = rng.normal(size=(len(followers), 3, 3))
-        lead = leader_alloc.allocate(setup.leader_wrench(t)).wrench
+        manoeuvre = followers[0].manoeuvre if followers else None
+        leader_wrench = (manoeuvre.wrench_at(t) if manoeuvre is not None and manoeuvre.active(t)
+                         else setup.leader_wrench(t))
+        lead = leader_alloc.allocate(leader_wrench).wrench
         wrenches = [lead]
         for i, follower in enumerate(followers):
             r = offsets[i + 1]

@@ -15,6 +15,8 @@ at its offset r_1), exactly, and commands its thrusts f. The followers' wrench, 
                   d_F <- a d_F + (1 - a) B f (one period late), 1 - a = (1 - e^{-NT}) / N: a lag
                   of about 1.1 s at N = 3 and 6.5 s at N = 65 at 10 Hz (1 s in continuous time).
                   ``follower_gain`` g instead: the fixed-gain share update d_F += g (S / N - d_F).
+                  Followers of law ``margin`` (the leader config's ``followers.*``) take the
+                  fraction c of that share, S -> c S (``roboat_model.consensus_mode.share_scale``).
 * ``leader_only`` the followers are passive hulls: tau_g = B f.
 
 The followers' law uses the paper's structure model (what the robots know); with the composite
@@ -52,7 +54,7 @@ class SimulatedTeam:
     def __init__(self, plant_model: Dof3Model, follower_model: Dof3Model, module: ModuleParams, robots: int,
                  team: str, period_s: float, q0: np.ndarray, follower_gain: float | None = None,
                  substeps: int = 2, leader_offset: tuple[float, float] = (0.0, 0.0),
-                 external_wrench: np.ndarray | None = None) -> None:
+                 external_wrench: np.ndarray | None = None, share_scale: float = 1.0) -> None:
         if team not in TEAMS:
             raise ValueError(f"team must be one of {TEAMS}, got {team!r}")
         self.plant_model = plant_model
@@ -65,6 +67,7 @@ class SimulatedTeam:
         self.q = np.asarray(q0, dtype=float).copy()
         # g of the followers' share update; None = the paper's law solved exactly over the period
         self.follower_gain = follower_gain
+        self.share_scale = share_scale  # c of the followers' law (1 but for law margin)
         self.follower_wrench = np.zeros(3)  # d_F, each follower's wrench
         self.external_wrench = np.zeros(3) if external_wrench is None else np.asarray(external_wrench, float)
         self._last_tau = np.zeros(3)
@@ -83,7 +86,7 @@ class SimulatedTeam:
         else:
             nu = self.q[3:]
             nu_dot_end = state_derivative(self.plant_model, self.q, self._last_tau)[3:]
-            measured = steady_wrench(self.follower_model, nu, nu_dot_end)[0]
+            measured = self.share_scale * steady_wrench(self.follower_model, nu, nu_dot_end)[0]
             if self.follower_gain is None:
                 self.follower_wrench = linear_decay_step(self.follower_wrench, measured, float(n), self.period_s)
             else:
@@ -171,7 +174,8 @@ def run_closed_loop(
     # paper's, whatever the leader itself predicts with (e.g. the moment-corrected team yaw)
     truth = paper_structure_model(module, cfg.dims)
     sim = SimulatedTeam(plant_model or truth, truth, module, cfg.robots, team, cfg.period_s, q0,
-                        follower_gain, leader_offset=tuple(cfg.leader_offset), external_wrench=external_wrench)
+                        follower_gain, leader_offset=tuple(cfg.leader_offset), external_wrench=external_wrench,
+                        share_scale=cfg.followers.share_scale(cfg.robots))
     steps = int(round((duration_s if duration_s is not None else traj.duration_s + 5.0) * cfg.control_rate_hz))
     offset = cfg.leader_offset
     rows: dict[str, list] = {k: [] for k in ("t", "q", "q_ref", "f", "outcome", "ms", "it", "lim", "ff", "sms")}

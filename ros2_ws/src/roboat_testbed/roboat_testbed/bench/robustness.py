@@ -23,8 +23,14 @@ from roboat_sim.truth_model import write_scaled_module_params
 PLANT_SCALES = (0.8, 0.9, 1.0, 1.1, 1.2, 1.3)
 SCENARIOS = ("parallel3", "series3", "canal65")
 CANAL_DURATION_S = 110.0  # the straight, the bend and the start of the second straight
-# the followers' variants compared: the paper's law (the only one so far), as --set entries
-FOLLOWER_VARIANTS: dict[str, tuple[str, ...]] = {"paper": ()}
+# the followers' variants compared, as --set entries, both with the paper's alpha = 1 (model_scale
+# 1.0): the paper's law on the model as given; the identification manoeuvre with the margin law
+# (L* = 0.95; the paper's law itself for N <= 20)
+FOLLOWER_VARIANTS: dict[str, tuple[str, ...]] = {
+    "paper": ("follower.law=paper", "follower.model_scale=1.0", "follower.identification=none"),
+    "identified": ("follower.law=margin", "follower.loop_gain=0.95", "follower.model_scale=1.0",
+                   "follower.identification=manoeuvre"),
+}
 ROW_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "min_wall_clearance_m",
             "follower_thrust_fraction", "leader_force_sd_n", "leader_saturated_fraction",
             "consensus_force_rel_error", "messages_dropped")
