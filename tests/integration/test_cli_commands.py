@@ -74,7 +74,8 @@ def test_sigterm_ends_an_unrecorded_run_on_the_domain_it_was_given(tmp_path):
 def test_the_watchdog_ends_a_run_that_leaves_its_reference_and_keeps_its_bag(tmp_path):
     out = tmp_path / "watched"
     # 2 cm: the paper noise moves the structure that far within the first seconds (max 7 cm a run)
-    proc = roboat_command("run", "--max-error", "0.02", "--duration", "40", "--out", str(out), "--quiet")
+    proc = roboat_command("run", "--max-error", "0.02", "--duration", "40", "--out", str(out), "--quiet",
+                          "--set", "follower.identification=none")  # tracked from the start
     assert proc.returncode == 1, proc.stderr[-2000:]
     assert "from its reference" in proc.stderr and "--max-error 0.02 m" in proc.stderr
     metrics = json.loads((out / "metrics.json").read_text())
@@ -119,7 +120,8 @@ def test_a_run_follows_the_users_trajectory_file_from_its_first_pose(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     # ready_s: from the command's start to every node ready, before the run's own wall time
     assert 0.5 < metrics["ready_s"] < command_s - metrics["wall_s"], (metrics["ready_s"], command_s)
-    assert metrics["duration_s"] == pytest.approx(8.0, abs=0.11) and metrics["scenario"] == "series3"
+    mission_start_s = json.loads((out / "manifest.json").read_text())["mission_start_s"]
+    assert metrics["duration_s"] == pytest.approx(mission_start_s + 8.0, abs=0.11) and metrics["scenario"] == "series3"
     # tracked: the structure started at the file's first pose and followed it
     assert metrics["max_position_error_m"] < 0.3 and metrics["abort_reason"] is None
     run = read_run(out)

@@ -29,7 +29,11 @@ def check_run(run_dir, metrics):
     assert metrics["messages_dropped"] == 0
     assert metrics["lockstep_timeouts"] == 0  # every period stepped with every robot's command
     assert metrics["abort_reason"] is None  # the watchdog let it run to its end
-    assert metrics["duration_s"] == pytest.approx(get_scenario(metrics["scenario"]).duration_s, abs=0.2)
+    # the scenario's identification manoeuvre first, then its whole reference
+    mission_start_s = json.loads((run_dir / "manifest.json").read_text())["mission_start_s"]
+    assert mission_start_s > 0.0
+    assert metrics["duration_s"] == pytest.approx(mission_start_s + get_scenario(metrics["scenario"]).duration_s,
+                                                  abs=0.2)
     # the paper law agrees with the leader on the steady legs; ramps and the turn are where its lag
     # and omega x r show (docs/results.md: the phases, over seeds)
     assert metrics["consensus_force_rel_error_by_phase"]["cruise"] <= 0.15

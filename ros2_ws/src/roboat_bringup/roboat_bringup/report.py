@@ -26,6 +26,8 @@ from roboat_bringup.metrics import (CONSENSUS_FROM_S, consensus_errors, follower
 from roboat_bringup.run_data import RunData, read_run
 from roboat_bringup.scenarios import get_scenario
 
+TRACKING_KEYS = ("position_rms_m", "max_position_error_m", "heading_rms_deg", "max_heading_error_deg", "speed_rms_m_s",
+                 "yaw_rate_rms_deg_s")
 TIMING_FIELDS = ("wall_s", "rtf", "ready_s", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
 
 
@@ -128,6 +130,8 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     if data.reference is not None and np.any(mission):
         metrics.update(tracking_errors(data.truth_t[mission], data.truth_eta[mission], data.reference))
         metrics.update(velocity_errors(data.truth_t[mission], data.truth_nu[mission], data.reference))
+    else:  # no mission (a run that ended within its identification manoeuvre): nothing tracked
+        metrics.update(dict.fromkeys(TRACKING_KEYS))
     metrics.update(consensus_errors(data.wrench, t0 + CONSENSUS_FROM_S, ref=data.reference))
     ideal = _ideal_run(manifest, data)
     metrics.update(floor_metrics(ideal, data.reference, t0 + CONSENSUS_FROM_S))
