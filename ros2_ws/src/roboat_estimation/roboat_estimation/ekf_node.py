@@ -21,9 +21,7 @@ from roboat_estimation.ekf_config import PARAM_SPECS, ekf_config
 from roboat_estimation.fusion import EkfFusion, Estimate
 from roboat_estimation.health import statuses
 from roboat_estimation.measurements import IMU, ODOMETRY, InvalidMeasurement
-from roboat_estimation.ros.messages import (
-    accel_msg, imu_from_msg, odometry_from_msg, odometry_msg,
-)
+from roboat_estimation.ros.messages import EstimateMessages, imu_from_msg, odometry_from_msg
 
 
 class EkfNode(ContractNode):
@@ -35,6 +33,7 @@ class EkfNode(ContractNode):
         self._odom_pub = self.contract_publisher("ekf_odom")
         self._accel_pub = self.contract_publisher("ekf_accel")
         self._diag_pub = self.contract_publisher("diagnostics")
+        self._messages = EstimateMessages(self.robot_frame)
         qos = self.config.sensor_qos
         self.contract_subscription("imu", lambda msg: self._on_sensor(IMU, imu_from_msg, msg), reliability=qos)
         self.contract_subscription(
@@ -63,8 +62,8 @@ class EkfNode(ContractNode):
 
     def _publish(self, estimates: list[Estimate]) -> None:
         for est in estimates:
-            self._odom_pub.publish(odometry_msg(est, self.robot_frame))
-            self._accel_pub.publish(accel_msg(est, self.robot_frame))
+            self._odom_pub.publish(self._messages.odometry_data(est))
+            self._accel_pub.publish(self._messages.acceleration_data(est))
         for source, reason in self.fusion.drain_events():
             line = self._rejects.reject(source, reason)
             if line is not None:

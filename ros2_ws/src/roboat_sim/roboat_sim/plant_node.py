@@ -206,9 +206,9 @@ class PlantNode(ContractNode):
         for i, (imu_pub, odom_pub) in enumerate(zip(self._imu_pubs, self._odom_pubs)):
             for sample in out.samples:
                 if isinstance(sample, ImuSample):
-                    imu_pub.publish(self._sensor_msgs.imu_msg(i, sample))
+                    imu_pub.publish(self._sensor_msgs.imu_data(i, sample))
                 else:
-                    odom_pub.publish(self._sensor_msgs.odom_msg(i, sample))
+                    odom_pub.publish(self._sensor_msgs.odom_data(i, sample))
         truth = out.truth
         self._truth_pubs["truth_structure"].publish(msgs.structure_odom(truth))
         self._truth_pubs["truth_structure_accel"].publish(msgs.structure_accel(truth))

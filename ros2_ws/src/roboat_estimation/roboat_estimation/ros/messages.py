@@ -12,8 +12,10 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
 from roboat_runtime.contract import WORLD_FRAME
+from roboat_runtime.ros.cdr import FixedLayout
 from roboat_runtime.ros.convert import (
-    full_cov, ns_to_stamp, planar_cov, pose_to_eta, quaternion_is_planar_unit, set_pose, set_twist, stamp_to_ns,
+    NS_PER_S, ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, PLANAR_IDX, planar_cov, planar_pose_values,
+    planar_twist_values, pose_to_eta, quaternion_is_planar_unit, set_pose, set_twist, stamp_to_ns,
     twist_to_nu,
 )
 from roboat_estimation.ekf_config import EkfConfig
@@ -21,6 +23,9 @@ from roboat_estimation.fusion import Estimate
 from roboat_estimation.measurements import (
     InvalidMeasurement, Measurement, imu_measurement, odometry_measurement,
 )
+
+UNOBSERVED_VAR = 1e6  # the variance of z, roll and pitch, which the planar filter does not observe
+PLANAR_BLOCK = np.ix_(PLANAR_IDX, PLANAR_IDX)
 
 
 def imu_from_msg(msg: Imu, config: EkfConfig) -> Measurement:
@@ -47,24 +52,72 @@ def odometry_from_msg(msg: Odometry, config: EkfConfig) -> Measurement:
     )
 
 
+class EstimateMessages:
+    """One reusable ``ekf/odom`` and ``ekf/accel`` message per node: the frames and the unobserved
+    axes' covariance are set once, each estimate refills the stamp, the values and the planar
+    blocks. Publishing serialises a message at once, so refilling it afterwards is safe.
+    ``odometry_data`` and ``acceleration_data`` give the same messages serialised, from a
+    FixedLayout: what the node publishes (building and serialising the two messages was most of
+    the EKF node's publishing cost, docs/performance.md)."""
+
+    def __init__(self, child_frame: str) -> None:
+        self.odom = Odometry()
+        self.odom.header.frame_id = WORLD_FRAME
+        self.odom.child_frame_id = child_frame
+        self.accel = AccelWithCovarianceStamped()
+        self.accel.header.frame_id = child_frame
+        self._covariance = np.diag([UNOBSERVED_VAR] * 6)  # refilled in place, copied by the setters
+        for owner in (self.odom.pose, self.odom.twist, self.accel.accel):
+            owner.covariance = self._covariance.reshape(-1)
+        self._odom_layout = FixedLayout(
+            self.odom, ODOMETRY_POSE_FIELDS + ("pose.covariance",) + ODOMETRY_TWIST_FIELDS + ("twist.covariance",))
+        self._accel_layout = FixedLayout(
+            self.accel, ("accel.accel.linear.x", "accel.accel.linear.y", "accel.accel.angular.z", "accel.covariance"))
+
+    def _full_cov(self, cov3: np.ndarray) -> np.ndarray:
+        self._covariance[PLANAR_BLOCK] = cov3
+        return self._covariance.reshape(-1)
+
+    def odometry(self, est: Estimate) -> Odometry:
+        msg = self.odom
+        stamp = msg.header.stamp
+        stamp.sec, stamp.nanosec = divmod(est.stamp_ns, NS_PER_S)
+        set_pose(msg.pose.pose, est.x[0:3])
+        msg.pose.covariance = self._full_cov(est.P[0:3, 0:3])
+        set_twist(msg.twist.twist, est.x[3:6])
+        msg.twist.covariance = self._full_cov(est.P[3:6, 3:6])
+        return msg
+
+    def odometry_data(self, est: Estimate) -> bytes:
+        """``odometry(est)`` serialised."""
+        self._full_cov(est.P[0:3, 0:3])
+        pose_cov = self._covariance.reshape(-1).copy()
+        return self._odom_layout.serialize(
+            est.stamp_ns, *planar_pose_values(est.x[0:3]), pose_cov, *planar_twist_values(est.x[3:6]),
+            self._full_cov(est.P[3:6, 3:6]),
+        )
+
+    def acceleration_data(self, est: Estimate) -> bytes:
+        """``acceleration(est)`` serialised."""
+        rates = (float(v) for v in est.x[6:9])
+        return self._accel_layout.serialize(est.stamp_ns, *rates, self._full_cov(est.P[6:9, 6:9]))
+
+    def acceleration(self, est: Estimate) -> AccelWithCovarianceStamped:
+        """u_dot, v_dot, r_dot: the rates of the body velocity components (not the specific force)."""
+        msg = self.accel
+        stamp = msg.header.stamp
+        stamp.sec, stamp.nanosec = divmod(est.stamp_ns, NS_PER_S)
+        accel = msg.accel.accel
+        accel.linear.x, accel.linear.y, accel.angular.z = (float(v) for v in est.x[6:9])
+        msg.accel.covariance = self._full_cov(est.P[6:9, 6:9])
+        return msg
+
+
 def odometry_msg(est: Estimate, child_frame: str) -> Odometry:
-    msg = Odometry()
-    msg.header.stamp = ns_to_stamp(est.stamp_ns)
-    msg.header.frame_id = WORLD_FRAME
-    msg.child_frame_id = child_frame
-    set_pose(msg.pose.pose, est.x[0:3])
-    msg.pose.covariance = full_cov(est.P[0:3, 0:3])
-    set_twist(msg.twist.twist, est.x[3:6])
-    msg.twist.covariance = full_cov(est.P[3:6, 3:6])
-    return msg
+    """A new ``ekf/odom`` message (EstimateMessages refills one per node)."""
+    return EstimateMessages(child_frame).odometry(est)
 
 
 def accel_msg(est: Estimate, frame: str) -> AccelWithCovarianceStamped:
-    """u_dot, v_dot, r_dot: the rates of the body velocity components (not the specific force)."""
-    msg = AccelWithCovarianceStamped()
-    msg.header.stamp = ns_to_stamp(est.stamp_ns)
-    msg.header.frame_id = frame
-    accel = msg.accel.accel
-    accel.linear.x, accel.linear.y, accel.angular.z = (float(v) for v in est.x[6:9])
-    msg.accel.covariance = full_cov(est.P[6:9, 6:9])
-    return msg
+    """A new ``ekf/accel`` message: u_dot, v_dot, r_dot (EstimateMessages refills one per node)."""
+    return EstimateMessages(frame).acceleration(est)

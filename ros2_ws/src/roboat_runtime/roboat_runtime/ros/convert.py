@@ -75,6 +75,26 @@ def set_pose(pose: Pose, eta: Iterable[float]) -> Pose:
     return pose
 
 
+# The doubles of an Odometry's pose.pose and twist.twist, in the order planar_pose_values and
+# planar_twist_values give them (a FixedLayout of an Odometry patches these; roboat_runtime.ros.cdr).
+ODOMETRY_POSE_FIELDS = tuple(f"pose.pose.{part}" for part in (
+    "position.x", "position.y", "position.z", "orientation.x", "orientation.y", "orientation.z", "orientation.w"))
+ODOMETRY_TWIST_FIELDS = tuple(f"twist.twist.{part}" for part in (
+    "linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z"))
+
+
+def planar_pose_values(eta: Iterable[float]) -> tuple[float, ...]:
+    """What set_pose writes into a Pose, as ODOMETRY_POSE_FIELDS' values."""
+    x, y, psi = (float(v) for v in eta)
+    return x, y, 0.0, 0.0, 0.0, math.sin(psi / 2.0), math.cos(psi / 2.0)
+
+
+def planar_twist_values(nu: Iterable[float]) -> tuple[float, ...]:
+    """What set_twist writes into a Twist, as ODOMETRY_TWIST_FIELDS' values."""
+    u, v, r = (float(x) for x in nu)
+    return u, v, 0.0, 0.0, 0.0, r
+
+
 def twist_to_nu(twist: Twist) -> np.ndarray:
     return np.array([twist.linear.x, twist.linear.y, twist.angular.z])
 

@@ -14,7 +14,11 @@ from sensor_msgs.msg import Imu, JointState
 
 from roboat_runtime.contract import STRUCTURE_FRAME, THRUSTER_NAMES, WORLD_FRAME, base_frame
 from roboat_model.layout import robot_namespace
-from roboat_runtime.ros.convert import ns_to_stamp, set_pose, set_twist
+from roboat_runtime.ros.cdr import FixedLayout
+from roboat_runtime.ros.convert import (
+    ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, ns_to_stamp, planar_pose_values, planar_twist_values, set_pose,
+    set_twist,
+)
 
 from roboat_sim import noise as noise_cov
 from roboat_sim.noise import NoiseSpec
@@ -24,14 +28,22 @@ from roboat_sim.sensor_models import ImuSample, OdomSample
 STANDARD_GRAVITY = 9.80665  # [m/s^2] the accelerometer's z reads +g at rest (REP-145)
 
 
+IMU_FIELDS = ("angular_velocity.z", "linear_acceleration.x", "linear_acceleration.y")
+ODOM_FIELDS = ODOMETRY_POSE_FIELDS + ODOMETRY_TWIST_FIELDS
+
+
 class SensorMessages:
     """One reusable Imu and Odometry message per robot: robots 1..N, or the ``robots`` listed
-    (index i of the messages is the i-th robot served, row i of the samples)."""
+    (index i of the messages is the i-th robot served, row i of the samples). ``imu_data`` and
+    ``odom_data`` give the same messages serialised, from a FixedLayout per robot: what the plant
+    publishes (rclpy's conversion and serialisation were most of its publish cost)."""
 
     def __init__(self, robots: int | tuple[int, ...], spec: NoiseSpec) -> None:
         served = range(1, robots + 1) if isinstance(robots, int) else robots
         self.imu = [self._imu_template(k, spec) for k in served]
         self.odom = [self._odom_template(k, spec) for k in served]
+        self._imu_layouts = [FixedLayout(msg, IMU_FIELDS) for msg in self.imu]
+        self._odom_layouts = [FixedLayout(msg, ODOM_FIELDS) for msg in self.odom]
 
     @staticmethod
     def _imu_template(k: int, spec: NoiseSpec) -> Imu:
@@ -66,6 +78,18 @@ class SensorMessages:
         set_pose(msg.pose.pose, sample.pose[i])
         set_twist(msg.twist.twist, sample.twist[i])
         return msg
+
+    def imu_data(self, i: int, sample: ImuSample) -> bytes:
+        """``imu_msg(i, sample)`` serialised."""
+        return self._imu_layouts[i].serialize(
+            sample.t_ns, float(sample.yaw_rate[i]), float(sample.specific_force[i, 0]),
+            float(sample.specific_force[i, 1]),
+        )
+
+    def odom_data(self, i: int, sample: OdomSample) -> bytes:
+        """``odom_msg(i, sample)`` serialised."""
+        return self._odom_layouts[i].serialize(
+            sample.t_ns, *planar_pose_values(sample.pose[i]), *planar_twist_values(sample.twist[i]))
 
 
 def structure_odom(truth: Truth) -> Odometry:
