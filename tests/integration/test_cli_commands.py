@@ -125,9 +125,9 @@ def test_a_run_follows_the_users_trajectory_file_from_its_first_pose(tmp_path):
     # tracked: the structure started at the file's first pose and followed it
     assert metrics["max_position_error_m"] < 0.3 and metrics["abort_reason"] is None
     run = read_run(out)
-    times = np.arange(0.0, 8.0, 0.5)
-    assert run.reference.sample_many(times)[0] == pytest.approx(mine.sample_many(times)[0], abs=1e-6)
-    end = run.truth_eta[np.searchsorted(run.truth_t, 7.9)]
+    times = np.arange(0.0, 8.0, 0.5)  # on the reference's clock: the mission's, after the manoeuvre
+    assert run.reference.sample_many(mission_start_s + times)[0] == pytest.approx(mine.sample_many(times)[0], abs=1e-6)
+    end = run.truth_eta[np.searchsorted(run.truth_t, mission_start_s + 7.9)]
     assert end[:2] == pytest.approx([6.5, 3.8], abs=0.3)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["trajectory_file"] == str(csv) and manifest["parameters"]["plant"]["initial_pose"] == [8.0, 3.0, 1.0]

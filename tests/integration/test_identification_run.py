@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from teamkit import assert_clean_exit, run_team
 from roboat_bringup.run_data import read_run
+from roboat_bringup.team_plan import RETURN_TO_START_S
 from roboat_model.identification import Manoeuvre
 from roboat_sim.truth_model import write_scaled_module_params
 
@@ -16,9 +17,9 @@ def test_the_followers_identify_a_heavier_plant_and_the_mission_starts_after_it(
     run = run_team(tmp_path / "run", scenario="parallel3", seed=1, duration_s=MISSION_S,
                    sets=(f"plant.module_params_file={module_file}", "follower.identification=manoeuvre"))
     assert_clean_exit(run.summary)
-    m, end = run.metrics, Manoeuvre().end_s
+    m, end = run.metrics, Manoeuvre().end_s + RETURN_TO_START_S  # the manoeuvre, back to the start pose
     assert m["messages_dropped"] == 0 and m["abort_reason"] is None
-    assert abs(m["duration_s"] - (end + MISSION_S)) < 0.2  # the run: the manoeuvre, then the mission
+    assert abs(m["duration_s"] - (end + MISSION_S)) < 0.2  # the run: the manoeuvre, the return, the mission
     assert m["team_span_from_s"] >= end + 10.0 - 1e-6  # the team's figures are the mission's
     data = read_run(run.run_dir)
     assert abs(float(data.reference.t[0]) - end) < 1e-6  # the leader's reference starts after it

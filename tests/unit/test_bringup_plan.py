@@ -166,11 +166,12 @@ def test_the_leaders_model_of_the_followers_is_derived_from_theirs(tmp_path):
 
 
 def test_the_identification_manoeuvre_comes_before_the_mission_in_lockstep_only(tmp_path):
+    from roboat_bringup.team_plan import RETURN_TO_START_S
     from roboat_model.identification import Manoeuvre
 
     plain = build_team_plan(RunOptions(scenario="series3", sets=("follower.identification=none",)), tmp_path)
     plan = build_team_plan(RunOptions(scenario="series3"), tmp_path)  # the scenario's own
-    end = Manoeuvre().end_s
+    end = Manoeuvre().end_s + RETURN_TO_START_S  # the manoeuvre, then back to the start pose
     assert plain.mission_start_s == 0.0 and plan.mission_start_s == pytest.approx(end)
     assert plan.params["leader"]["reference_start_s"] == pytest.approx(end)
     assert plan.params["leader"]["followers.identification"] == "manoeuvre"

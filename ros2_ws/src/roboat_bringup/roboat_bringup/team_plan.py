@@ -268,17 +268,24 @@ def validate_node_params(kind: str, values: dict[str, Any]) -> dict[str, Any]:
     return resolved
 
 
+# After the identification manoeuvre the leader brings the team back to the reference's first pose
+# (its reference holds that pose until it starts): the open-loop manoeuvre drifts with any current
+# (1 m in its 10.6 s at 0.1 m/s), and the mission starts from its start pose.
+RETURN_TO_START_S = 10.0
+
+
 def _mission_start_s(follower_own: dict[str, Any], options: RunOptions) -> float:
     """When the reference starts on the run's clock: after the team's identification manoeuvre
-    (``roboat_model.identification``) if the followers run it, else at 0. The manoeuvre needs the
-    team's common start instant, which only lockstep time gives every robot (sim time 0)."""
+    (``roboat_model.identification``) and RETURN_TO_START_S if the followers run it, else at 0. The
+    manoeuvre needs the team's common start instant, which only lockstep time gives every robot
+    (sim time 0)."""
     variant = resolve(NODE_TYPES["follower"].param_specs(), follower_own, "follower")
     if variant["identification"] != "manoeuvre" or variant["baseline"] != "none":
         return 0.0
     if options.mode != "lockstep":
         raise ConfigError("follower.identification", "manoeuvre needs the team's common start instant, which only "
                           "--mode lockstep gives every robot (sim time 0); use identification none in real time")
-    return Manoeuvre(start_s=0.0).end_s
+    return Manoeuvre(start_s=0.0).end_s + RETURN_TO_START_S
 
 
 def _for_mode(params: dict[str, dict[str, Any]], sets: dict[str, dict[str, Any]],
