@@ -161,8 +161,8 @@ def test_the_leaders_model_of_the_followers_is_derived_from_theirs(tmp_path):
     assert build_team_plan(RunOptions(sets=("follower.baseline=oracle",)), tmp_path).team_model == "instant"
     assert build_team_plan(RunOptions(sets=("follower.baseline=passive",)), tmp_path).team_model == "leader_only"
     canal = build_team_plan(RunOptions(scenario="canal65"), tmp_path)
-    assert canal.params["follower"]["law"] == canal.params["leader"]["followers.law"] == "margin"
-    assert canal.params["follower"]["loop_gain"] == canal.params["leader"]["followers.loop_gain"] == 0.9
+    assert canal.params["follower"]["model_scale"] == canal.params["leader"]["followers.model_scale"] == 0.9
+    assert canal.params["follower"]["identification"] == "none" and canal.mission_start_s == 0.0
 
 
 def test_the_identification_manoeuvre_comes_before_the_mission_in_lockstep_only(tmp_path):
@@ -243,10 +243,10 @@ def test_a_scenarios_listed_sets_give_back_its_parameters(tmp_path):
             assert value == scenario.params[kind][key], (scenario.name, key)
     # typed on a command line they do what the scenario does: canal65's given to a pool team
     canal = get_scenario("canal65")
-    assert "follower.loop_gain=0.9" in canal.sets
+    assert "follower.model_scale=0.9" in canal.sets
     pool = build_team_plan(RunOptions(scenario="parallel3", sets=canal.sets), tmp_path).params
-    assert pool["follower"]["loop_gain"] == 0.9 and pool["plant"]["imu_rate_hz"] == 20.0
-    assert pool["leader"]["followers.loop_gain"] == 0.9  # and what the scenario implies follows
+    assert pool["follower"]["model_scale"] == 0.9 and pool["plant"]["imu_rate_hz"] == 20.0
+    assert pool["leader"]["followers.model_scale"] == 0.9  # and what the scenario implies follows
 
 
 def test_the_plant_starts_only_once_every_writer_of_ours_matched_the_graphs_subscribers(tmp_path):

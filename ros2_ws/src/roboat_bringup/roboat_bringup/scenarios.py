@@ -63,7 +63,7 @@ POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 POOL_LEADER_WEIGHTS: dict[str, Any] = {"q_m_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0],
                                        "q_nm_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0]}
 
-# Every scenario's team first measures how far its model is from the boats (the identification
+# The pool scenarios' team first measures how far its model is from the boats (the identification
 # manoeuvre, lockstep runs; docs/design.md, "Followers robust to model error"): a plant 20 %
 # heavier or lighter than the model is then tracked as well as the nominal one.
 IDENTIFY: dict[str, Any] = {"identification": "manoeuvre"}
@@ -146,17 +146,18 @@ SCENARIOS: dict[str, Scenario] = {
             "canal65",
             "paper simulation: 8 x 8 followers + the leader at the front through a canal with a 90 deg bend",
             "canal65", canal_trajectory().duration_s, canal_trajectory, canal_walls(),
-            # 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. The followers
-            # identify their model's scale, then run the margin law with the loop gain 0.9: at
+            # 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. model_scale 0.9: at
             # N = 65 the paper's loop gain 64/65 leaves the structure near neutral (the followers
-            # supply 64/65 of its inertia, late and noisy) and its heading swings (docs/design.md,
-            # "Followers robust to model error"; the runs in docs/results.md).
+            # supply 64/65 of its inertia, late and noisy) and its heading swings; 0.9 caps it at
+            # 0.886. No identification manoeuvre here: with it (and the margin law) the heading
+            # at N = 65 came out 6-21 deg from run to run, touching the wall in two of five
+            # (docs/results.md, "followers robust to model error").
             # The paper's NMPC without the disturbance estimate: the leader's own thrust is 1.5 % of
             # the team's, and an estimate of the whole structure's unmodelled force, noisy as the
             # structure's velocity estimate times its 1 000 kg, becomes the leader's force chatter
             # (docs/results.md, the offset-free leader at N = 65).
             params={"plant": {"imu_rate_hz": 20.0},
-                    "follower": IDENTIFY | {"law": "margin", "loop_gain": 0.9},
+                    "follower": {"model_scale": 0.9},
                     "leader": {"disturbance_model": "none"}},
         ),
     )
