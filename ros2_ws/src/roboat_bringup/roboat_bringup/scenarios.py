@@ -150,7 +150,7 @@ SCENARIOS: dict[str, Scenario] = {
             # N = 65 the paper's loop gain 64/65 leaves the structure near neutral (the followers
             # supply 64/65 of its inertia, late and noisy) and its heading swings; 0.9 caps it at
             # 0.886. No identification manoeuvre here: with it (and the margin law) the heading
-            # at N = 65 came out 6-21 deg from run to run, touching the wall in two of five
+            # at N = 65 came out 6-21 deg from run to run, touching the wall in two of six
             # (docs/results.md, "followers robust to model error").
             # The paper's NMPC without the disturbance estimate: the leader's own thrust is 1.5 % of
             # the team's, and an estimate of the whole structure's unmodelled force, noisy as the
