@@ -36,7 +36,7 @@ from roboat_follower.variant import VARIANT_KEYS, FollowerVariant, variant_from_
 from roboat_leader.leader_config import FOLLOWERS_PREFIX
 from roboat_leader.team_model import team_model_for
 from roboat_model.errors import ConfigError
-from roboat_model.identification import Manoeuvre
+from roboat_model.identification import TEAM_MANOEUVRE
 from roboat_model.layout import Layout, parse_layout, rectangle_layout
 from roboat_model.params import ModuleParams, load_module_params
 from roboat_model.trajectory_io import load_csv
@@ -279,13 +279,13 @@ def _mission_start_s(follower_own: dict[str, Any], options: RunOptions) -> float
     (``roboat_model.identification``) and RETURN_TO_START_S if the followers run it, else at 0. The
     manoeuvre needs the team's common start instant, which only lockstep time gives every robot
     (sim time 0)."""
-    variant = resolve(NODE_TYPES["follower"].param_specs(), follower_own, "follower")
-    if variant["identification"] != "manoeuvre" or variant["baseline"] != "none":
+    variant = variant_from_values(resolve(NODE_TYPES["follower"].param_specs(), follower_own, "follower"))
+    if not variant.identifies:
         return 0.0
     if options.mode != "lockstep":
         raise ConfigError("follower.identification", "manoeuvre needs the team's common start instant, which only "
                           "--mode lockstep gives every robot (sim time 0); use identification none in real time")
-    return Manoeuvre(start_s=0.0).end_s + RETURN_TO_START_S
+    return TEAM_MANOEUVRE.end_s + RETURN_TO_START_S
 
 
 def _for_mode(params: dict[str, dict[str, Any]], sets: dict[str, dict[str, Any]],

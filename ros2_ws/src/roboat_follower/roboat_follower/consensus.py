@@ -157,6 +157,8 @@ class ConsensusLaw:
         if self.law not in LAWS:
             raise ValueError(f"unknown law {self.law!r} (use one of {', '.join(LAWS)})")
         object.__setattr__(self, "_c", share_scale(self.law, self.robots, self.loop_gain))
+        rows = None if self.row_scale == (1.0, 1.0, 1.0) else np.asarray(self.row_scale, dtype=float)
+        object.__setattr__(self, "_rows", rows)
         # M_g and D_g once: the law runs for every follower every period.
         object.__setattr__(self, "_m", mass_matrix(self.model))
         object.__setattr__(self, "_d", damping_matrix(self.model))
@@ -174,7 +176,7 @@ class ConsensusLaw:
         """S_i (same as :func:`structure_wrench_estimate`, with the matrices cached)."""
         nu_i = np.asarray(nu_i, dtype=float)
         s_i = self._m @ np.asarray(nu_dot_i, dtype=float) + (coriolis_matrix(self.model, nu_i) + self._d) @ nu_i
-        return s_i if self.row_scale == (1.0, 1.0, 1.0) else np.asarray(self.row_scale) * s_i
+        return s_i if self._rows is None else self._rows * s_i
 
     def step(self, d_i: np.ndarray, s_i: np.ndarray, dt_s: float) -> np.ndarray:
         """d_i after dt_s with the measured sum S_i held."""

@@ -31,7 +31,7 @@ import numpy as np
 
 from roboat_model.allocation import ThrustAllocator
 from roboat_model.params import ModuleParams
-from roboat_model.identification import IdentifiedScale, Manoeuvre, ScaleEstimator
+from roboat_model.identification import TEAM_MANOEUVRE, IdentifiedScale, Manoeuvre, ScaleEstimator
 
 from roboat_follower.consensus import ConsensusLaw, follower_structure_model, structure_wrench_estimate
 from roboat_follower.follower_config import FollowerConfig
@@ -67,7 +67,7 @@ class FollowerController:
         self.manoeuvre: Manoeuvre | None = None
         self.identified: IdentifiedScale | None = None
         if variant.identifies:
-            self.manoeuvre = Manoeuvre(start_s=0.0)
+            self.manoeuvre = TEAM_MANOEUVRE
             self._estimator = ScaleEstimator(self.manoeuvre, config.robots, config.period_s)
             # the rigid-body form of the followers' model: what the motion obeys while every robot
             # applies the manoeuvre's wrench (no answers to a rotation to correct for)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from collections import Counter
 
-from roboat_follower.consensus import convergence_periods
 from roboat_model.consensus_mode import common_pole
 from roboat_model.identification import AXES
 from roboat_follower.controller import FollowerController
@@ -26,7 +25,7 @@ def law_status(controller: FollowerController) -> Status:
         "share_gain": g,
         "share_scale": controller.law.share_scale,
         "common_pole": common_pole(g, cfg.robots, alpha),
-        "convergence_time_s": convergence_periods(g, cfg.robots, alpha=controller.law.share_scale) * cfg.period_s,
+        "convergence_time_s": controller.law.convergence_time_s(),
         "wrench_x_n": float(controller.state[0]),
         "wrench_y_n": float(controller.state[1]),
         "torque_z_nm": float(controller.state[2]),

@@ -48,7 +48,7 @@ from roboat_leader.ocp import OcpSpec, SolverSpec
 from roboat_leader.reference_window import ReferenceWindow
 from roboat_leader.team_model import LaggedFollowers, followers_wrench_map, offset_wrench_map, steady_team_map
 from roboat_model.allocation import ThrustAllocator
-from roboat_model.identification import Manoeuvre
+from roboat_model.identification import TEAM_MANOEUVRE, Manoeuvre
 from roboat_model.kinematics import structure_pose_from_module, structure_velocity_from_local
 from roboat_model.params import ModuleParams
 from roboat_model.structure import moment_corrected_model, structure_model_from_dims
@@ -125,7 +125,7 @@ class LeaderController:
         # communication by running their law's common mode on the leader's own commands
         self.follower_wrench = np.zeros(3)
         # the identification manoeuvre the whole team runs first (None: none)
-        self.manoeuvre: Manoeuvre | None = Manoeuvre(start_s=0.0) if cfg.followers.identifies else None
+        self.manoeuvre: Manoeuvre | None = TEAM_MANOEUVRE if cfg.followers.identifies else None
         self._in_manoeuvre = self.manoeuvre is not None
 
     # -- reference -----------------------------------------------------------------------------

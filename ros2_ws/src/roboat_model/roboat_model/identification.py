@@ -121,6 +121,9 @@ class Manoeuvre:
         return EXCITED[axis]
 
 
+TEAM_MANOEUVRE = Manoeuvre()  # the one schedule of the team: from sim time 0, the same for every robot
+
+
 @dataclass(frozen=True)
 class IdentifiedScale:
     """alpha_hat per axis (the model over the truth; 1 where refused) and what it rests on."""

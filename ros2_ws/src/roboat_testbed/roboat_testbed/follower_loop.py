@@ -130,6 +130,7 @@ def simulate(setup: LoopSetup, module: ModuleParams) -> ClosedLoopResult:
     def jacobian(_t: float, y: np.ndarray) -> np.ndarray:
         return keep[:, None] * state_jacobian(truth, y)  # the wrench is held over the step
 
+    manoeuvre = followers[0].manoeuvre if followers else None  # the leader runs it too
     q = np.zeros(6)
     tau_prev = np.zeros(3)
     out_t, out_lead, out_fol, out_nu = [], [], [], []
@@ -138,7 +139,6 @@ def simulate(setup: LoopSetup, module: ModuleParams) -> ClosedLoopResult:
         nu = q[3:].copy()
         rate = keep[3:] * nu_dot(truth, nu, tau_prev)
         noise = rng.normal(size=(len(followers), 3, 3))
-        manoeuvre = followers[0].manoeuvre if followers else None
         leader_wrench = (manoeuvre.wrench_at(t) if manoeuvre is not None and manoeuvre.active(t)
                          else setup.leader_wrench(t))
         lead = leader_alloc.allocate(leader_wrench).wrench
