@@ -11,6 +11,7 @@ import time
 
 from roboat_bringup.orchestrator import exit_problem
 from roboat_bringup.process import ManagedProcess
+from roboat_runtime.ros.runner import TEARDOWN_MAX_S
 from roboat_runtime.run_stats import STATS_DIR_ENV, cleanup_exit_code
 
 CHILD = """
@@ -89,15 +90,29 @@ def test_a_hung_clean_up_dumps_its_stacks_at_sigterm_and_fails_the_run(tmp_path)
     assert str(p.log_path) in message
 
 
-def test_a_hang_in_teardown_after_the_clean_up_is_only_a_warning(tmp_path):
+def test_a_hang_in_teardown_ends_the_process_with_its_clean_up_code_without_waiting(tmp_path):
     p = _spawn(tmp_path, "hang-in-teardown")
-    code, log = _interrupt_and_kill(p, "tearing down")
-    assert code == -signal.SIGKILL and p.killed_by_us, log
-    assert "in destroy_node" in log, log
-    marker = cleanup_exit_code(tmp_path / "stats", "hang-in-teardown")
-    assert marker == 0
-    kind, message = exit_problem(p, code, marker)
+    os.killpg(p.pid, signal.SIGINT)
+    assert _wait_for(p.log_path, "tearing down"), p.log_path.read_text()
+    started = time.monotonic()
+    code = p.stop(timeouts=(15.0, 3.0))  # it must end itself well inside SIGINT's allowance
+    waited_s = time.monotonic() - started
+    log = p.log_path.read_text()
+    assert code == 0 and not p.killed_by_us, log
+    assert waited_s < TEARDOWN_MAX_S + 5.0, (waited_s, log)
+    assert f"DDS teardown took longer than {TEARDOWN_MAX_S:g} s; exiting without it" in log
+    assert cleanup_exit_code(tmp_path / "stats", "hang-in-teardown") == 0
+    assert exit_problem(p, code, 0) is None
+
+
+def test_a_process_killed_after_its_clean_up_is_only_a_warning(tmp_path):
+    p = _spawn(tmp_path, "clean")
+    code = p.stop(timeouts=(0.0, 0.0))  # no time for anything: SIGKILL straight away
+    assert code == -signal.SIGKILL and p.killed_by_us
+    kind, message = exit_problem(p, code, 0)  # as if its marker had been written
     assert kind == "warning" and "the run's data is complete" in message
+    kind, _ = exit_problem(p, code, None)  # without the marker its last data may be missing
+    assert kind == "failure"
 
 
 def test_the_clean_up_guard_falls_back_to_ignoring_sigterm_without_a_stderr_descriptor(monkeypatch):

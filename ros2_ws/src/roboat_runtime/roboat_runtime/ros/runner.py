@@ -7,12 +7,17 @@
   (safe twice); SIGTERM then dumps every thread's stack to stderr, so a process the orchestrator
   has to kill has said in its log where its shutdown hung. ``<stats dir>/<process>.cleanup.json``
   (the exit code it is about to return) marks the clean-up as done before DDS is torn down.
+* DDS teardown (the executor's shutdown, the nodes' destruction, the context's shutdown) is
+  bounded: it has nothing left to deliver, so when it takes longer than ``TEARDOWN_MAX_S`` the
+  process says so and exits with its clean-up's code without it, rather than wait for the
+  orchestrator's SIGKILL (teardown can block in the middleware, e.g. on a loaded machine).
 * An exception in a callback ends the process with exit 1 after the same clean-up.
 """
 
 from __future__ import annotations
 
 import faulthandler
+import os
 import signal
 import sys
 import threading
@@ -56,6 +61,7 @@ def run_nodes(
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     nodes: list[Node] = []
+    ex = None
     code = 0
     try:
         for build in builders:
@@ -92,10 +98,32 @@ def run_nodes(
     write_publish_counts(nodes, process_name)
     # What is left is DDS teardown: a process killed after this marker has delivered its data.
     write_cleanup_marker(process_name, code)
-    for node in nodes:
-        node.destroy_node()
-    rclpy.try_shutdown()
+    tear_down(ex, nodes, process_name, code)
     return code
+
+
+TEARDOWN_MAX_S = 2.0
+
+
+def tear_down(ex, nodes: Sequence[Node], process_name: str, code: int) -> None:
+    """Shut the executor down, destroy the nodes, shut the context down; past ``TEARDOWN_MAX_S``
+    exit with ``code`` without waiting for it (everything was delivered before the marker)."""
+
+    def work() -> None:
+        if ex is not None:
+            ex.shutdown(timeout_sec=TEARDOWN_MAX_S)
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+    worker = threading.Thread(target=work, name="dds-teardown", daemon=True)
+    worker.start()
+    worker.join(TEARDOWN_MAX_S)
+    if worker.is_alive():
+        print(f"{process_name}: DDS teardown took longer than {TEARDOWN_MAX_S:g} s; exiting without it "
+              "(its data was delivered before)", file=sys.stderr, flush=True)
+        sys.stdout.flush()
+        os._exit(code)
 
 
 def guard_clean_up() -> None:
