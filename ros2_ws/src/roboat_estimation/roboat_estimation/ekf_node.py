@@ -1,7 +1,8 @@
 """The EKF node of one robot: its own IMU and LiDAR odometry in, its estimate out, at the control rate.
 
 Runs in the robot's namespace (``r<k>``) and subscribes only to that robot's ``imu`` and
-``lidar/odom`` (plus ``/clock`` with use_sim_time, and parameter events). Publishes ``ekf/odom``
+``lidar/odom`` (plus ``/clock`` with use_sim_time, and parameter events), raw: the values are read
+from the bytes (``roboat_runtime.ros.wire``), a malformed message is rejected and counted. Publishes ``ekf/odom``
 and ``ekf/accel`` stamped exactly at the period boundaries, once every live sensor has reached
 them (``roboat_estimation.fusion``), and ``/diagnostics`` at ``diagnostics_rate_hz``.
 """
@@ -14,6 +15,8 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 
 from roboat_runtime.rejects import RejectCounter
+from roboat_runtime.ros import wire
+from roboat_runtime.ros.cdr import MalformedMessage, StampedDoubles
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
@@ -21,7 +24,7 @@ from roboat_estimation.ekf_config import PARAM_SPECS, ekf_config
 from roboat_estimation.fusion import EkfFusion, Estimate
 from roboat_estimation.health import statuses
 from roboat_estimation.measurements import IMU, ODOMETRY, InvalidMeasurement
-from roboat_estimation.ros.messages import EstimateMessages, imu_from_msg, odometry_from_msg
+from roboat_estimation.ros.messages import EstimateMessages, imu_from_wire, odometry_from_wire
 
 
 class EkfNode(ContractNode):
@@ -35,9 +38,11 @@ class EkfNode(ContractNode):
         self._diag_pub = self.contract_publisher("diagnostics")
         self._messages = EstimateMessages(self.robot_frame)
         qos = self.config.sensor_qos
-        self.contract_subscription("imu", lambda msg: self._on_sensor(IMU, imu_from_msg, msg), reliability=qos)
         self.contract_subscription(
-            "lidar_odom", lambda msg: self._on_sensor(ODOMETRY, odometry_from_msg, msg), reliability=qos
+            "imu", lambda data: self._on_sensor(IMU, wire.IMU, imu_from_wire, data), reliability=qos, raw=True)
+        self.contract_subscription(
+            "lidar_odom", lambda data: self._on_sensor(ODOMETRY, wire.ODOMETRY, odometry_from_wire, data),
+            reliability=qos, raw=True,
         )
         # The grace is wall time by definition (a lost sample); this timer runs only while a
         # boundary waits, so an idle team costs nothing.
@@ -47,10 +52,10 @@ class EkfNode(ContractNode):
         )
         self.create_timer(1.0 / self.config.diagnostics_rate_hz, self._on_diagnostics)
 
-    def _on_sensor(self, sensor: str, convert: Any, msg: Any) -> None:
+    def _on_sensor(self, sensor: str, reader: StampedDoubles, convert: Any, data: bytes) -> None:
         try:
-            measurement = convert(msg, self.config)
-        except InvalidMeasurement as err:
+            measurement = convert(reader.read(data), self.config)
+        except (MalformedMessage, InvalidMeasurement) as err:
             self.fusion.reject(sensor, str(err))
             estimates: list[Estimate] = []
         else:

@@ -1,6 +1,7 @@
 """The follower node: robot r<k>'s consensus law on its own estimate (no robot-to-robot topics).
 
-Subscribes (relative, in its namespace) ``ekf/odom`` and ``ekf/accel``; when it holds both with the
+Subscribes (relative, in its namespace) ``ekf/odom`` and ``ekf/accel`` (raw: the values are read
+from the bytes, ``roboat_runtime.ros.wire``); when it holds both with the
 same new stamp t_k it publishes ``thrusters/command`` and ``wrench`` stamped t_k: exactly one
 command per estimate stamp, which the plant's lockstep waits for. A NaN, malformed or stale
 estimate still gets its command: the wrench decays to zero. If estimates stop altogether, a
@@ -50,8 +51,10 @@ class FollowerNode(ContractNode):
         self._command_pub = self.contract_publisher("thrust_command")
         self._wrench_pub = self.contract_publisher("wrench")
         self._diagnostics_pub = self.contract_publisher("diagnostics")
-        self.contract_subscription("ekf_odom", lambda msg: self._offer("odom", odom_velocity(msg, self.robot_frame)))
-        self.contract_subscription("ekf_accel", lambda msg: self._offer("accel", accel_rate(msg, self.robot_frame)))
+        self.contract_subscription(
+            "ekf_odom", lambda data: self._offer("odom", odom_velocity(data, self.robot_frame)), raw=True)
+        self.contract_subscription(
+            "ekf_accel", lambda data: self._offer("accel", accel_rate(data, self.robot_frame)), raw=True)
         if oracle:
             self.contract_subscription("oracle_wrench", lambda msg: self._offer("oracle", wrench_value(msg)))
             self.create_timer(0.05, self._expire, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -61,6 +64,9 @@ class FollowerNode(ContractNode):
 
     # -- callbacks ------------------------------------------------------------------------------
     def _offer(self, key: str, reading: Reading) -> None:
+        if reading.stamp_ns is None:
+            self._reject(key, reading.reason)
+            return
         if reading.value is None:
             self._reject(key, reading.reason)
         elif key == "oracle" and reading.stamp_ns > self.oracle_held[0]:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from typing import Any
 
-from nav_msgs.msg import Odometry
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from roboat_leader.leader_config import PARAM_SPECS, LeaderConfig, leader_config
@@ -25,7 +24,6 @@ from roboat_model.errors import ConfigError
 from roboat_model.params import load_module_params
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.run_stats import write_stats
-from roboat_runtime.ros.convert import stamp_to_ns
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
@@ -55,7 +53,7 @@ class LeaderNode(ContractNode):
                 self._start_file_reference(self.cfg.reference_start_s)
         else:
             self.contract_subscription("reference", self.on_reference)
-        self.contract_subscription("ekf_odom", self.on_estimate)
+        self.contract_subscription("ekf_odom", self.on_estimate, raw=True)
         self.create_timer(1.0 / self.cfg.diagnostics_rate_hz, self.publish_diagnostics)
         self.get_logger().info(
             f"leader: N = {self.cfg.robots}, {self.core.team.kind} team model, solver {self.cfg.solver}, "
@@ -67,11 +65,12 @@ class LeaderNode(ContractNode):
         self.pub_reference.publish(trajectory_to_msg(self._file_reference, start_s, dt=None))
         self._file_reference = None
 
-    def on_estimate(self, msg: Odometry) -> None:
-        eta, nu, problem = msgs.odometry_planar(msg)
+    def on_estimate(self, data: bytes) -> None:
+        stamp, eta, nu, problem = msgs.odometry_planar(data)
         if problem:
             self._reject("ekf/odom", problem)  # the core still holds and commands this period
-        stamp = stamp_to_ns(msg.header.stamp)
+        if stamp is None:
+            return  # not an Odometry: no period to command
         if self._file_reference is not None:  # reference_start_s < 0: it starts now
             self._start_file_reference(stamp * 1e-9)
         cmd = self.core.step(stamp, eta, nu, self.get_clock().now().nanoseconds * 1e-9)

@@ -9,14 +9,13 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import AccelWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Imu
 
 from roboat_runtime.contract import WORLD_FRAME
+from roboat_runtime.ros import wire
 from roboat_runtime.ros.cdr import FixedLayout
 from roboat_runtime.ros.convert import (
-    NS_PER_S, ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, PLANAR_IDX, planar_cov, planar_pose_values,
-    planar_twist_values, pose_to_eta, quaternion_is_planar_unit, set_pose, set_twist, stamp_to_ns,
-    twist_to_nu,
+    NS_PER_S, ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, PLANAR_IDX, planar_pose_values, planar_twist_values,
+    set_pose, set_twist,
 )
 from roboat_estimation.ekf_config import EkfConfig
 from roboat_estimation.fusion import Estimate
@@ -26,29 +25,33 @@ from roboat_estimation.measurements import (
 
 UNOBSERVED_VAR = 1e6  # the variance of z, roll and pitch, which the planar filter does not observe
 PLANAR_BLOCK = np.ix_(PLANAR_IDX, PLANAR_IDX)
+Wire = tuple[int, tuple[str, ...], np.ndarray]  # what a wire reader gives: stamp [ns], frames, doubles
 
 
-def imu_from_msg(msg: Imu, config: EkfConfig) -> Measurement:
-    """Gyro z and planar specific force; raises InvalidMeasurement."""
-    gyro_cov = msg.angular_velocity_covariance
-    accel_cov = np.asarray(msg.linear_acceleration_covariance, dtype=float).reshape(3, 3)
+def imu_from_wire(read: Wire, config: EkfConfig) -> Measurement:
+    """Gyro z and planar specific force of an Imu read by ``wire.IMU``; raises InvalidMeasurement."""
+    stamp_ns, _frames, d = read
+    gyro_cov = d[wire.IMU_ANGULAR_VELOCITY_COV]
+    accel_cov = d[wire.IMU_LINEAR_ACCELERATION_COV].reshape(3, 3)
     if config.use_message_covariance and (gyro_cov[0] == -1.0 or accel_cov[0, 0] == -1.0):
         raise InvalidMeasurement("imu covariance: -1 marks the value as not provided")
+    accel = d[wire.IMU_LINEAR_ACCELERATION]
     return imu_measurement(
-        stamp_to_ns(msg.header.stamp), msg.angular_velocity.z,
-        np.array([msg.linear_acceleration.x, msg.linear_acceleration.y]),
-        float(gyro_cov[8]), accel_cov[0:2, 0:2], config,
+        stamp_ns, d[wire.IMU_ANGULAR_VELOCITY][2], accel[0:2], float(gyro_cov[8]), accel_cov[0:2, 0:2], config,
     )
 
 
-def odometry_from_msg(msg: Odometry, config: EkfConfig) -> Measurement:
-    """Planar pose in map and body twist; raises InvalidMeasurement."""
-    q = msg.pose.pose.orientation
-    if not np.all(np.isfinite([q.x, q.y, q.z, q.w])) or not quaternion_is_planar_unit(q):
+def odometry_from_wire(read: Wire, config: EkfConfig) -> Measurement:
+    """Planar pose in map and body twist of an Odometry read by ``wire.ODOMETRY``; raises
+    InvalidMeasurement."""
+    stamp_ns, _frames, d = read
+    yaw = wire.planar_yaw(d[wire.ODOMETRY_ORIENTATION])
+    if yaw is None:
         raise InvalidMeasurement("odometry orientation: not a finite unit quaternion")
+    position = d[wire.ODOMETRY_POSITION]
     return odometry_measurement(
-        stamp_to_ns(msg.header.stamp), pose_to_eta(msg.pose.pose), twist_to_nu(msg.twist.twist),
-        planar_cov(msg.pose.covariance), planar_cov(msg.twist.covariance), config,
+        stamp_ns, np.array([position[0], position[1], yaw]), wire.planar(d[wire.ODOMETRY_TWIST]),
+        wire.planar_cov_of(d[wire.ODOMETRY_POSE_COV]), wire.planar_cov_of(d[wire.ODOMETRY_TWIST_COV]), config,
     )
 
 

@@ -10,15 +10,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from geometry_msgs.msg import AccelWithCovarianceStamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import WrenchStamped
 
+from roboat_runtime.ros import wire
+from roboat_runtime.ros.cdr import MalformedMessage
 from roboat_runtime.ros.convert import stamp_to_ns
 
 
 @dataclass(frozen=True)
 class Reading:
-    stamp_ns: int
+    stamp_ns: int | None  # None: the bytes were not a message (nothing to match a command to)
     value: np.ndarray | None  # None: rejected, see reason
     reason: str = ""
 
@@ -31,18 +32,24 @@ def _checked(ns: int, value: np.ndarray, frame: str, expected_frame: str, what: 
     return Reading(ns, value)
 
 
-def odom_velocity(msg: Odometry, expected_frame: str) -> Reading:
-    """nu_i = [u, v, r] of ekf/odom's twist (body frame ``child_frame_id``)."""
-    t = msg.twist.twist
-    nu = np.array([t.linear.x, t.linear.y, t.angular.z], dtype=float)
-    return _checked(stamp_to_ns(msg.header.stamp), nu, msg.child_frame_id, expected_frame, "ekf/odom twist")
+def odom_velocity(data: bytes, expected_frame: str) -> Reading:
+    """nu_i = [u, v, r] of ekf/odom's twist (body frame ``child_frame_id``), from its bytes."""
+    try:
+        stamp_ns, (_frame, child_frame), d = wire.ODOMETRY.read(data)
+    except MalformedMessage as err:
+        return Reading(None, None, str(err))
+    nu = wire.planar(d[wire.ODOMETRY_TWIST])
+    return _checked(stamp_ns, nu, child_frame, expected_frame, "ekf/odom twist")
 
 
-def accel_rate(msg: AccelWithCovarianceStamped, expected_frame: str) -> Reading:
-    """nu_dot_i = [u_dot, v_dot, r_dot] of ekf/accel (rates of the body velocity components)."""
-    a = msg.accel.accel
-    rate = np.array([a.linear.x, a.linear.y, a.angular.z], dtype=float)
-    return _checked(stamp_to_ns(msg.header.stamp), rate, msg.header.frame_id, expected_frame, "ekf/accel")
+def accel_rate(data: bytes, expected_frame: str) -> Reading:
+    """nu_dot_i = [u_dot, v_dot, r_dot] of ekf/accel (rates of the body velocity components),
+    from its bytes."""
+    try:
+        stamp_ns, (frame,), d = wire.ACCEL.read(data)
+    except MalformedMessage as err:
+        return Reading(None, None, str(err))
+    return _checked(stamp_ns, wire.planar(d[wire.ACCEL_VALUES]), frame, expected_frame, "ekf/accel")
 
 
 def wrench_value(msg: WrenchStamped) -> Reading:

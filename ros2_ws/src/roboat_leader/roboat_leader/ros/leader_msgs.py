@@ -4,28 +4,35 @@ from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
 
 from roboat_leader.leader_core import LeaderCommand
 from roboat_runtime.contract import WORLD_FRAME
-from roboat_runtime.ros.convert import (
-    ns_to_stamp, pose_to_eta, quaternion_is_planar_unit, set_pose, thrust_command_msg, twist_to_nu, wrench_msg,
-)
+from roboat_runtime.ros import wire
+from roboat_runtime.ros.cdr import MalformedMessage
+from roboat_runtime.ros.convert import ns_to_stamp, set_pose, thrust_command_msg, wrench_msg
 
 
-def odometry_planar(msg: Odometry) -> tuple[np.ndarray, np.ndarray, str]:
-    """(eta, nu, problem): eta = [x, y, psi] in map, nu = [u, v, r] in the body frame; problem is
-    "" for a usable estimate, else why it is not (the arrays are then NaN)."""
+def odometry_planar(data: bytes) -> tuple[int | None, np.ndarray, np.ndarray, str]:
+    """(stamp [ns], eta, nu, problem) of ekf/odom's bytes: eta = [x, y, psi] in map, nu = [u, v, r]
+    in the body frame; problem is "" for a usable estimate, else why it is not (the arrays are
+    then NaN; the stamp is None for bytes that are not an Odometry)."""
     nan = np.full(3, np.nan)
-    if msg.header.frame_id not in (WORLD_FRAME, ""):
-        return nan, nan, f"frame_id {msg.header.frame_id!r} is not {WORLD_FRAME!r}"
-    if not quaternion_is_planar_unit(msg.pose.pose.orientation):
-        return nan, nan, "orientation is not a unit quaternion"
-    eta, nu = pose_to_eta(msg.pose.pose), twist_to_nu(msg.twist.twist)
+    try:
+        stamp_ns, (frame, _child), d = wire.ODOMETRY.read(data)
+    except MalformedMessage as err:
+        return None, nan, nan, str(err)
+    if frame not in (WORLD_FRAME, ""):
+        return stamp_ns, nan, nan, f"frame_id {frame!r} is not {WORLD_FRAME!r}"
+    yaw = wire.planar_yaw(d[wire.ODOMETRY_ORIENTATION])
+    if yaw is None:
+        return stamp_ns, nan, nan, "orientation is not a unit quaternion"
+    position = d[wire.ODOMETRY_POSITION]
+    eta, nu = np.array([position[0], position[1], yaw]), wire.planar(d[wire.ODOMETRY_TWIST])
     if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
-        return nan, nan, "non-finite pose or twist"
-    return eta, nu, ""
+        return stamp_ns, nan, nan, "non-finite pose or twist"
+    return stamp_ns, eta, nu, ""
 
 
 def thrust_command(cmd: LeaderCommand, frame: str) -> JointState:

@@ -1,4 +1,4 @@
-"""Messages of a fixed layout serialised once and patched per sample.
+"""Messages of a fixed layout serialised once and patched per sample, and read without rclpy.
 
 rclpy's ``publish(msg)`` converts the Python message field by field into C and serialises it on
 every call: for a ``nav_msgs/Odometry`` that is about two thirds of the publish. A message whose
@@ -11,6 +11,14 @@ the bag see no difference.
 Where each field sits is found, not computed: the template is serialised once with a distinct
 sentinel in every patched field, and each sentinel's bytes are looked up (found exactly once, or
 the layout is refused).
+
+The reading side, :class:`StampedDoubles`: the contract's sensor and estimate messages (Imu,
+Odometry, AccelWithCovarianceStamped) are on the wire a stamp, one or two strings (the frames)
+and then only float64 fields. Reading those from the bytes of a raw subscription takes one
+``numpy.frombuffer`` instead of rclpy's deserialisation into nested Python objects (the nodes
+read a handful of the doubles; docs/performance.md). Anything not little-endian plain CDR is
+deserialised by rclpy and read field by field into the same values, so a foreign publisher's
+message means the same; bytes that are not a well-formed message raise :class:`MalformedMessage`.
 """
 
 from __future__ import annotations
@@ -21,7 +29,7 @@ import sys
 from typing import Any, Sequence
 
 import numpy as np
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 
 NS_PER_S = 1_000_000_000
 _STAMP = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
@@ -99,3 +107,99 @@ class FixedLayout:
                     raise ValueError(f"expected {n} values, got {block.size}")
                 buf[offset:offset + 8 * n] = block.tobytes()
         return bytes(buf)
+
+
+class MalformedMessage(ValueError):
+    """Bytes that are not a well-formed serialised message of the expected type."""
+
+
+_CDR_LE = b"\x00\x01"  # the encapsulation of little-endian plain CDR (what ROS 2's rmw write)
+_ENCAPSULATION = 4  # CDR aligns relative to the end of the encapsulation header
+_U32 = struct.Struct("<I")
+
+
+def _values_of(msg: Any, fields: Sequence[str]) -> np.ndarray:
+    parts = []
+    for path in fields:
+        owner, leaf = _resolve(msg, path)
+        parts.append(np.asarray(getattr(owner, leaf), dtype=np.float64).reshape(-1))
+    return np.concatenate(parts)
+
+
+class StampedDoubles:
+    """A message type whose wire form is ``header.stamp``, the strings ``strings`` (dotted
+    paths, in wire order) and then only the float64 ``fields`` (dotted paths in wire order; a
+    field may be a fixed-size array). :meth:`read` gives (stamp [ns], the strings, the doubles
+    as one read-only array in the order of ``fields``). The constructor checks the claim on a
+    serialised probe, so a wrong field list is refused, not misread."""
+
+    def __init__(self, msg_class: Any, strings: Sequence[str], fields: Sequence[str]) -> None:
+        if sys.byteorder != "little":
+            raise RuntimeError("StampedDoubles needs a little-endian machine")
+        self.msg_class = msg_class
+        self.strings = tuple(strings)
+        self.fields = tuple(fields)
+        probe = msg_class()
+        self.size = int(_values_of(probe, self.fields).size)
+        for k, path in enumerate(self.strings):
+            owner, leaf = _resolve(probe, path)
+            setattr(owner, leaf, "f" * (k + 3))
+        k = 0
+        for path in self.fields:
+            owner, leaf = _resolve(probe, path)
+            current = getattr(owner, leaf)
+            if isinstance(current, float):
+                setattr(owner, leaf, _sentinel(k))
+                k += 1
+            else:
+                setattr(owner, leaf, np.array([_sentinel(k + i) for i in range(len(current))], dtype=np.float64))
+                k += len(current)
+        probe.header.stamp.sec, probe.header.stamp.nanosec = _SENTINEL_STAMP
+        expected = (_SENTINEL_STAMP[0] * NS_PER_S + _SENTINEL_STAMP[1],
+                    tuple("f" * (k + 3) for k in range(len(self.strings))),
+                    [_sentinel(i) for i in range(self.size)])
+        try:
+            stamp_ns, texts, values = self.read(serialize_message(probe))
+            found = (stamp_ns, texts, values.tolist())
+        except MalformedMessage:
+            found = None
+        if found != expected:
+            raise ValueError(f"{msg_class.__name__}: the wire form is not the stamp, {self.strings} and {self.fields}")
+
+    def read(self, data: bytes) -> tuple[int, tuple[str, ...], np.ndarray]:
+        if data[:2] != _CDR_LE:
+            return self._read_any(data)
+        try:
+            sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
+            pos = _ENCAPSULATION + 8
+            texts = []
+            for _ in self.strings:
+                pos += -(pos - _ENCAPSULATION) % 4
+                (length,) = _U32.unpack_from(data, pos)
+                pos += 4
+                if length < 1 or data[pos + length - 1] != 0:
+                    raise MalformedMessage(f"malformed {self.msg_class.__name__}: a string without its terminating NUL")
+                texts.append(data[pos:pos + length - 1].decode("utf-8"))
+                pos += length
+        except (struct.error, IndexError, UnicodeDecodeError) as err:
+            raise MalformedMessage(f"malformed {self.msg_class.__name__}: {err}") from None
+        pos += -(pos - _ENCAPSULATION) % 8
+        end = pos + 8 * self.size
+        if not 0 <= len(data) - end < 8:  # at most the padding to the next alignment
+            raise MalformedMessage(f"malformed {self.msg_class.__name__}: {len(data)} bytes, expected {end}")
+        values = np.frombuffer(data, dtype="<f8", count=self.size, offset=pos)
+        return sec * NS_PER_S + nanosec, tuple(texts), values
+
+    def _read_any(self, data: bytes) -> tuple[int, tuple[str, ...], np.ndarray]:
+        """Any encapsulation rclpy reads: deserialise, then the same values field by field."""
+        try:
+            msg = deserialize_message(data, self.msg_class)
+        except Exception as err:  # noqa: BLE001 - rclpy raises several kinds for bad bytes
+            raise MalformedMessage(f"malformed {self.msg_class.__name__}: {err}") from None
+        return self.values(msg)
+
+    def values(self, msg: Any) -> tuple[int, tuple[str, ...], np.ndarray]:
+        """What :meth:`read` gives for the serialised ``msg``, read from the message object."""
+        stamp = msg.header.stamp
+        texts = tuple(getattr(*_resolve(msg, path)) for path in self.strings)
+        return int(stamp.sec) * NS_PER_S + int(stamp.nanosec), texts, _values_of(msg, self.fields)

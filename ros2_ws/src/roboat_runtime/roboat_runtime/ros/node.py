@@ -114,11 +114,14 @@ class ContractNode(Node):
         callback: Callable[[Any], None],
         robot_index: int | None = None,
         reliability: str | None = None,
+        raw: bool = False,
     ) -> Any:
+        """Subscribe the contract's topic ``key``; ``raw``: the callback gets the serialised
+        bytes (for a reader of ``roboat_runtime.ros.wire``), not a message."""
         spec = topic(key)
         return self.create_subscription(
             message_class(spec.msg_type), self._topic_name(key, robot_index), callback,
-            qos_profile(spec.qos, reliability),
+            qos_profile(spec.qos, reliability), raw=raw,
         )
 
     def on_shutdown(self) -> None:
