@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
+from scipy.linalg.lapack import dpotrf
 
 from roboat_estimation.measurement_models import MODELS
 from roboat_estimation.measurements import Block
@@ -137,11 +138,11 @@ class PlanarEkf:
         H = jacobian(s)
         y = residual(block.z, hx)
         PHt = kf.P @ H.T
-        S_inv = _inverse3(H @ PHt + block.cov)
-        if S_inv is None:
+        inverse = _inverse3(H @ PHt + block.cov)
+        if inverse is None:
             return UpdateResult(NUMERICAL, float("inf"))
-        with np.errstate(over="ignore", invalid="ignore"):
-            d2 = float(y @ S_inv @ y)
+        S_inv, rows = inverse
+        d2 = _quadratic3(y.tolist(), rows)
         if math.isnan(d2):
             return UpdateResult(NUMERICAL, float("inf"))
         distance = math.sqrt(max(d2, 0.0))  # an overflow (inf) is an innovation beyond any gate
@@ -164,11 +165,12 @@ class PlanarEkf:
         return UpdateResult(FUSED, distance)
 
     def ensure_positive_definite(self) -> None:
-        """Keep P symmetric positive definite: floor its eigenvalues if Cholesky fails (counted)."""
+        """Keep P symmetric positive definite: floor its eigenvalues if Cholesky fails (counted).
+        LAPACK's dpotrf directly: numpy's cholesky wraps the same call in checks that cost
+        twice the factorisation at this size."""
         P = 0.5 * (self._kf.P + self._kf.P.T)
-        try:
-            np.linalg.cholesky(P)
-        except np.linalg.LinAlgError:
+        _factor, info = dpotrf(P, lower=1, clean=0)
+        if info != 0:
             self.covariance_repairs += 1
             values, vectors = np.linalg.eigh(P)
             P = (vectors * np.maximum(values, EIGEN_FLOOR)) @ vectors.T
@@ -180,16 +182,25 @@ def _finite(x: np.ndarray, P: np.ndarray) -> bool:
     return math.isfinite(float(x.sum()) + float(P.sum()))
 
 
-def _inverse3(S: np.ndarray) -> np.ndarray | None:
-    """Inverse of a 3x3 matrix by cofactors (scalar math: 5x faster than numpy's at this size);
-    None if it is singular or not finite."""
+def _inverse3(S: np.ndarray) -> tuple[np.ndarray, list[list[float]]] | None:
+    """Inverse of a 3x3 matrix by cofactors (scalar math: 5x faster than numpy's at this size),
+    as an array and as rows of floats; None if it is singular or not finite."""
     (a, b, c), (d, e, f), (g, h, i) = S.tolist()
     co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g
     det = a * co_a + b * co_b + c * co_c
     if not math.isfinite(det) or abs(det) < 1e-300:
         return None
-    return np.array([
-        [co_a, c * h - b * i, b * f - c * e],
-        [co_b, a * i - c * g, c * d - a * f],
-        [co_c, b * g - a * h, a * e - b * d],
-    ]) / det
+    rows = [
+        [co_a / det, (c * h - b * i) / det, (b * f - c * e) / det],
+        [co_b / det, (a * i - c * g) / det, (c * d - a * f) / det],
+        [co_c / det, (b * g - a * h) / det, (a * e - b * d) / det],
+    ]
+    return np.array(rows), rows
+
+
+def _quadratic3(y: list[float], rows: list[list[float]]) -> float:
+    """y^T A y for a 3-vector and 3x3 rows, in floats (an overflow gives inf, never a warning)."""
+    total = 0.0
+    for y_i, row in zip(y, rows):
+        total += y_i * (row[0] * y[0] + row[1] * y[1] + row[2] * y[2])
+    return total

@@ -34,8 +34,9 @@ stamps alone whenever no sample is lost.
 from __future__ import annotations
 
 import bisect
+import math
 from collections import Counter, deque
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,7 +66,7 @@ class _Book:
     reinitialisations: int = 0
 
     def copy(self) -> "_Book":
-        return replace(self, last_fused_ns=dict(self.last_fused_ns))
+        return _Book(self.last_pose_fix_ns, dict(self.last_fused_ns), self.reinitialisations)
 
 
 @dataclass
@@ -315,7 +316,7 @@ class EkfFusion:
             return None
         self.ekf.ensure_positive_definite()
         x, P = self.ekf.x, self.ekf.P
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
+        if not math.isfinite(float(x.sum()) + float(P.sum())):  # one reduction: inf - inf is nan
             self._numerical_reset("estimate was not finite")
             return None
         self.last_estimate = Estimate(t_k, x, P)

@@ -28,15 +28,20 @@ _TWIST_H = np.zeros((3, DIM))
 _TWIST_H[0, U] = _TWIST_H[1, V] = _TWIST_H[2, R] = 1.0
 
 
+# The state's entries are read as Python floats (``tolist``): indexing a numpy array element by
+# element and computing with numpy scalars costs several times more at this size; the values
+# are the same.
+
+
 def imu_h(s: np.ndarray) -> np.ndarray:
-    out = np.empty(3)
-    out[0] = s[R]
-    out[1:] = specific_force(s[3:6], s[6:9])
-    return out
+    values = s.tolist()
+    a_x, a_y = specific_force(values[3:6], values[6:9])
+    return np.array([values[R], a_x, a_y])
 
 
 def imu_jacobian(s: np.ndarray) -> np.ndarray:
-    u, v, r = s[U], s[V], s[R]
+    values = s.tolist()
+    u, v, r = values[U], values[V], values[R]
     H = np.zeros((3, DIM))
     H[0, R] = 1.0
     H[1, UD], H[1, R], H[1, V] = 1.0, -v, -r

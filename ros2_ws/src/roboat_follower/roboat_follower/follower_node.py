@@ -19,7 +19,7 @@ from rclpy.clock import Clock, ClockType
 
 from roboat_model.params import load_module_params
 from roboat_runtime.rejects import RejectCounter
-from roboat_runtime.ros.convert import thrust_command_msg, wrench_msg
+from roboat_runtime.ros.convert import ControlMessages
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
@@ -48,6 +48,7 @@ class FollowerNode(ContractNode):
         self.last_estimate_ns: int | None = None  # newest estimate stamp commanded (valid or not)
         self.last_valid_ns: int | None = None  # newest valid estimate stamp
         self.oracle_held: tuple[int, Any] = (-(2**62), None)  # baseline oracle: newest leader wrench
+        self._messages = ControlMessages(self.robot_frame)
         self._command_pub = self.contract_publisher("thrust_command")
         self._wrench_pub = self.contract_publisher("wrench")
         self._diagnostics_pub = self.contract_publisher("diagnostics")
@@ -121,8 +122,8 @@ class FollowerNode(ContractNode):
         return value if match.stamp_ns - held_ns <= self.config.estimate_timeout_s * 1e9 else None
 
     def _publish(self, cmd: Command) -> None:
-        self._command_pub.publish(thrust_command_msg(cmd.stamp_ns, self.robot_frame, cmd.thrusts_n))
-        self._wrench_pub.publish(wrench_msg(cmd.stamp_ns, self.robot_frame, cmd.wrench))
+        self._command_pub.publish(self._messages.command_data(cmd.stamp_ns, cmd.thrusts_n))
+        self._wrench_pub.publish(self._messages.wrench_data(cmd.stamp_ns, cmd.wrench))
 
     def _reject(self, source: str, reason: str) -> None:
         self.last_reject = f"{source}: {reason}"

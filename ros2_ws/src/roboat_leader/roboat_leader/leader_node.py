@@ -24,6 +24,7 @@ from roboat_model.errors import ConfigError
 from roboat_model.params import load_module_params
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.run_stats import write_stats
+from roboat_runtime.ros.convert import ControlMessages
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
@@ -40,6 +41,7 @@ class LeaderNode(ContractNode):
         self.last: LeaderCommand | None = None
         self.solve_ms: list[float] = []
         self._reported = 0
+        self._messages = ControlMessages(self.robot_frame)
         self.pub_command = self.contract_publisher("thrust_command")
         self.pub_wrench = self.contract_publisher("wrench")
         self.pub_path = self.contract_publisher("nmpc_path")
@@ -83,8 +85,8 @@ class LeaderNode(ContractNode):
         self._publish(cmd)
 
     def _publish(self, cmd: LeaderCommand) -> None:
-        self.pub_command.publish(msgs.thrust_command(cmd, self.robot_frame))
-        wrench = msgs.wrench(cmd, self.robot_frame)
+        self.pub_command.publish(self._messages.command_data(cmd.stamp_ns, cmd.thrusts_n))
+        wrench = self._messages.wrench_data(cmd.stamp_ns, cmd.wrench)
         self.pub_wrench.publish(wrench)
         if self.pub_oracle is not None:
             self.pub_oracle.publish(wrench)

@@ -1,17 +1,17 @@
-"""LeaderCommand -> messages, and ekf/odom -> arrays (planar, SI units)."""
+"""LeaderCommand -> the predicted path, and ekf/odom -> arrays (planar, SI units); the command and
+the wrench are serialised by roboat_runtime.ros.convert.ControlMessages."""
 
 from __future__ import annotations
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from sensor_msgs.msg import JointState
 
 from roboat_leader.leader_core import LeaderCommand
 from roboat_runtime.contract import WORLD_FRAME
 from roboat_runtime.ros import wire
 from roboat_runtime.ros.cdr import MalformedMessage
-from roboat_runtime.ros.convert import ns_to_stamp, set_pose, thrust_command_msg, wrench_msg
+from roboat_runtime.ros.convert import ns_to_stamp, set_pose
 
 
 def odometry_planar(data: bytes) -> tuple[int | None, np.ndarray, np.ndarray, str]:
@@ -33,14 +33,6 @@ def odometry_planar(data: bytes) -> tuple[int | None, np.ndarray, np.ndarray, st
     if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
         return stamp_ns, nan, nan, "non-finite pose or twist"
     return stamp_ns, eta, nu, ""
-
-
-def thrust_command(cmd: LeaderCommand, frame: str) -> JointState:
-    return thrust_command_msg(cmd.stamp_ns, frame, cmd.thrusts_n)
-
-
-def wrench(cmd: LeaderCommand, frame: str) -> WrenchStamped:
-    return wrench_msg(cmd.stamp_ns, frame, cmd.wrench)
 
 
 def predicted_path(cmd: LeaderCommand, period_ns: int) -> Path:

@@ -48,6 +48,19 @@ def _sentinel(k: int) -> float:
     return -7.291e-301 * (k + 1) - 1.3e-307
 
 
+def _message_size(data: bytes, template: Any, at_least: int) -> int:
+    """The length of the message in ``data``: ``serialize_message`` may return bytes past its end
+    (for a JointState, 8 bytes of whatever its buffer held), which a strict reader refuses. It
+    is the shortest prefix that deserialises into the template (a shorter one cannot be read)."""
+    for size in range(at_least, len(data) + 1):
+        try:
+            if deserialize_message(data[:size], type(template)) == template:
+                return size
+        except Exception:  # noqa: BLE001 - too short: rclpy raises for a truncated buffer
+            continue
+    raise ValueError("the serialised template does not read back as the template")
+
+
 class FixedLayout:
     """The CDR bytes of ``template`` with ``header.stamp`` and the float64 ``fields`` (dotted
     paths; a field may be a fixed-size float64 array) written per sample by :meth:`serialize`,
@@ -86,6 +99,9 @@ class FixedLayout:
         self._bytes = serialize_message(template)
         if len(self._bytes) != len(data):
             raise ValueError("the template's layout depends on the values")
+        last_end = max([offset + 8 * n for offset, _, n in self._fields]
+                       + ([self._stamp_offset + _STAMP.size] if self._stamp_offset is not None else []))
+        self._bytes = self._bytes[:_message_size(self._bytes, template, last_end)]
 
     @staticmethod
     def _find(data: bytes, needle: bytes, what: str | None) -> int:

@@ -11,6 +11,7 @@ from geometry_msgs.msg import Pose, Quaternion, Twist, WrenchStamped
 from sensor_msgs.msg import JointState
 
 from roboat_runtime.contract import THRUSTER_NAMES
+from roboat_runtime.ros.cdr import FixedLayout
 
 # Indices of x, y, yaw in a ROS 6x6 (x y z roll pitch yaw) covariance.
 PLANAR_IDX = (0, 1, 5)
@@ -54,6 +55,23 @@ def wrench_msg(stamp_ns: int, frame: str, wrench: Iterable[float]) -> WrenchStam
     msg.header.frame_id = frame
     msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z = x, y, n
     return msg
+
+
+class ControlMessages:
+    """A controller's ``thrusters/command`` and ``wrench`` for its frame, serialised from fixed
+    layouts (roboat_runtime.ros.cdr): the bytes of ``thrust_command_msg`` and ``wrench_msg``,
+    without building and converting two messages every period (docs/performance.md)."""
+
+    def __init__(self, frame: str) -> None:
+        self._command = FixedLayout(thrust_command_msg(0, frame, [0.0] * len(THRUSTER_NAMES)), ("effort",))
+        self._wrench = FixedLayout(wrench_msg(0, frame, [0.0, 0.0, 0.0]),
+                                   ("wrench.force.x", "wrench.force.y", "wrench.torque.z"))
+
+    def command_data(self, stamp_ns: int, thrusts_n: Iterable[float]) -> bytes:
+        return self._command.serialize(stamp_ns, np.asarray(list(thrusts_n), dtype=float))
+
+    def wrench_data(self, stamp_ns: int, wrench: Iterable[float]) -> bytes:
+        return self._wrench.serialize(stamp_ns, *(float(v) for v in wrench))
 
 
 def yaw_to_quaternion(psi: float) -> Quaternion:
