@@ -66,7 +66,7 @@ def test_the_bytes_read_as_the_message_holds_them_for_any_frames_and_values(read
 def test_bytes_that_are_not_the_message_are_refused(reader):
     msg, _ = _filled(reader, np.random.default_rng(2))
     data = serialize_message(msg)
-    for bad in (data[:-8], data + b"\0" * 8, data[:10], b"", data[:2] + b"\0\0" + data[4:12] + b"\xff\xff\xff\x7f"):
+    for bad in (data[:-8], data[:10], b"", data[:2] + b"\0\0" + data[4:12] + b"\xff\xff\xff\x7f"):
         with pytest.raises(MalformedMessage, match="malformed"):
             reader.read(bad)
     unterminated = bytearray(data)
@@ -152,3 +152,27 @@ def test_the_consumers_read_their_quantities_from_the_bytes():
     accel.header.frame_id = "r2/base_link"
     accel.accel.accel.linear.x, accel.accel.accel.linear.y, accel.accel.accel.angular.z = 0.1, 0.2, 0.3
     assert accel_rate(serialize_message(accel), "r2/base_link").value.tolist() == [0.1, 0.2, 0.3]
+
+
+def test_a_joint_state_reads_as_the_message_holds_it_and_bad_bytes_are_refused():
+    from sensor_msgs.msg import JointState
+
+    from roboat_runtime.ros.cdr import read_joint_state
+
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        msg = JointState()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(rng.integers(0, 2**31)), int(rng.integers(0, 10**9))
+        msg.header.frame_id = "r" * int(rng.integers(0, 15))
+        msg.name = ["n" * int(rng.integers(0, 9)) for _ in range(int(rng.integers(0, 6)))]
+        msg.position = rng.normal(size=int(rng.integers(0, 4))).tolist()
+        msg.velocity = rng.normal(size=int(rng.integers(0, 4))).tolist()
+        msg.effort = rng.normal(size=int(rng.integers(0, 6))).tolist()
+        data = serialize_message(msg)
+        stamp_ns, frame, names, effort = read_joint_state(data)
+        assert stamp_ns == msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        assert (frame, names, effort.tolist()) == (msg.header.frame_id, list(msg.name), list(msg.effort))
+        for bad in (data[:len(data) // 2], data[:12], b""):
+            with pytest.raises(MalformedMessage):
+                read_joint_state(bad)
+        assert read_joint_state(data + b"\x7f" * 16)[2] == list(msg.name)  # trailing bytes ignored, as rclpy does

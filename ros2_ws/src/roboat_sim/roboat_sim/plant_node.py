@@ -28,13 +28,12 @@ from typing import Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
 from roboat_runtime.rejects import RejectCounter
-from roboat_runtime.ros.convert import stamp_to_ns
+from roboat_runtime.ros.cdr import MalformedMessage, read_joint_state
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
@@ -101,7 +100,7 @@ class PlantNode(ContractNode):
         self._clock_pub = self.contract_publisher("clock") if self.cfg.mode == "lockstep" else None
         self._diag_pub = self.contract_publisher("diagnostics")
         self._command_subs = [
-            self.contract_subscription("thrust_command", partial(self._on_command, k - 1), robot_index=k)
+            self.contract_subscription("thrust_command", partial(self._on_command, k - 1), robot_index=k, raw=True)
             for k in robots
         ]
         self.create_service(Trigger, START_SERVICE, self._on_start_service)
@@ -135,16 +134,16 @@ class PlantNode(ContractNode):
         return gaps[:limit] + ([f"{len(gaps) - limit} more"] if len(gaps) > limit else [])
 
     # -- commands ---------------------------------------------------------------------------------
-    def _on_command(self, robot: int, msg: JointState) -> None:
+    def _on_command(self, robot: int, data: bytes) -> None:
         try:
-            thrusts = parse_thrusts(msg.name, msg.effort)
-        except BadCommand as err:
+            t, _frame, names, efforts = read_joint_state(data)
+            thrusts = parse_thrusts(names, efforts)
+        except (MalformedMessage, BadCommand) as err:
             self._log_once(self.rejects, robot_namespace(robot + 1), str(err))
             return
         if self.cfg.mode == "realtime":
             self.commands.offer_latest(robot, self.get_clock().now().nanoseconds, thrusts)
             return
-        t = stamp_to_ns(msg.header.stamp)
         if not self.commands.offer_stamped(robot, t, thrusts):
             self._log_once(self._stale_log, robot_namespace(robot + 1),
                            f"stale command stamped {t * 1e-9:.3f} s (plant at {self.core.sim_time_s:.3f} s)")

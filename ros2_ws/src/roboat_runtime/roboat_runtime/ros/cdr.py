@@ -201,7 +201,7 @@ class StampedDoubles:
             raise MalformedMessage(f"malformed {self.msg_class.__name__}: {err}") from None
         pos += -(pos - _ENCAPSULATION) % 8
         end = pos + 8 * self.size
-        if not 0 <= len(data) - end < 8:  # at most the padding to the next alignment
+        if len(data) < end:  # bytes past the end are ignored, as rclpy's deserialisation does
             raise MalformedMessage(f"malformed {self.msg_class.__name__}: {len(data)} bytes, expected {end}")
         values = np.frombuffer(data, dtype="<f8", count=self.size, offset=pos)
         return sec * NS_PER_S + nanosec, tuple(texts), values
@@ -219,3 +219,60 @@ class StampedDoubles:
         stamp = msg.header.stamp
         texts = tuple(getattr(*_resolve(msg, path)) for path in self.strings)
         return int(stamp.sec) * NS_PER_S + int(stamp.nanosec), texts, _values_of(msg, self.fields)
+
+
+def _string_at(data: bytes, pos: int) -> tuple[str, int]:
+    """The CDR string at ``pos`` (aligned to 4 first) and the position after it."""
+    pos += -(pos - _ENCAPSULATION) % 4
+    (length,) = _U32.unpack_from(data, pos)
+    pos += 4
+    if length < 1 or data[pos + length - 1] != 0:
+        raise MalformedMessage("malformed message: a string without its terminating NUL")
+    return data[pos:pos + length - 1].decode("utf-8"), pos + length
+
+
+def _doubles_at(data: bytes, pos: int) -> tuple[np.ndarray, int]:
+    """The CDR sequence of float64 at ``pos`` and the position after it."""
+    pos += -(pos - _ENCAPSULATION) % 4
+    (count,) = _U32.unpack_from(data, pos)
+    pos += 4
+    if count:
+        pos += -(pos - _ENCAPSULATION) % 8
+    if pos + 8 * count > len(data):
+        raise MalformedMessage(f"malformed message: a sequence of {count} doubles past the end")
+    return np.frombuffer(data, dtype="<f8", count=count, offset=pos), pos + 8 * count
+
+
+def read_joint_state(data: bytes) -> tuple[int, str, list[str], np.ndarray]:
+    """(stamp [ns], frame, names, efforts) of a serialised sensor_msgs/JointState (the contract's
+    thruster commands), without building the message; other encapsulations through rclpy. Bytes
+    past the message's end are ignored, as rclpy's deserialisation does (its serialize_message
+    returns some for a JointState)."""
+    if data[:2] != _CDR_LE:
+        from sensor_msgs.msg import JointState
+
+        try:
+            msg = deserialize_message(data, JointState)
+        except Exception as err:  # noqa: BLE001 - rclpy raises several kinds for bad bytes
+            raise MalformedMessage(f"malformed JointState: {err}") from None
+        stamp = msg.header.stamp
+        return (int(stamp.sec) * NS_PER_S + int(stamp.nanosec), msg.header.frame_id, list(msg.name),
+                np.asarray(msg.effort, dtype=np.float64))
+    try:
+        sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
+        frame, pos = _string_at(data, _ENCAPSULATION + 8)
+        pos += -(pos - _ENCAPSULATION) % 4
+        (count,) = _U32.unpack_from(data, pos)
+        pos += 4
+        if count > len(data):
+            raise MalformedMessage(f"malformed JointState: {count} names in {len(data)} bytes")
+        names = []
+        for _ in range(count):
+            name, pos = _string_at(data, pos)
+            names.append(name)
+        _position, pos = _doubles_at(data, pos)
+        _velocity, pos = _doubles_at(data, pos)
+        effort, pos = _doubles_at(data, pos)
+    except (struct.error, IndexError, UnicodeDecodeError) as err:
+        raise MalformedMessage(f"malformed JointState: {err}") from None
+    return sec * NS_PER_S + nanosec, frame, names, effort
