@@ -100,13 +100,16 @@ def test_tracking_and_consensus_metrics():
     assert errs["consensus_torque_rel_error"] == pytest.approx(0.0)
 
 
-def test_lockstep_timeouts_come_from_the_plants_last_report():
-    from roboat_bringup.report import _lockstep_timeouts
+def test_the_deadline_counts_come_from_the_plants_last_report():
+    from roboat_bringup.report import deadline_metrics
 
-    diags = [(1.0, "plant: clock", {"lockstep_timeouts_count": "0"}), (2.0, "r1/leader", {"solve_ms": "3.1"}),
-             (3.0, "plant: clock", {"lockstep_timeouts_count": "2"})]
-    assert _lockstep_timeouts(diags) == 2
-    assert _lockstep_timeouts(diags[1:2]) is None
+    diags = [(1.0, "plant: clock", {"lockstep_timeouts_count": "0", "late_commands_count": "1"}),
+             (2.0, "r1/leader", {"solve_ms": "3.1"}),
+             (3.0, "plant: clock", {"lockstep_timeouts_count": "2", "late_commands_count": "4",
+                                    "missed_periods_count": "3", "commands_received_count": "300"})]
+    assert deadline_metrics(diags) == {"lockstep_timeouts": 2, "commands_received": 300, "late_commands": 4,
+                                       "missed_periods": 3}
+    assert set(deadline_metrics(diags[1:2]).values()) == {None}
 
 
 @pytest.mark.parametrize("scenario", ["parallel3", "canal65"])

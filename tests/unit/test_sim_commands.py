@@ -90,8 +90,8 @@ def test_a_robot_that_never_commanded_is_waited_for_until_the_timeout_from_the_s
 def test_realtime_keeps_the_latest_command_and_zeroes_it_after_the_timeout():
     buf = CommandBuffer(1, TIMEOUT)
     buf.start(0)
-    buf.offer_latest(0, 1_000_000_000, cmd(1.0))
-    buf.offer_latest(0, 1_050_000_000, cmd(2.0))
+    buf.offer_latest(0, 1_000_000_000, cmd(1.0), 1_000_000_000)
+    buf.offer_latest(0, 1_050_000_000, cmd(2.0), 1_000_000_000)
     assert buf.take_latest(1_500_000_000)[0, 0] == 2.0
     assert buf.take_latest(1_550_000_000)[0, 0] == 2.0
     assert buf.take_latest(1_550_000_001)[0, 0] == 0.0
@@ -118,3 +118,21 @@ def test_statuses_name_each_concern_with_units_in_the_keys():
     assert clock.hardware_id == "sim"
     quiet = clock_status(ClockStats("lockstep", started=True, lockstep_timeouts=2, lockstep_timeouts_reported=2))
     assert quiet.level == OK and quiet.message == "running"
+
+
+def test_realtime_counts_a_command_late_when_a_step_after_the_one_it_was_due_for_has_run():
+    buf = CommandBuffer(2, TIMEOUT)
+    buf.start(0)
+    buf.stepped(0)
+    buf.stepped(T + 7)  # realtime steps end anywhere: the samples are stamped there
+    # stamped at the boundary T, the estimate closed with the samples of the step ending at T + 7:
+    # due before the next step, which has not run yet
+    buf.offer_latest(0, T + 50, cmd(1.0), T)
+    buf.stepped(2 * T + 3)
+    buf.offer_latest(1, 2 * T + 60, cmd(1.0), T)  # the same answer after the next step ran: late
+    assert (buf.stats[0].late, buf.stats[1].late) == (0, 1)
+    assert buf.late_commands == 1 and buf.commands_received == 2
+    # the step starting at 2 T + 3 wants answers to the samples published then
+    assert buf.behind(T + 7) == [] and buf.behind(2 * T + 3) == [0, 1]
+    buf.offer_latest(0, 2 * T + 70, cmd(1.0), 2 * T)
+    assert buf.behind(2 * T + 3) == [1]

@@ -45,12 +45,25 @@ def _solve_times(run_dir: Path, diagnostics: list[tuple[float, str, dict[str, st
     return values
 
 
-def _lockstep_timeouts(diagnostics: list[tuple[float, str, dict[str, str]]]) -> int | None:
-    """Periods the lockstep plant stepped without every command (its last report; None if it sent
-    none, e.g. a real-time run or --plant none). Non-zero: the run is not reproducible."""
-    counts = [int(kv["lockstep_timeouts_count"]) for _t, _name, kv in diagnostics
-              if kv.get("lockstep_timeouts_count", "").isdigit()]
+def _plant_count(diagnostics: list[tuple[float, str, dict[str, str]]], key: str) -> int | None:
+    """The plant's count ``key`` of its clock status, as of its last report (None if it sent none:
+    --plant none, or a run of a version without it)."""
+    counts = [int(kv[key]) for _t, _name, kv in diagnostics if kv.get(key, "").isdigit()]
     return max(counts) if counts else None
+
+
+def deadline_metrics(diagnostics: list[tuple[float, str, dict[str, str]]]) -> dict[str, int | None]:
+    """Did the team keep its deadlines? ``lockstep_timeouts``: periods a lockstep plant stepped
+    without every command (non-zero: the run is not reproducible); ``late_commands``: commands
+    that came too late for their period (lockstep: after it had run; realtime: more than one
+    period after their stamp), of ``commands_received``; ``missed_periods``: periods the plant
+    ran without some live robot's command for them."""
+    return {
+        "lockstep_timeouts": _plant_count(diagnostics, "lockstep_timeouts_count"),
+        "commands_received": _plant_count(diagnostics, "commands_received_count"),
+        "late_commands": _plant_count(diagnostics, "late_commands_count"),
+        "missed_periods": _plant_count(diagnostics, "missed_periods_count"),
+    }
 
 
 def _ideal_run(manifest: dict[str, Any], data: RunData) -> Wrenches | None:
@@ -142,7 +155,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     solves = _solve_times(run_dir, data.diagnostics)
     metrics["nmpc_solve_ms_median"] = percentile(solves, 50)
     metrics["nmpc_solve_ms_p99"] = percentile(solves, 99)
-    metrics["lockstep_timeouts"] = _lockstep_timeouts(data.diagnostics)
+    metrics.update(deadline_metrics(data.diagnostics))
     metrics["messages_recorded"] = data.message_count
     # per topic, so a reader can tell sim-time streams (equal for equal seeds) from /diagnostics,
     # which the plant also publishes on its wall clock (a stalled lockstep must still report)

@@ -8,7 +8,11 @@ that command is older than ``timeout_ns`` in simulated time; then the watchdog z
 does not wait for a robot whose watchdog has tripped (it is silent, not slow), so one dead robot
 costs one lockstep timeout per period only until its watchdog trips.
 
-Realtime: the newest valid command holds; the watchdog compares its receipt time with now.
+Realtime: the newest valid command holds; the watchdog compares its receipt time with now. Each
+step's end is when the plant publishes samples (``stepped``); a command stamped t answers the
+samples of the first step ending at or after t (its estimate's boundary closed with them), and is
+due before the next step. It is late if it came after that step had started: the plant then
+integrated a period without it.
 
 A robot that never sent a command counts from the start time, so at the start it is waited for
 like any other robot, and its thrusters stay at zero.
@@ -16,6 +20,7 @@ like any other robot, and its thrusters stay at zero.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,12 +28,14 @@ import numpy as np
 from roboat_runtime.contract import THRUSTER_NAMES
 
 N_THRUSTERS = len(THRUSTER_NAMES)
+REALTIME_STEPS_KEPT = 100  # step ends remembered to match a command's stamp (10 s at 10 Hz)
 
 
 @dataclass
 class RobotCommandStats:
     accepted: int = 0
     stale: int = 0  # stamped before the current period (lockstep)
+    late: int = 0  # realtime: received after the step it was due for had started
     held: int = 0  # periods run on the last valid command because the period's command was missing
     watchdog_trips: int = 0
     zeroed: bool = False  # the watchdog holds this robot's thrusters at zero now
@@ -41,6 +48,8 @@ class CommandBuffer:
         self._pending: list[dict[int, np.ndarray]] = [{} for _ in range(robots)]
         self._last = np.zeros((robots, N_THRUSTERS))
         self._last_ns: list[int | None] = [None] * robots
+        self._answered_ns: list[int | None] = [None] * robots  # realtime: newest step end a command answered
+        self._steps: list[int] = []  # realtime: the latest step ends (sample stamps), ascending
         self._start_ns = 0
         self._floor_ns = 0  # lockstep: commands stamped below this are stale
         self.stats = [RobotCommandStats() for _ in range(robots)]
@@ -89,10 +98,39 @@ class CommandBuffer:
         return out
 
     # -- realtime ---------------------------------------------------------------------------------
-    def offer_latest(self, robot: int, receipt_ns: int, thrusts: np.ndarray) -> None:
+    def stepped(self, t_end_ns: int) -> None:
+        """Realtime: the plant stepped to ``t_end_ns`` and publishes samples stamped there."""
+        self._steps.append(t_end_ns)
+        if len(self._steps) > REALTIME_STEPS_KEPT:
+            del self._steps[: len(self._steps) - REALTIME_STEPS_KEPT]
+
+    def offer_latest(self, robot: int, receipt_ns: int, thrusts: np.ndarray, stamp_ns: int) -> None:
+        """Hold the command received at ``receipt_ns``, stamped ``stamp_ns``; count it late if a step
+        after the one whose samples it answers has already run."""
         self._last[robot] = np.array(thrusts, dtype=float)
         self._last_ns[robot] = receipt_ns
         self.stats[robot].accepted += 1
+        k = bisect.bisect_left(self._steps, stamp_ns)
+        answered = self._steps[k] if k < len(self._steps) else stamp_ns  # not yet published: on time
+        self._answered_ns[robot] = answered if self._answered_ns[robot] is None else max(answered, self._answered_ns[robot])
+        if self._steps and self._steps[-1] > answered:
+            self.stats[robot].late += 1
+
+    def behind(self, t_start_ns: int) -> list[int]:
+        """Realtime: the live robots (0-based) that have not answered the samples published at
+        ``t_start_ns``, the start of the step about to run (it integrates without their command)."""
+        return [i for i in range(self.robots) if self.live(i, t_start_ns)
+                and self._last_ns[i] is not None and self._answered_ns[i] < t_start_ns]
+
+    @property
+    def commands_received(self) -> int:
+        """Valid commands received, late or stale ones included."""
+        return sum(s.accepted + s.stale for s in self.stats)
+
+    @property
+    def late_commands(self) -> int:
+        """Commands that came too late for their period: stale ones in lockstep, late in realtime."""
+        return sum(s.stale + s.late for s in self.stats)
 
     def take_latest(self, now_ns: int) -> np.ndarray:
         return np.array([self._apply_watchdog(i, now_ns) for i in range(self.robots)]).reshape(

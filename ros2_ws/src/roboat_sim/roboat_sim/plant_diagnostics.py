@@ -26,6 +26,9 @@ class ClockStats:
     lockstep_timeouts: int = 0
     lockstep_timeouts_reported: int = 0  # as of the previous report (warn while it grows)
     realtime_skipped_s: float = 0.0
+    commands_received: int = 0  # valid commands, late and stale ones included
+    late_commands: int = 0  # too late for their period (CommandBuffer.late_commands)
+    missed_periods: int = 0  # run without some live robot's command (SteppingPolicy.missed_periods)
     realtime_factor: float = 0.0
     step_ms_mean: float = 0.0
     current_mps: tuple[float, float] = (0.0, 0.0)  # the plant's water current [v_x, v_y] in map
@@ -47,6 +50,9 @@ def clock_status(s: ClockStats) -> Status:
         "periods_count": s.periods,
         "lockstep_timeouts_count": s.lockstep_timeouts,
         "realtime_skipped_s": s.realtime_skipped_s,
+        "commands_received_count": s.commands_received,
+        "late_commands_count": s.late_commands,
+        "missed_periods_count": s.missed_periods,
         "realtime_factor": s.realtime_factor,
         "step_ms_mean": s.step_ms_mean,
         "current_x_mps": s.current_mps[0],

@@ -121,6 +121,8 @@ class PlantNode(ContractNode):
         t0 = 0 if self.cfg.mode == "lockstep" else self.get_clock().now().nanoseconds
         self.commands.start(t0)
         self._publish(self.core.start(t0))
+        if self.cfg.mode == "realtime":
+            self.commands.stepped(t0)  # the first samples: the first commands answer them
         self.stats.started = True
         self._waiting_since = time.monotonic()
         self.get_logger().info(f"plant: started ({self.cfg.mode})")
@@ -142,7 +144,7 @@ class PlantNode(ContractNode):
             self._log_once(self.rejects, robot_namespace(robot + 1), str(err))
             return
         if self.cfg.mode == "realtime":
-            self.commands.offer_latest(robot, self.get_clock().now().nanoseconds, thrusts)
+            self.commands.offer_latest(robot, self.get_clock().now().nanoseconds, thrusts, t)
             return
         if not self.commands.offer_stamped(robot, t, thrusts):
             self._log_once(self._stale_log, robot_namespace(robot + 1),
@@ -228,6 +230,8 @@ class PlantNode(ContractNode):
         s = self.stats
         s.finished, s.sim_time_s, s.periods = self.core.finished, sim, self.core.periods
         s.lockstep_timeouts, s.realtime_skipped_s = self.stepping.lockstep_timeouts, self.stepping.realtime_skipped_s
+        s.commands_received, s.late_commands = self.commands.commands_received, self.commands.late_commands
+        s.missed_periods = self.stepping.missed_periods
         s.realtime_factor = (sim - last_sim) / max(wall - last_wall, 1e-9)
         s.step_ms_mean = 1e3 * sum(self._step_s) / len(self._step_s) if self._step_s else 0.0
         now = self._now_ns()

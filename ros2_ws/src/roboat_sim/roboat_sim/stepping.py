@@ -9,7 +9,8 @@ alone, and the step names who was missing.
 
 Realtime: each tick steps the core up to the clock's now with the newest commands. A plant more
 than ``max_catch_up_periods`` behind (an overloaded machine) first jumps, state frozen, to one
-period before now, and counts the skipped time, instead of falling further behind.
+period before now, and counts the skipped time, instead of falling further behind. A step taken
+while a live robot has not answered the previous step's samples counts as a missed period.
 
 The policy takes the commands out of the buffer when it decides to step, so a returned
 :class:`Step` is to be run at once. Wall-clock time enters only as the wait the caller measured.
@@ -51,6 +52,13 @@ class SteppingPolicy:
         self.max_catch_up_periods = max_catch_up_periods
         self.lockstep_timeouts = 0
         self.realtime_skipped_s = 0.0
+        self.realtime_missed_steps = 0  # steps while a live robot had missed a control period
+
+    @property
+    def missed_periods(self) -> int:
+        """Periods the plant ran without some live robot's command for them: lockstep timeouts,
+        and realtime steps while a robot had missed a control period (CommandBuffer.behind)."""
+        return self.lockstep_timeouts + self.realtime_missed_steps
 
     # -- lockstep ---------------------------------------------------------------------------------
     def after_command(self, t_ns: int) -> Step | None:
@@ -81,4 +89,8 @@ class SteppingPolicy:
         if behind > self.max_catch_up_periods * self.period_ns:
             self.realtime_skipped_s += (behind - self.period_ns) * 1e-9
             skip_to = t_ns = now_ns - self.period_ns
-        return Step(now_ns, self.commands.take_latest(t_ns), skip_to_ns=skip_to)
+        if self.commands.behind(t_ns):
+            self.realtime_missed_steps += 1
+        step = Step(now_ns, self.commands.take_latest(t_ns), skip_to_ns=skip_to)
+        self.commands.stepped(now_ns)
+        return step
