@@ -176,3 +176,15 @@ def test_a_joint_state_reads_as_the_message_holds_it_and_bad_bytes_are_refused()
             with pytest.raises(MalformedMessage):
                 read_joint_state(bad)
         assert read_joint_state(data + b"\x7f" * 16)[2] == list(msg.name)  # trailing bytes ignored, as rclpy does
+
+
+def test_a_clock_message_reads_as_its_time():
+    from rosgraph_msgs.msg import Clock
+
+    from roboat_runtime.ros.cdr import clock_ns
+
+    msg = Clock()
+    msg.clock.sec, msg.clock.nanosec = 1_797_581_660, 32_600_003
+    assert clock_ns(serialize_message(msg)) == 1_797_581_660_032_600_003
+    with pytest.raises(MalformedMessage):
+        clock_ns(serialize_message(msg)[:9])

@@ -22,10 +22,14 @@ from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag.writer import BagWriter
 from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
 from roboat_runtime import contract
+from roboat_runtime.ros.cdr import MalformedMessage, clock_ns
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.qos import message_class
 from roboat_runtime.ros.runner import main_single
 from roboat_runtime.run_stats import write_stats
+
+CLOCK_TOPIC = contract.topic_name("clock")
+
 
 class RecorderNode(ContractNode):
     def __init__(self, namespace: str = "", **kwargs: Any) -> None:
@@ -36,6 +40,9 @@ class RecorderNode(ContractNode):
         self._subs: dict[str, Any] = {}
         for name, msg_type in self.config.topics:
             self._subscribe(name, msg_type, self._contract_qos(name))
+        # /clock recorded: its values are the node clock's, one fewer Time object per message
+        self._own_clock = bool(self.get_parameter("use_sim_time").value) and CLOCK_TOPIC in self._subs
+        self._clock_ns = 0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.config.discovery_period_s, self._discover, clock=steady)
         self.create_service(Trigger, "~/ready", self._on_ready)
@@ -92,7 +99,15 @@ class RecorderNode(ContractNode):
             offered = [_offered(i.qos_profile) for i in infos]
             type_hash = str(infos[0].topic_type_hash) if infos else ""
             self.bag.add_topic(name, msg_type, offered, type_hash)
-        now_ns = self.get_clock().now().nanoseconds
+        if self._own_clock:
+            if name == CLOCK_TOPIC:
+                try:
+                    self._clock_ns = clock_ns(data)
+                except MalformedMessage:
+                    pass  # the node's time source would not take it either: the time stays
+            now_ns = self._clock_ns
+        else:
+            now_ns = self.get_clock().now().nanoseconds
         self.bag.write(name, data, now_ns)
         self.received[name] += 1
 

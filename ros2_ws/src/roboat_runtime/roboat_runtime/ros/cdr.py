@@ -276,3 +276,17 @@ def read_joint_state(data: bytes) -> tuple[int, str, list[str], np.ndarray]:
     except (struct.error, IndexError, UnicodeDecodeError) as err:
         raise MalformedMessage(f"malformed JointState: {err}") from None
     return sec * NS_PER_S + nanosec, frame, names, effort
+
+
+def clock_ns(data: bytes) -> int:
+    """The time [ns] of a serialised rosgraph_msgs/Clock (a builtin_interfaces/Time)."""
+    if data[:2] != _CDR_LE:
+        from rosgraph_msgs.msg import Clock
+
+        clock = deserialize_message(data, Clock).clock
+        return int(clock.sec) * NS_PER_S + int(clock.nanosec)
+    try:
+        sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
+    except struct.error as err:
+        raise MalformedMessage(f"malformed Clock: {err}") from None
+    return sec * NS_PER_S + nanosec
