@@ -65,3 +65,33 @@ def test_invalid_layouts_are_rejected_with_the_field(build, message):
     with pytest.raises(ConfigError, match=message) as err:
         build()
     assert "\n" not in str(err.value)
+
+
+def test_square_layouts_are_the_most_nearly_square_structure_of_any_n():
+    """``squareN`` (the scaling bench's teams): N modules whatever N, in a bounding box at most one
+    row from square and with at most one partial row, which sits at the front with the leader in
+    its middle; without one it is the rectangle (the leader in the middle)."""
+    for n in range(1, 140):
+        lay = parse_layout(f"square{n}")
+        assert lay.robots == n and lay.name == f"square{n}"
+        assert abs(lay.l - lay.w) <= 1, (n, lay.l, lay.w)
+        assert lay.l * lay.w - n < lay.w  # full rows of w, one partial row at most
+        if lay.l * lay.w == n:
+            assert lay.cells == parse_layout(f"{lay.l}x{lay.w}").cells
+            continue
+        front = max(c[0] for c in lay.cells)
+        assert lay.cells[0][0] == front  # the leader is in the front row ...
+        row = sorted(c[1] for c in lay.cells if c[0] == front)
+        assert row == list(range(row[0], row[0] + len(row)))  # ... which is contiguous
+        assert abs((row[0] + row[-1]) / 2 - (lay.w - 1) / 2) <= 0.5  # and centred
+        assert abs(lay.cells[0][1] - (row[0] + row[-1]) / 2) <= 0.5  # the leader in its middle
+    # N = 65 is the paper's 8 x 8 array with the leader in front; a full square is the rectangle
+    assert parse_layout("square65").cells == parse_layout("canal65").cells
+    assert parse_layout("square9").cells == parse_layout("3x3").cells
+    assert parse_layout("square17").to_text() == [".L..", "FFFF", "FFFF", "FFFF", "FFFF"]
+    assert parse_layout("square3").to_text() == ["L.", "FF"]
+
+
+def test_a_square_layout_of_no_modules_is_refused():
+    with pytest.raises(ConfigError, match=r"^layout: a squareN layout needs N >= 1, got 0$"):
+        parse_layout("square0")

@@ -19,7 +19,8 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a scenario with the whole team, record it to MCAP, report")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help=f"one of: {', '.join(SCENARIOS)} (default {DEFAULT_SCENARIO})")
     run.add_argument("--robots", type=int, help="team size N (with --layout, must match it)")
-    run.add_argument("--layout", help="preset (series3, parallel3, canal65, single) or LxW, e.g. 4x2")
+    run.add_argument("--layout", help="preset (series3, parallel3, canal65, single), LxW (e.g. 4x2) or squareN "
+                     "(the most nearly square N modules, e.g. square17)")
     run.add_argument("--duration", type=float, dest="duration_s", help="simulated seconds (default: the scenario's)")
     run.add_argument("--seed", type=int, default=1, help="seed of every random generator (default 1)")
     run.add_argument("--mode", choices=MODES, default="lockstep", help="lockstep (reproducible) or realtime")

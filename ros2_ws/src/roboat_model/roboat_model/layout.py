@@ -10,7 +10,8 @@ the leader needs to refer its estimate to the structure's centre of mass).
 
 Layout text: rows from the front (top line) to the rear, columns from port (left) to starboard;
 ``L`` the leader, ``F`` a follower, ``.`` no module. ``"LxW"`` strings give an l-by-w rectangle with
-the leader in the middle (rounded to the front and to port).
+the leader in the middle (rounded to the front and to port); ``"squareN"`` the most nearly square
+structure of N modules (:func:`square_layout`: canal65's shape for N = 65).
 """
 
 from __future__ import annotations
@@ -204,6 +205,31 @@ def rectangle_layout(l: int, w: int, name: str | None = None) -> Layout:  # noqa
     return Layout(name or f"{l}x{w}", (leader, *_order_followers(followers)))
 
 
+def square_layout(n: int, name: str | None = None) -> Layout:
+    """The most nearly square structure of ``n`` modules, for any n (a rectangle needs n = l * w, and
+    ``--robots N`` gives a 17 x 1 line for 17): full rows of ``w`` modules, the last ``n mod w``
+    as a partial row at the front, centred (rounded to port), with the leader in its middle; with
+    no partial row the leader sits as in :func:`rectangle_layout`. ``w`` makes the bounding box
+    closest to square, then smallest, then longer along x: N = 65 gives canal65's 8 x 8 array with
+    the leader in front, N = 9 the 3 x 3 rectangle, N = 3 a 2 x 2 square less one corner."""
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ConfigError("layout", f"a squareN layout needs N >= 1, got {n!r}")
+
+    def shape(w: int) -> tuple[int, int, int]:
+        rows = -(-n // w)  # ceil
+        return abs(rows - w), rows * w, w
+
+    w = min(range(1, n + 1), key=shape)
+    full, rest = divmod(n, w)
+    if rest == 0:
+        return rectangle_layout(full, w, name or f"square{n}")
+    start = (w - rest + 1) // 2
+    leader = (full, start + rest // 2)
+    front = [(full, iy) for iy in range(start, start + rest) if (full, iy) != leader]
+    followers = [(ix, iy) for ix in range(full) for iy in range(w)] + front
+    return Layout(name or f"square{n}", (leader, *_order_followers(followers)))
+
+
 def canal65_layout() -> Layout:
     """The paper's simulation: 64 followers in an 8 x 8 array, the leader attached at the front.
     With 8 columns the leader sits on column 4 from port (there is no middle column)."""
@@ -219,17 +245,21 @@ PRESETS = {
 }
 
 _LXW = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
+_SQUARE = re.compile(r"^\s*square(\d+)\s*$")
 
 
 def parse_layout(spec: str | Sequence[str]) -> Layout:
-    """A preset name, an ``"LxW"`` string, or layout text rows."""
+    """A preset name, an ``"LxW"`` or ``"squareN"`` string, or layout text rows."""
     if isinstance(spec, str):
         if spec in PRESETS:
             return PRESETS[spec]()
         match = _LXW.match(spec)
         if match:
             return rectangle_layout(int(match.group(1)), int(match.group(2)))
+        match = _SQUARE.match(spec)
+        if match:
+            return square_layout(int(match.group(1)))
         raise ConfigError(
-            "layout", f"unknown layout {spec!r}: use a preset ({', '.join(PRESETS)}), 'LxW' or rows of L/F/."
+            "layout", f"unknown layout {spec!r}: use a preset ({', '.join(PRESETS)}), 'LxW', 'squareN' or rows of L/F/."
         )
     return layout_from_text(spec)

@@ -17,7 +17,7 @@
     # (plant only; roboat_sim/config/module_truth_example.yaml)
     module_params_file: ""
 
-    # [DERIVED] structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'
+    # [DERIVED] structure layout: a preset (series3, parallel3, canal65, single), 'LxW' or 'squareN'
     layout: parallel3
 
     # [DERIVED] layout as text rows (front row first; L leader, F follower, . empty); overrides

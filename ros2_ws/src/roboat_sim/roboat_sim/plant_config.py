@@ -48,7 +48,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "module.yaml; in a run, the team's --module-params unless set): a plant whose modules differ from "
               "the controllers' model; it may add the quadratic drag keys x_uu_ns2_per_m2, y_vv_ns2_per_m2, "
               "n_rr_nms2_per_rad2 (plant only; roboat_sim/config/module_truth_example.yaml)"),
-    ParamSpec("layout", "parallel3", "structure layout: a preset (series3, parallel3, canal65, single) or 'LxW'", role="derived"),
+    ParamSpec("layout", "parallel3", "structure layout: a preset (series3, parallel3, canal65, single), 'LxW' or "
+              "'squareN'", role="derived"),
     ParamSpec("layout_rows", [], "layout as text rows (front row first; L leader, F follower, . empty); "
               "overrides layout when not empty", item=str, role="derived"),
     ParamSpec("structure_model", "paper", "the plant's structure dynamics: the paper's scaling laws (the "
