@@ -9,6 +9,11 @@
   the front, through a narrow canal with a bend that forces the structure to rotate; position,
   heading and velocity all tracked; the canal's walls are data (two polylines). Its followers run
   the paper's law with model_scale 0.9 (why: at the scenario).
+* ``basin`` - open water for teams of any size (``--layout squareN``; by default canal65's team):
+  canal65's parameters on a 30 m straight in a 50 x 20 m basin, whose first 20 s are canal65's
+  (the hold, the 10 s ramp to 0.4 m/s). A team too wide for the 7 m canal, or one that swings
+  more in heading (the 129 robots of ``./scripts/roboat bench --only scaling``), keeps metres from
+  its walls.
 
 Every reference describes the structure's centre of mass (the leader of the 3-module presets sits
 there; for canal65 the leader refers its estimate to the centre with its known offset).
@@ -127,6 +132,37 @@ def canal_walls() -> tuple[Polyline, Polyline]:
     return as_tuple(left), as_tuple(right)
 
 
+BASIN = ((0.0, 0.0), (50.0, 0.0), (50.0, 20.0), (0.0, 20.0), (0.0, 0.0))
+
+
+@lru_cache(maxsize=None)
+def basin_trajectory() -> Trajectory:
+    """canal65's start (a 3 s hold, the 10 s ramp to 0.4 m/s), then straight on: 30 m along the
+    basin's middle, from x = 10 m to 40 m (a 12 x 11 structure keeps over 4 m from every wall)."""
+    return (
+        TrajectoryBuilder((10.0, 10.0, 0.0))
+        .hold(3.0)
+        .path((("line", 30.0, 0.0),), speed=0.4, ramp_s=10.0)
+        .hold(5.0)
+        .build()
+    )
+
+
+# What canal65 sets for its 65 robots (why: at the scenario); the basin runs the same.
+# 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. model_scale 0.9: at
+# N = 65 the paper's loop gain 64/65 leaves the structure near neutral (the followers
+# supply 64/65 of its inertia, late and noisy) and its heading swings; 0.9 caps it at
+# 0.886. No identification manoeuvre here: with it (and the margin law) the heading
+# at N = 65 came out 6-21 deg from run to run, touching the wall in two of six
+# (docs/results.md, "followers robust to model error").
+# The paper's NMPC without the disturbance estimate: the leader's own thrust is 1.5 % of
+# the team's, and an estimate of the whole structure's unmodelled force, noisy as the
+# structure's velocity estimate times its 1 000 kg, becomes the leader's force chatter
+# (docs/results.md, the offset-free leader at N = 65).
+LARGE_TEAM_PARAMS: dict[str, dict[str, Any]] = {"plant": {"imu_rate_hz": 20.0},
+                                                "follower": {"model_scale": 0.9},
+                                                "leader": {"disturbance_model": "none"}}
+
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
     for s in (
@@ -146,19 +182,13 @@ SCENARIOS: dict[str, Scenario] = {
             "canal65",
             "paper simulation: 8 x 8 followers + the leader at the front through a canal with a 90 deg bend",
             "canal65", canal_trajectory().duration_s, canal_trajectory, canal_walls(),
-            # 20 Hz IMUs: two cores carry 1 300 IMU messages a second, not 3 250. model_scale 0.9: at
-            # N = 65 the paper's loop gain 64/65 leaves the structure near neutral (the followers
-            # supply 64/65 of its inertia, late and noisy) and its heading swings; 0.9 caps it at
-            # 0.886. No identification manoeuvre here: with it (and the margin law) the heading
-            # at N = 65 came out 6-21 deg from run to run, touching the wall in two of six
-            # (docs/results.md, "followers robust to model error").
-            # The paper's NMPC without the disturbance estimate: the leader's own thrust is 1.5 % of
-            # the team's, and an estimate of the whole structure's unmodelled force, noisy as the
-            # structure's velocity estimate times its 1 000 kg, becomes the leader's force chatter
-            # (docs/results.md, the offset-free leader at N = 65).
-            params={"plant": {"imu_rate_hz": 20.0},
-                    "follower": {"model_scale": 0.9},
-                    "leader": {"disturbance_model": "none"}},
+            params=LARGE_TEAM_PARAMS,  # the parameters of 65 robots, and why: at LARGE_TEAM_PARAMS
+        ),
+        Scenario(
+            "basin",
+            "open water for any team (--layout squareN): canal65's team and parameters on a 30 m straight in a "
+            "50 x 20 m basin",
+            "canal65", basin_trajectory().duration_s, basin_trajectory, (BASIN,), params=LARGE_TEAM_PARAMS,
         ),
     )
 }
