@@ -50,7 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--keys", help="comma-separated metrics.json keys (default: the tracking, consensus and "
                       "recording figures)")
     bench = sub.add_parser("bench", help="run the benchmarks and write JSON")
-    bench.add_argument("--only", action="append", help="one part (repeatable): nmpc, ekf, follower, plant, team, seeds, robustness")
+    bench.add_argument("--only", action="append", help="one part (repeatable): nmpc, ekf, follower, plant, team, "
+                       "seeds, robustness, scaling")
     bench.add_argument("--out", type=Path, help="write the JSON here (default: stdout)")
     bench.add_argument("--quick", action="store_true", help="fewer samples (a smoke run)")
     return parser

@@ -26,6 +26,7 @@ PARTS: dict[str, str] = {
     "team": "roboat_testbed.bench.team:run",
     "seeds": "roboat_testbed.bench.seeds:run",
     "robustness": "roboat_testbed.bench.robustness:run",
+    "scaling": "roboat_testbed.bench.scaling:run",
 }
 
 
