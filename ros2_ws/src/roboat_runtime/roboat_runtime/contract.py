@@ -44,9 +44,10 @@ QOS = {
     # is lost. A driver that publishes best-effort is matched by the EKF's sensor_qos parameter.
     # Depths: a reliable keep_last writer drops what a slow reader has not acknowledged once its
     # history is full; 500 samples cover the recorder's lag in a 65-robot run on two cores (at
-    # depth 100 it lost ~0.05 % of the IMU samples there).
+    # depth 100 it lost ~0.05 % of the IMU samples there, and commands: the recorder fell up to
+    # 10 s of simulated time behind on a loaded machine, 100 periods at 10 Hz).
     "sensor": QosSpec("reliable", "volatile", 500),
-    "command": QosSpec("reliable", "volatile", 100),
+    "command": QosSpec("reliable", "volatile", 500),
     "state": QosSpec("reliable", "volatile", 500),
     "latched": QosSpec("reliable", "transient_local", 1),
     "clock": QosSpec("reliable", "volatile", 100),
