@@ -22,9 +22,10 @@ def test_canal65_runs_its_first_20_s_cleanly_and_records_every_robots_commands(r
     m = run.metrics
     assert m["robots"] == 65 and m["abort_reason"] is None
     # which topics lost what (published minus recorded), so a failure names its streams
-    drops = json.loads((run.run_dir / "run_stats.json").read_text())["drops_by_topic"]
-    assert m["messages_dropped"] == 0, drops
+    stats = json.loads((run.run_dir / "run_stats.json").read_text())
+    assert m["messages_dropped"] == 0, stats["drops_by_topic"]
     assert m["duration_s"] == pytest.approx(DURATION_S, abs=0.11)
+    assert stats["sim_s_seen"] == pytest.approx(DURATION_S, abs=0.11)  # the orchestrator saw the run's /clock
     # lockstep: the plant stepped each period once every robot had commanded it, so every robot's
     # command stream holds one command a period, and the recorder has all of them
     periods = round(DURATION_S * CONTROL_RATE_HZ)

@@ -137,6 +137,7 @@ class Team:
         self.processes: list[ManagedProcess] = []
         self.lease: DomainLease | None = None
         self.monitor: Any = None
+        self.sim_s_seen: float | None = None  # the monitor's last /clock, kept when it closes
         self.rss = RssSampler(lambda: [p.pid for p in self.processes if p.running])
         self.started_wall: float | None = None
         self.ready_wall: float | None = None  # every node ready: the graph, the recorder, the DDS matches
@@ -310,6 +311,7 @@ class Team:
             codes.update(stop_all([p for p in self.processes if self._group(p.name) == group], timeouts))
         self.rss.stop()
         if self.monitor is not None:
+            self.sim_s_seen = self.monitor.latest()[0]  # run_stats' sim_s_seen, before the monitor goes
             self.monitor.close()
             self.monitor = None
         if self.lease is not None:
@@ -370,9 +372,7 @@ class Team:
 
         start = self.plant_started_wall or self.started_wall or time.monotonic()
         wall = max(1e-9, (self.ended_wall or time.monotonic()) - start)
-        sim_t = None
-        if self.monitor is not None:
-            sim_t = self.monitor.latest()[0]
+        sim_t = self.monitor.latest()[0] if self.monitor is not None else self.sim_s_seen
         dropped, detail = count_drops(self.run_dir / "stats") if self.options.record else (None, {})
         ready = None if self.ready_wall is None else round(self.ready_wall - self.command_started, 2)
         return {
