@@ -48,8 +48,13 @@ def run_team(run_dir: Path, probes: dict[str, Callable[[Team], Any]] | None = No
 
 
 def assert_clean_exit(summary: Summary) -> None:
+    """No failure, and every process exited 0, except one the orchestrator killed after its
+    clean-up had finished (in DDS teardown, a warning: its data is complete, as docs/usage.md
+    says)."""
     assert summary.failures == [], summary.failures
-    bad = {name: code for name, code in summary.exit_codes.items() if code != 0}
+    in_teardown = {name for name in summary.exit_codes
+                   if any(w.startswith(f"[{name}] ") and "in DDS teardown" in w for w in summary.warnings)}
+    bad = {name: code for name, code in summary.exit_codes.items() if code != 0 and name not in in_teardown}
     assert not bad, f"processes ended badly: {bad}"
 
 

@@ -3,7 +3,7 @@ process reach the recorder, or the topics that did not are named."""
 
 from __future__ import annotations
 
-from roboat_runtime.ros.node import FLUSH_MIN_WAIT_S, ContractNode
+from roboat_runtime.ros.node import ContractNode
 
 
 def _publisher_node(ros):
@@ -28,18 +28,26 @@ def test_flush_waits_for_a_live_subscriber(ros):
     assert ros.spin_until(lambda: len(got) == 5)
 
 
-def test_an_unacknowledged_topic_is_named_and_every_publisher_still_waits(ros, capsys):
+def test_the_publishers_are_waited_for_together_within_the_budget_and_the_unacknowledged_named(ros, capsys):
+    import time
+
     node, pub = _publisher_node(ros)
     other = node.contract_publisher("thrust_command")
-    waits = []
+    polls = {"wrench": 0, "command": 0}
 
     def never_acked(timeout_s):
-        waits.append(timeout_s)
+        polls["wrench"] += 1
         return False
 
+    def acked_on_third_poll(timeout_s):
+        polls["command"] += 1
+        return polls["command"] >= 3
+
     pub.wait_for_all_acked = never_acked
-    other.wait_for_all_acked = never_acked
-    assert node.flush_publishers(timeout_s=0.0) is False
-    assert waits == [FLUSH_MIN_WAIT_S, FLUSH_MIN_WAIT_S]  # an exhausted budget still leaves each its share
+    other.wait_for_all_acked = acked_on_third_poll
+    started = time.monotonic()
+    assert node.flush_publishers(timeout_s=0.3) is False
+    assert time.monotonic() - started < 0.3 + 0.2  # the budget is the whole flush's, not each one's
+    assert polls["command"] == 3 and polls["wrench"] > 3  # the acknowledged one is not asked again
     err = capsys.readouterr().err
-    assert "/r2/wrench" in err and "/r2/thrusters/command" in err
+    assert "/r2/wrench" in err and "/r2/thrusters/command" not in err

@@ -17,7 +17,7 @@ from roboat_runtime.paramspec import ParamSpec
 from roboat_runtime.ros.params import declare_parameters
 from roboat_runtime.ros.qos import message_class, qos_profile
 
-FLUSH_MIN_WAIT_S = 0.1  # each publisher's own share of the exit flush, whatever the budget left
+FLUSH_POLL_S = 0.02  # the exit flush's polling interval
 
 
 class CountedPublisher:
@@ -96,17 +96,22 @@ class ContractNode(Node):
 
     def flush_publishers(self, timeout_s: float = 3.0) -> bool:
         """Wait until every reliable subscriber acknowledged what we sent (a process that exits
-        right after publishing would otherwise drop its last samples). The budget is shared, but
-        every publisher gets at least a short wait of its own: under CPU load the first ones can
-        use it up. Topics still unacknowledged are named on stderr, so a drop has its cause."""
+        right after publishing would otherwise drop its last samples). All publishers are waited
+        for together, polled in rounds, so the wait is at most ``timeout_s`` however many there
+        are (the plant has two per robot; acknowledgements come with the writers' heartbeats).
+        Topics still unacknowledged are named on stderr, so a drop has its cause."""
         deadline = time.monotonic() + timeout_s
-        unacked = [pub for pub in self._counted
-                   if not pub.wait_for_all_acked(max(FLUSH_MIN_WAIT_S, deadline - time.monotonic()))]
-        if unacked:
-            names = ", ".join(sorted(pub.topic_name for pub in unacked))
+        pending = list(self._counted)
+        while pending:
+            pending = [pub for pub in pending if not pub.wait_for_all_acked(0.0)]
+            if not pending or time.monotonic() >= deadline:
+                break
+            time.sleep(FLUSH_POLL_S)
+        if pending:
+            names = ", ".join(sorted(pub.topic_name for pub in pending))
             print(f"{self.get_name()}: not acknowledged by every subscriber at exit: {names}", file=sys.stderr,
                   flush=True)
-        return not unacked
+        return not pending
 
     def contract_subscription(
         self,
