@@ -21,7 +21,9 @@ from typing import IO, Callable, Sequence
 
 from roboat_bringup.echo import NodeEcho
 
-STOP_TIMEOUTS_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
+# after SIGINT, after SIGTERM; then SIGKILL. SIGINT's allowance covers a node's exit flush, which
+# waits up to FLUSH_MAX_S (12 s) while a lagging recorder catches up (roboat_runtime.ros.node)
+STOP_TIMEOUTS_S = (15.0, 3.0)
 
 
 class ManagedProcess:
