@@ -150,3 +150,11 @@ def test_sensor_qos_parameter_matches_a_best_effort_driver(ros):
 def test_a_bad_parameter_fails_with_a_config_error(ros):
     with pytest.raises(ConfigError, match="ekf.odom_timeout_s"):
         ros.make(EkfNode, namespace="r4", params={"odom_timeout_s": 0.05})
+
+
+def test_a_lockstep_ekf_waits_for_every_live_sensor_and_a_realtime_one_for_its_grace(ros):
+    import math
+
+    lockstep = ros.make(EkfNode, namespace="r2", params={"use_sim_time": True, "sync_grace_s": 0.25})
+    realtime = ros.make(EkfNode, namespace="r3", params={"use_sim_time": False, "sync_grace_s": 0.25})
+    assert lockstep.fusion.grace_s == math.inf and realtime.fusion.grace_s == 0.25

@@ -141,3 +141,21 @@ def test_a_sensor_back_from_a_timeout_gives_the_same_estimates_in_either_arrival
     assert [e.stamp_ns for e in out] == [k * T for k in range(61)]
     for a, b in zip(reference, out):
         assert np.array_equal(a.x, b.x) and np.array_equal(a.P, b.P), a.stamp_ns * 1e-9
+
+
+def test_without_a_grace_a_boundary_waits_for_a_late_sample_and_publishes_what_it_would_have(data):
+    import math
+
+    samples = lockstep(data)
+    late = next(s for s in samples if isinstance(s, OdomSample) and s.t_ns == 3 * SEC)
+    in_time = feed(EkfFusion(ekf_config({})), samples, data.spec.noise)
+    fusion = EkfFusion(ekf_config({}), grace_s=math.inf)  # lockstep
+    out = []
+    held_back = [s for s in samples if s is not late and s.t_ns <= 3 * SEC + 20_000_000]
+    for sample in held_back:
+        out += fusion.add(to_measurement(sample, data.spec.noise, fusion.config), wall_now_s=10.0)
+    assert out[-1].stamp_ns == 3 * SEC - T and fusion.poll(wall_now_s=1e9) == []  # it waits, however long
+    out = feed(fusion, [late], data.spec.noise, wall_now_s=1e9)
+    assert [e.stamp_ns for e in out] == [3 * SEC]
+    assert np.array_equal(out[0].x, in_time[30].x) and np.array_equal(out[0].P, in_time[30].P)
+    assert fusion.stats.late_publishes == 0

@@ -80,8 +80,10 @@
     # [s] Range [0, inf].
     odom_timeout_s: 0.25
 
-    # [ADVANCED] wall-clock bound on waiting for a live sensor to reach a boundary (a lost sample);
-    # the boundary is then published without it
+    # [ADVANCED] realtime: wall-clock bound on waiting for a live sensor to reach a boundary (a lost
+    # sample); the boundary is then published without it. With use_sim_time (lockstep) a boundary
+    # waits for every live sensor, so that a late sample cannot change the run; the plant's lockstep
+    # timeout bounds the wait
     # [s] Range [0, 10].
     sync_grace_s: 0.25
 

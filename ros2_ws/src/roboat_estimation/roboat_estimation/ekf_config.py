@@ -53,8 +53,10 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("imu_timeout_s", 0.25, "the IMU is not waited for when its newest stamp is this much older than "
               "the newest stamp of any sensor (stamp time); also its health timeout", "s", min=0.0, advanced=True),
     ParamSpec("odom_timeout_s", 0.25, "the same for the odometry", "s", min=0.0, advanced=True),
-    ParamSpec("sync_grace_s", 0.25, "wall-clock bound on waiting for a live sensor to reach a boundary "
-              "(a lost sample); the boundary is then published without it", "s", min=0.0, max=10.0, advanced=True),
+    ParamSpec("sync_grace_s", 0.25, "realtime: wall-clock bound on waiting for a live sensor to reach a "
+              "boundary (a lost sample); the boundary is then published without it. With use_sim_time "
+              "(lockstep) a boundary waits for every live sensor, so that a late sample cannot change the "
+              "run; the plant's lockstep timeout bounds the wait", "s", min=0.0, max=10.0, advanced=True),
     ParamSpec("history_s", 1.0, "a measurement at most this much older than the last published boundary is "
               "fused by re-processing the stored history; older ones are rejected", "s", min=0.0, max=10.0, advanced=True),
     ParamSpec("reinit_after_s", 5.0, "with no odometry pose fused for this long, the next valid fix "

@@ -9,6 +9,7 @@ them (``roboat_estimation.fusion``), and ``/diagnostics`` at ``diagnostics_rate_
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -31,7 +32,12 @@ class EkfNode(ContractNode):
     def __init__(self, namespace: str = "r1", **kwargs: Any) -> None:
         super().__init__("ekf", namespace=namespace, **kwargs)
         self.config = ekf_config(self.declare_specs(PARAM_SPECS))
-        self.fusion = EkfFusion(self.config)
+        # Lockstep (simulated time): a boundary waits for every live sensor, so a sample that is
+        # late on a loaded machine is still fused in its period and the run stays reproducible;
+        # the plant's lockstep timeout bounds the team's wait (and counts it). sync_grace_s is
+        # the wall-clock bound of realtime runs, where a lost sample must not stall the robot.
+        lockstep = bool(self.get_parameter("use_sim_time").value)
+        self.fusion = EkfFusion(self.config, grace_s=math.inf if lockstep else None)
         self._rejects = RejectCounter()
         self._odom_pub = self.contract_publisher("ekf_odom")
         self._accel_pub = self.contract_publisher("ekf_accel")

@@ -117,8 +117,11 @@ class FilterStats:
 
 
 class EkfFusion:
-    def __init__(self, config: EkfConfig) -> None:
+    def __init__(self, config: EkfConfig, grace_s: float | None = None) -> None:
+        """``grace_s``: rule 4's bound (default ``config.sync_grace_s``); ``math.inf`` waits for
+        every live sensor however long it takes (lockstep: the plant's timeout bounds the wait)."""
         self.config = config
+        self.grace_s = config.sync_grace_s if grace_s is None else grace_s
         self.period_ns = config.period_ns
         self.history_ns = int(round(config.history_s * 1e9))
         self.reinit_ns = int(round(config.reinit_after_s * 1e9))
@@ -191,7 +194,7 @@ class EkfFusion:
             if missing:
                 if self._pending_since_s is None:
                     self._pending_since_s = wall_now_s
-                if wall_now_s - self._pending_since_s < self.config.sync_grace_s:
+                if wall_now_s - self._pending_since_s < self.grace_s:
                     break
                 self.stats.late_publishes += 1
                 self.stats.late_publishes_by_sensor.update(missing)
