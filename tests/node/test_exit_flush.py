@@ -24,11 +24,11 @@ def test_flush_waits_for_a_live_subscriber(ros):
     assert ros.spin_until(lambda: pub.get_subscription_count() == 1)
     for _ in range(5):
         pub.publish(WrenchStamped())
-    assert node.flush_publishers(idle_s=2.0, max_s=5.0)
+    assert node.flush_publishers(max_s=5.0)
     assert ros.spin_until(lambda: len(got) == 5)
 
 
-def test_the_flush_waits_while_subscribers_catch_up_and_names_the_unacknowledged(ros, capsys):
+def test_the_publishers_are_waited_for_together_within_the_bound_and_the_unacknowledged_named(ros, capsys):
     import time
 
     node, pub = _publisher_node(ros)
@@ -47,16 +47,9 @@ def test_the_flush_waits_while_subscribers_catch_up_and_names_the_unacknowledged
 
     pub.wait_for_all_acked = never_acked
     other.wait_for_all_acked = acked_after_a_while
-    assert node.flush_publishers(idle_s=0.3, max_s=5.0) is False
+    assert node.flush_publishers(max_s=0.5) is False
     waited = time.monotonic() - started
-    # it went on after the acknowledgement at 0.2 s, then gave up idle_s later
-    assert 0.2 + 0.3 <= waited < 0.2 + 0.3 + 0.3, waited
-    command_polls = polls["command"]
-    assert polls["wrench"] > command_polls  # the acknowledged one is not asked again
+    assert 0.5 <= waited < 0.5 + 0.2, waited  # the bound is the whole flush's, not each publisher's
+    assert polls["wrench"] > polls["command"] > 1  # polled in rounds; the acknowledged one not again
     err = capsys.readouterr().err
     assert "/r2/wrench" in err and "/r2/thrusters/command" not in err
-    # nothing acknowledged at all: it gives up after idle_s
-    other.wait_for_all_acked = never_acked
-    started = time.monotonic()
-    assert node.flush_publishers(idle_s=0.2, max_s=5.0) is False
-    assert time.monotonic() - started < 0.2 + 0.2

@@ -18,8 +18,7 @@ from roboat_runtime.ros.params import declare_parameters
 from roboat_runtime.ros.qos import message_class, qos_profile
 
 FLUSH_POLL_S = 0.02  # the exit flush's polling interval
-FLUSH_IDLE_S = 4.0  # ... it ends once no publisher got acknowledged for this long (> a 3 s heartbeat)
-FLUSH_MAX_S = 12.0  # ... and at the latest after this (the orchestrator's SIGINT allowance is longer)
+FLUSH_MAX_S = 12.0  # ... and its bound (the orchestrator's SIGINT allowance is longer)
 
 
 class CountedPublisher:
@@ -96,25 +95,19 @@ class ContractNode(Node):
             values=[KeyValue(key=p.topic_name, value=str(p.get_subscription_count())) for p in self._counted],
         ))
 
-    def flush_publishers(self, idle_s: float | None = None, max_s: float | None = None) -> bool:
+    def flush_publishers(self, max_s: float | None = None) -> bool:
         """Wait until every reliable subscriber acknowledged what we sent (a process that exits
-        right after publishing would otherwise drop its last samples: a slow recorder on a loaded
-        machine can be seconds behind). All publishers are polled together in rounds; the wait
-        goes on while some publisher got fully acknowledged within the last ``idle_s`` (the
-        subscribers are catching up; acknowledgements come with the writers' heartbeats, every
-        3 s for large teams), at most ``max_s``. Topics still unacknowledged are named on
-        stderr, so a drop has its cause."""
-        idle_s = FLUSH_IDLE_S if idle_s is None else idle_s
+        right after publishing would otherwise drop its last samples: a recorder seconds behind
+        on a loaded machine takes each publisher's last samples only at the end of its backlog,
+        so there is no earlier sign of progress to wait for). All publishers are polled together
+        in rounds, at most ``max_s`` in all. Topics still unacknowledged are named on stderr, so
+        a drop has its cause."""
         max_s = FLUSH_MAX_S if max_s is None else max_s
-        start = last_progress = time.monotonic()
+        deadline = time.monotonic() + max_s
         pending = list(self._counted)
         while pending:
-            still = [pub for pub in pending if not pub.wait_for_all_acked(0.0)]
-            now = time.monotonic()
-            if len(still) < len(pending):
-                last_progress = now
-            pending = still
-            if not pending or now - last_progress >= idle_s or now - start >= max_s:
+            pending = [pub for pub in pending if not pub.wait_for_all_acked(0.0)]
+            if not pending or time.monotonic() >= deadline:
                 break
             time.sleep(FLUSH_POLL_S)
         if pending:
