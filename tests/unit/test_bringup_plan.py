@@ -331,18 +331,40 @@ def test_a_bad_trajectory_file_stops_the_run_naming_the_option(tmp_path, content
         build_team_plan(RunOptions(trajectory_file=str(tmp_path / "missing.csv")), tmp_path / "run")
 
 
-def test_small_teams_get_the_fast_heartbeat_profile_unless_the_user_has_one():
+def test_every_team_gets_its_transports_small_ones_the_fast_heartbeat_unless_the_user_has_a_profile(tmp_path):
     import xml.etree.ElementTree as ET
 
-    from roboat_bringup.orchestrator import FASTDDS_PROFILES_ENV, dds_profile_env
+    from roboat_bringup.dds_profile import FASTDDS_PROFILES_ENV, SHM_PORT_QUEUE_MESSAGES, SHM_SEGMENT_BYTES
+    from roboat_bringup.orchestrator import dds_profile_env
 
-    env = dds_profile_env(3, {})
-    profile = ET.parse(env[FASTDDS_PROFILES_ENV]).getroot()  # the file exists and is well-formed
     ns = {"dds": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-    period = profile.find("dds:profiles/dds:data_writer/dds:times/dds:heartbeatPeriod", ns)
-    assert float(period.find("dds:sec", ns).text) + 1e-9 * float(period.find("dds:nanosec", ns).text) == 0.5
-    assert dds_profile_env(65, {}) == {}  # heartbeats cost a 65-robot team's RTF
-    assert dds_profile_env(3, {FASTDDS_PROFILES_ENV: "/my/profiles.xml"}) == {}
+    for robots, heartbeat in ((3, 0.5), (65, None)):
+        run_dir = tmp_path / f"n{robots}"
+        run_dir.mkdir()
+        env = dds_profile_env(robots, {}, run_dir)
+        profile = ET.parse(env[FASTDDS_PROFILES_ENV]).getroot()  # written into the run, well-formed
+        assert env[FASTDDS_PROFILES_ENV].startswith(str(run_dir))
+        period = profile.find("dds:profiles/dds:data_writer/dds:times/dds:heartbeatPeriod", ns)
+        if heartbeat is None:
+            assert period is None  # heartbeats cost a 65-robot team's RTF
+        else:
+            assert float(period.find("dds:sec", ns).text) + 1e-9 * float(period.find("dds:nanosec", ns).text) == 0.5
+        shm, udp = profile.findall("dds:profiles/dds:transport_descriptors/dds:transport_descriptor", ns)
+        assert shm.find("dds:type", ns).text == "SHM"
+        assert int(shm.find("dds:segment_size", ns).text) == SHM_SEGMENT_BYTES > 512 * 1024
+        assert int(shm.find("dds:port_queue_capacity", ns).text) == SHM_PORT_QUEUE_MESSAGES > 512
+        # every packet stays on this machine: UDP on the loopback only, no built-in transports
+        assert udp.find("dds:type", ns).text == "UDPv4"
+        assert [a.text for a in udp.findall("dds:interfaceWhiteList/dds:address", ns)] == ["127.0.0.1"]
+        participant = profile.find("dds:profiles/dds:participant", ns)
+        assert participant.get("is_default_profile") == "true"
+        assert participant.find("dds:rtps/dds:useBuiltinTransports", ns).text == "false"
+        assert [t.text for t in participant.findall("dds:rtps/dds:userTransports/dds:transport_id", ns)] == [
+            shm.find("dds:transport_id", ns).text, udp.find("dds:transport_id", ns).text]
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    assert dds_profile_env(3, {FASTDDS_PROFILES_ENV: "/my/profiles.xml"}, mine) == {}
+    assert not any(mine.iterdir())  # nothing written
 
 
 def test_the_consensus_figure_shades_each_run_of_a_phase():

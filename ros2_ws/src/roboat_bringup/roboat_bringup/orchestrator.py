@@ -36,7 +36,7 @@ from roboat_bringup.team import graph_expectations, own_topics, process_specs, u
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
-from roboat_model.paths import package_config
+from roboat_bringup.dds_profile import FASTDDS_PROFILES_ENV, PROFILE_FILE, profile_xml
 from roboat_runtime.run_stats import STATS_DIR_ENV, cleanup_exit_code
 from roboat_model.trajectory_io import save_csv
 
@@ -45,20 +45,14 @@ REPO_ROOT = Path(__file__).resolve().parents[4]
 STOP_ORDER = ("plant", "robots", "recorder")
 # the recorder drains what is still queued before it closes the bag: it gets longer
 RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
-FASTDDS_PROFILES_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x reads its default XML profile here
-# teams up to this size get config/fastdds_profiles.xml (a 0.5 s heartbeat): see dds_profile_env
-FAST_HEARTBEAT_MAX_ROBOTS = 12
-
-
-def dds_profile_env(robots: int, env: dict[str, str]) -> dict[str, str]:
-    """The Fast DDS profile for a team's processes: config/fastdds_profiles.xml (reliable writers
-    heartbeat every 0.5 s, not 3 s) for teams up to FAST_HEARTBEAT_MAX_ROBOTS, unless the user set
-    their own profile file. Every process waits at exit until its last samples are acknowledged,
-    which happens in answer to a heartbeat, so a faster heartbeat stops a small team sooner; for a
-    large team the heartbeats cost more than they save (docs/design.md)."""
-    if FASTDDS_PROFILES_ENV in env or robots > FAST_HEARTBEAT_MAX_ROBOTS:
+def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path) -> dict[str, str]:
+    """The Fast DDS profile for a team's processes (``roboat_bringup.dds_profile``), written into
+    the run directory, unless the user set their own profile file."""
+    if FASTDDS_PROFILES_ENV in env:
         return {}
-    return {FASTDDS_PROFILES_ENV: str(package_config("roboat_bringup", "fastdds_profiles.xml"))}
+    path = Path(run_dir) / PROFILE_FILE
+    path.write_text(profile_xml(robots))
+    return {FASTDDS_PROFILES_ENV: str(path)}
 
 
 # every DDS packet of a run stays on this machine: the children's and the orchestrator's own
@@ -178,7 +172,7 @@ class Team:
             "PYTHONUNBUFFERED": "1",
             "RCUTILS_COLORIZED_OUTPUT": "0",
         })
-        env.update(dds_profile_env(self.plan.layout.robots, env))
+        env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir))
         return env
 
     def start(self) -> None:

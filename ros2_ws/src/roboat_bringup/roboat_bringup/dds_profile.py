@@ -1,0 +1,66 @@
+"""The Fast DDS profile of a team's processes (pure): written into the run directory as
+``fastdds_profiles.xml`` and named by ``FASTRTPS_DEFAULT_PROFILES_FILE``, unless the user set their
+own profile file. QoS policies still come from the topic contract; this sets what the contract
+cannot (docs/design.md, "The middleware's profile"):
+
+* **The transports**: shared memory with a larger segment and port queue than Fast DDS's defaults
+  (512 KiB, 512 messages), and UDPv4 on 127.0.0.1 only (discovery, and every packet stays on this
+  machine). With the defaults a 65-robot team loses samples whenever the recorder falls a few
+  periods behind: the plant's segment (about 100 KiB of samples a period) and the recorder's port
+  (about 475 messages a period) fill, delivery then waits for the reliable protocol's repair, and
+  the plant's lockstep times out.
+* **The heartbeat** of reliable writers, 0.5 s instead of 3 s, for teams up to
+  FAST_HEARTBEAT_MAX_ROBOTS: every process waits at exit until its last samples are acknowledged,
+  which happens in answer to a heartbeat, so a small team stops sooner; for a large team the
+  heartbeats cost more than they save.
+"""
+
+from __future__ import annotations
+
+FASTDDS_PROFILES_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x reads its default XML profile here
+PROFILE_FILE = "fastdds_profiles.xml"
+
+SHM_SEGMENT_BYTES = 4 * 1024 * 1024  # per participant (process); 16 MiB measured no better, +190 MB RSS
+SHM_PORT_QUEUE_MESSAGES = 4096  # per participant's listening port
+FAST_HEARTBEAT_MAX_ROBOTS = 12
+FAST_HEARTBEAT_NS = 500_000_000
+
+_TRANSPORTS = f"""    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>roboat_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>{SHM_SEGMENT_BYTES}</segment_size>
+        <port_queue_capacity>{SHM_PORT_QUEUE_MESSAGES}</port_queue_capacity>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>roboat_udp_localhost</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="roboat_participant" is_default_profile="true">
+      <rtps>
+        <userTransports>
+          <transport_id>roboat_shm</transport_id>
+          <transport_id>roboat_udp_localhost</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+"""
+
+_FAST_HEARTBEAT = f"""    <data_writer profile_name="roboat_default_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>{FAST_HEARTBEAT_NS}</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+"""
+
+
+def profile_xml(robots: int) -> str:
+    """The profile of a team of ``robots``."""
+    writers = _FAST_HEARTBEAT if robots <= FAST_HEARTBEAT_MAX_ROBOTS else ""
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n'
+            f'<!-- written by roboat_bringup.dds_profile for a team of {robots} robots -->\n'
+            '<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n  <profiles>\n'
+            f"{_TRANSPORTS}{writers}  </profiles>\n</dds>\n")
