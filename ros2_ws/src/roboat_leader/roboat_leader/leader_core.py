@@ -106,7 +106,7 @@ class LeaderController:
             qn_diag=tuple(n * q for q in cfg.q_nm_diag), robots=n, thrust_max_n=module.thrust_max_n,
             team=self.team, leader_offset=(cfg.leader_offset_x_m, cfg.leader_offset_y_m),
             solver=SolverSpec(cfg.solver, cfg.qp_solver, cfg.max_iter, cfg.tol_primal, cfg.tol_dual),
-            rk4_substeps=cfg.rk4_substeps,
+            rk4_substeps=cfg.rk4_substeps, change_diag=(n * cfg.thrust_change_weight,) * 4,
         )
         self.nmpc = Nmpc(self.model, self.B, spec, cfg.max_fallback_steps)
         # the unmodelled wrench on the structure (offset-free), None with disturbance_model none
@@ -124,6 +124,9 @@ class LeaderController:
         # with the followers' consensus lag: their common wrench d_F, observed without
         # communication by running their law's common mode on the leader's own commands
         self.follower_wrench = np.zeros(3)
+        # the thrusts of the last period commanded (holds and the manoeuvre included): the
+        # thrust-change term's f_{-1}
+        self.applied_thrusts = np.zeros(4)
         # the identification manoeuvre the whole team runs first (None: none)
         self.manoeuvre: Manoeuvre | None = TEAM_MANOEUVRE if cfg.followers.identifies else None
         self._in_manoeuvre = self.manoeuvre is not None
@@ -187,9 +190,10 @@ class LeaderController:
         d = self.disturbance_estimate
         window = self.reference.at(t_s, float(q0[2]))
         f_ref = self._answer_disturbance(window.f_ref, d)
-        x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.lagged else q0
+        x0 = self.nmpc_state(q0)
         result = self.nmpc.solve(x0, window.q_ref, f_ref, d)
         f = result.thrusts_n
+        self.applied_thrusts = f.copy()
         if self.disturbance is not None:
             self._history.append((stamp_ns, x0, f.copy()))
         self._observe_followers(f)
@@ -201,9 +205,21 @@ class LeaderController:
         return LeaderCommand(stamp_ns, f, self.B @ f, result.outcome, "solver" if result.outcome == HOLD else "",
                              result.states[:, :3].copy(), result, at_limit, ff_out)
 
+    def nmpc_state(self, q0: np.ndarray) -> np.ndarray:
+        """The OCP's initial state: q of the centre of mass, then the modelled followers' wrench d_F
+        (lagged followers), then the thrusts applied in the period just ended (thrust-change term)."""
+        spec = self.nmpc.spec
+        parts = [np.asarray(q0, dtype=float)]
+        if spec.lagged:
+            parts.append(self.follower_wrench)
+        if spec.penalises_change:
+            parts.append(self.applied_thrusts)
+        return np.concatenate(parts)
+
     def _manoeuvre_command(self, stamp_ns: int, t_s: float) -> LeaderCommand:
         self.stats.manoeuvre_periods += 1
         alloc = self.allocator.allocate(self.manoeuvre.wrench_at(t_s))
+        self.applied_thrusts = np.asarray(alloc.thrusts_n, dtype=float).copy()
         return LeaderCommand(stamp_ns, alloc.thrusts_n, alloc.wrench, MANOEUVRE, "", np.zeros((0, 3)), None,
                              0.0, 0.0)
 
@@ -220,6 +236,7 @@ class LeaderController:
         self._psi_prev = None
         self._history.clear()  # no prediction across a period commanded without an estimate
         zero = np.zeros(4)
+        self.applied_thrusts = zero.copy()
         self._observe_followers(zero)
         return LeaderCommand(stamp_ns, zero, np.zeros(3), HOLD, reason, np.zeros((0, 3)), None, 0.0, 0.0)
 

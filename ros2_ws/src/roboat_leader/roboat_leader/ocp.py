@@ -15,6 +15,12 @@ once into a CasADi NLP solver.
   cost    sum_{k<H} e_k' Q e_k + (f_k - f_ref_k)' R (f_k - f_ref_k) + e_H' Q_N e_H,
           e = q - q_r,  Q = N Q_m,  R = R_m,  Q_N = N Q_Nm   (eq. StageCostFunction; f_ref = 0 is
           the paper's cost, f_ref = the feed-forward removes the steady offset)
+          + sum_{k<H} (f_k - f_{k-1})' S (f_k - f_{k-1}) with a thrust-change weight S > 0 (our
+          addition, ``thrust_change_weight``): f_{-1} is the thrust applied in the period just
+          ended, so the first move is penalised too. The previous thrust is then 4 more states,
+          f_prev,k+1 = f_k, fixed at stage 0 to the applied thrust: the coupling of consecutive
+          stages stays in the dynamics and every stage's cost its own (HPIPM's stage-wise QP).
+          S = 0 leaves the problem as it was (no such states).
 
 The integral of eq. ObjectiveFunction is discretised as ACADO (the paper's solver) does: a sum over
 the H grid points, without a dt factor. The solver sees the cost divided by N (same minimiser) so its
@@ -24,8 +30,8 @@ Multiple shooting, variables interleaved stage by stage w = [q_0, f_0, q_1, f_1,
 constraints q_{k+1} - F(q_k, f_k) = 0 in the same order and q_0 fixed by its bounds: the layout that
 FATROP's structure detection (it rejects the opposite sign) and HPIPM's stage-wise QPs need; the
 other solvers do not mind.
-Parameters p = [q(t_k), q_r (row per stage), f_ref (row per stage), d], so the reference varies
-over the whole horizon.
+Parameters p = [x(t_k), q_r (row per stage), f_ref (row per stage), d], so the reference varies
+over the whole horizon; x(t_k) = [q(t_k), d_F (lagged followers), f_prev (S > 0)].
 """
 
 from __future__ import annotations
@@ -70,6 +76,12 @@ class OcpSpec:
     leader_offset: tuple[float, float] = (0.0, 0.0)  # r_1 [m]: where the leader's force acts
     solver: SolverSpec = SolverSpec()
     rk4_substeps: int = 1
+    change_diag: tuple[float, ...] = ()  # S on f_k - f_{k-1} (per thruster); () or zeros: no such term
+
+    @property
+    def penalises_change(self) -> bool:
+        """True when the cost has the thrust-change term (and the state the previous thrust)."""
+        return any(s > 0.0 for s in self.change_diag)
 
     @property
     def lagged(self) -> LaggedFollowers | None:
@@ -77,8 +89,13 @@ class OcpSpec:
         return self.team if isinstance(self.team, LaggedFollowers) else None
 
     @property
+    def nz(self) -> int:
+        """States of the modelled followers' wrench d_F (0 without lagged followers)."""
+        return NZ if self.lagged else 0
+
+    @property
     def nx(self) -> int:
-        return NQ + (NZ if self.lagged else 0)
+        return NQ + self.nz + (NU if self.penalises_change else 0)
 
 
 def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, dict[str, Any]]:
@@ -102,7 +119,9 @@ def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, d
             # with R > 0, and it drops the dynamics' curvature, which a tracking problem barely needs.
             w, p = nlp["x"], nlp["p"]
             lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", ng)
-            hess = ca.triu(ca.hessian(nlp["f"], w)[0])
+            # sqpmethod wants the whole (symmetric) matrix: with the thrust-change term it couples
+            # a stage's thrust with its previous-thrust states (without, it is diagonal)
+            hess = ca.hessian(nlp["f"], w)[0]
             opts["hess_lag"] = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [lam_f * hess],
                                            ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
         else:
@@ -141,10 +160,15 @@ class Transcription:
         q_w = ca.DM(np.asarray(spec.q_diag) / n)
         r_w = ca.DM(np.asarray(spec.r_diag) / n)
         qn_w = ca.DM(np.asarray(spec.qn_diag) / n)
+        s_w = ca.DM(np.asarray(spec.change_diag, dtype=float) / n) if spec.penalises_change else None
+        prev = slice(NQ + spec.nz, nx)  # the previous thrust's states (with S > 0)
         cost, gaps = 0, []
         for k in range(h):
             e, du = xs[k][:NQ] - q_ref[k], us[k] - f_ref[k]
             cost += ca.dot(q_w * e, e) + ca.dot(r_w * du, du)
+            if s_w is not None:
+                change = us[k] - xs[k][prev]
+                cost += ca.dot(s_w * change, change)
             gaps.append(xs[k + 1] - self.step(xs[k], us[k], d))
         e = xs[h][:NQ] - q_ref[h]
         cost += ca.dot(qn_w * e, e)
@@ -212,7 +236,7 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     else:
         leader = ca.DM(offset_wrench_map(spec.leader_offset)) @ b
     ode = structure_ode(model)
-    nz = NZ if lagged else 0
+    nz = spec.nz
     q, u = ca.SX.sym("q", NQ), ca.SX.sym("u", NU + nz + ND)
     tau = leader @ u[:NU] + u[NU + nz:]
     if lagged:
@@ -221,9 +245,11 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     driven = ca.Function("structure_driven", [q, u], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
     x, f, d = ca.SX.sym("x", spec.nx), ca.SX.sym("f", NU), ca.SX.sym("d", ND)
-    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:], d))
+    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:NQ + nz], d))
     if lagged:
         # then d_F moves one period along the consensus common mode; the followers' law reads the
         # leader's wrench and the unmodelled one alike in the measured motion
-        q_next = ca.vertcat(q_next, lagged.pole * x[NQ:] + lagged.input_gain * (b @ f + d))
+        q_next = ca.vertcat(q_next, lagged.pole * x[NQ:NQ + nz] + lagged.input_gain * (b @ f + d))
+    if spec.penalises_change:
+        q_next = ca.vertcat(q_next, f)  # the thrust of this period is the next one's previous thrust
     return ca.Function("leader_prediction", [x, f, d], [q_next], ["x", "f", "d"], ["x_next"])
