@@ -1,20 +1,18 @@
-"""The leader's thrust-change term (``leader.thrust_change_weight``, roboat_leader.ocp): a weight S
-on f_k - f_{k-1} over the horizon, f_{-1} the thrust applied in the period just ended (4 more
-states of the OCP). Under the same noisy estimates the leader's command changes less from one
-period to the next, it still tracks, and the offset-free property holds (at a steady state the
-thrust does not change, so the term costs nothing there). Without ROS."""
+"""The leader's thrust-change term (``leader.thrust_change_weight``, roboat_leader.ocp): a weight
+S = N S_m on the first move f_0 - f_prev, f_prev (a parameter of the OCP) the thrust applied in
+the period just ended. Under the same noisy estimates the leader's command changes less from one
+period to the next, and the offset-free property holds (at a steady state the thrust does not
+change, so the term costs nothing there). Without ROS."""
 
 import numpy as np
 import pytest
 
 from roboat_leader.leader_config import leader_config
 from roboat_leader.leader_core import LeaderController
-from roboat_leader.ocp import NQ, NU, NZ, OcpSpec, Transcription
-from roboat_leader.team_model import LaggedFollowers
+from roboat_leader.ocp import NQ, NZ
 from roboat_model.errors import ConfigError
 from roboat_model.structure import paper_structure_model
 from roboat_model.trajectory import TrajectoryBuilder
-from roboat_model.vessel import thrust_matrix
 from roboat_testbed.bench.nmpc import team_config
 from roboat_testbed.leader_loop import _observe, run_closed_loop
 
@@ -50,28 +48,25 @@ def test_the_command_changes_less_between_periods_under_the_same_noise(module, r
     assert changes[0.3] < 0.6 * changes[0.0]
 
 
-def test_zero_weight_is_the_paper_cost_without_the_previous_thrust_states(module):
+def test_zero_weight_is_the_paper_cost(module):
+    """S = 0: no term, and the previous thrust changes nothing; S > 0 adds no state (the QP keeps
+    its size: only the first move's Hessian entries grow)."""
     cfg = team_config(3, module)
     assert cfg.thrust_change_weight == 0.0
     leader = LeaderController(cfg, module)
     assert not leader.nmpc.spec.penalises_change
-    assert leader.nmpc.ocp.nx == NQ + NZ  # the consensus followers' d_F, nothing more
     smooth = LeaderController(team_config(3, module, thrust_change_weight=0.1), module)
-    assert smooth.nmpc.spec.penalises_change and smooth.nmpc.ocp.nx == NQ + NZ + NU
-    assert smooth.nmpc.spec.change_diag == (3 * 0.1,) * 4  # S = N S_m
-
-
-def test_the_previous_thrust_states_carry_the_thrust_of_the_period(module):
-    model = paper_structure_model(module, team_config(3, module).dims)
-    spec = OcpSpec(steps=5, dt=0.1, q_diag=(1.0,) * 6, r_diag=(1.0,) * 4, qn_diag=(1.0,) * 6, robots=3,
-                   thrust_max_n=module.thrust_max_n, team=LaggedFollowers(2, 0.5, 0.9, 0.05, 0.5), change_diag=(1.0,) * 4)
-    ocp = Transcription(model, thrust_matrix(module), spec)
-    x = np.r_[np.zeros(6), 0.1, 0.0, 0.0, 1.0, 2.0, 3.0, 4.0]
-    f = np.array([0.5, -0.5, 1.0, 2.0])
-    nxt = ocp.propagate(x, f)
-    np.testing.assert_allclose(nxt[NQ + NZ:], f)
-    plain = Transcription(model, thrust_matrix(module), OcpSpec(**{**spec.__dict__, "change_diag": ()}))
-    np.testing.assert_allclose(nxt[:NQ + NZ], plain.propagate(x[:NQ + NZ], f))  # the same model otherwise
+    assert smooth.nmpc.spec.penalises_change and smooth.nmpc.spec.change_diag == (3 * 0.1,) * 4  # S = N S_m
+    assert smooth.nmpc.ocp.nx == leader.nmpc.ocp.nx == NQ + NZ
+    traj = TrajectoryBuilder((1.0, 0.0, 0.0)).hold(10.0).build()
+    eta, nu = _observe(np.zeros(6), cfg.leader_offset)
+    firsts = []
+    for prev in (np.zeros(4), np.array([2.0, -2.0, 1.0, 1.0])):
+        plain = LeaderController(cfg, module)
+        plain.set_reference(traj, 0.0)
+        plain.applied_thrusts = prev
+        firsts.append(plain.step(0, eta, nu, 0.0).thrusts_n)
+    np.testing.assert_array_equal(firsts[0], firsts[1])
 
 
 def test_a_large_weight_keeps_the_applied_thrust(module):

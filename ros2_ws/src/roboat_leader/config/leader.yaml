@@ -106,12 +106,12 @@
     # [as q_m_diag]
     q_nm_diag: [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]
 
-    # S_m, per-robot weight on the change of each thrust from one period to the next, f_k - f_{k-1}
-    # over the horizon, f_{-1} the thrust applied in the period just ended (S = N S_m, as Q = N Q_m:
-    # the NMPC's answer to its initial state's noise grows with Q, so the weight that holds it back
-    # grows with it). Why: the estimate's noise enters the NMPC's initial state each period, and the
-    # NMPC answers it period by period; at N = 65 that answer is most of the leader's force
-    # (leader_force_sd_n, design.md 'The leader'). 0 = the paper's cost
+    # S_m, per-robot weight on the move the leader is about to make, f_0 - f_prev, f_prev the
+    # thrusts applied in the period just ended (S = N S_m, as Q = N Q_m: the NMPC's answer to its
+    # initial state's noise grows with Q, and so must what holds it back). Why: the estimate's noise
+    # enters the NMPC's initial state every period (at N = 65 mostly the yaw rate's, times the
+    # leader's 4 m lever arm to the centre), and the NMPC answers it period by period
+    # (leader_force_sd_n; design.md, 'The leader'). 0 = the paper's cost
     # [1/N^2] Range [0, inf].
     thrust_change_weight: 0.0
 

@@ -56,12 +56,12 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "f - f_ref with the feed-forward)", "1/N^2", item=float),
     ParamSpec("q_nm_diag", list(PAPER_Q_M), "Q_Nm, per-robot terminal weights (Q_N = N Q_Nm)",
               "as q_m_diag", item=float),
-    ParamSpec("thrust_change_weight", 0.0, "S_m, per-robot weight on the change of each thrust from one "
-              "period to the next, f_k - f_{k-1} over the horizon, f_{-1} the thrust applied in the period just "
-              "ended (S = N S_m, as Q = N Q_m: the NMPC's answer to its initial state's noise grows with Q, so "
-              "the weight that holds it back grows with it). Why: the estimate's noise enters the NMPC's "
-              "initial state each period, and the NMPC answers it period by period; at N = 65 that answer is "
-              "most of the leader's force (leader_force_sd_n, design.md 'The leader'). 0 = the paper's cost",
+    ParamSpec("thrust_change_weight", 0.0, "S_m, per-robot weight on the move the leader is about to make, "
+              "f_0 - f_prev, f_prev the thrusts applied in the period just ended (S = N S_m, as Q = N Q_m: the "
+              "NMPC's answer to its initial state's noise grows with Q, and so must what holds it back). Why: "
+              "the estimate's noise enters the NMPC's initial state every period (at N = 65 mostly the yaw "
+              "rate's, times the leader's 4 m lever arm to the centre), and the NMPC answers it period by period "
+              "(leader_force_sd_n; design.md, 'The leader'). 0 = the paper's cost",
               "1/N^2", min=0.0),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's wrench M_g nu_dot_r + C_g nu_r + D_g nu_r while the modelled followers lag, "

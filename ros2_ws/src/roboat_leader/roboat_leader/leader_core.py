@@ -14,6 +14,11 @@ Offset-free (``disturbance_model`` wrench): the leader estimates the unmodelled 
 structure from what its NMPC's one-period prediction missed, predicts with it and answers it in
 the feed-forward (``roboat_leader.disturbance``).
 
+Thrust change (``thrust_change_weight`` S_m > 0): the NMPC's cost adds S (f_0 - f_prev)^2, f_prev
+the thrusts this controller commanded for the period just ended (zero after a hold, the
+manoeuvre's during it), so the estimate's period-to-period noise moves the command less
+(``roboat_leader.ocp``).
+
 Holds (zero thrust, reported): a non-finite (or otherwise invalid) estimate, an estimate whose stamp
 is further than ``estimate_timeout_s`` from the node clock, no reference yet. The NMPC's own
 failures fall back as described in ``roboat_leader.nmpc``. Every command is finite and within the
@@ -190,8 +195,8 @@ class LeaderController:
         d = self.disturbance_estimate
         window = self.reference.at(t_s, float(q0[2]))
         f_ref = self._answer_disturbance(window.f_ref, d)
-        x0 = self.nmpc_state(q0)
-        result = self.nmpc.solve(x0, window.q_ref, f_ref, d)
+        x0 = np.r_[q0, self.follower_wrench] if self.nmpc.spec.lagged else q0
+        result = self.nmpc.solve(x0, window.q_ref, f_ref, d, self.applied_thrusts)
         f = result.thrusts_n
         self.applied_thrusts = f.copy()
         if self.disturbance is not None:
@@ -204,17 +209,6 @@ class LeaderController:
             self.stats.holds["solver"] += 1
         return LeaderCommand(stamp_ns, f, self.B @ f, result.outcome, "solver" if result.outcome == HOLD else "",
                              result.states[:, :3].copy(), result, at_limit, ff_out)
-
-    def nmpc_state(self, q0: np.ndarray) -> np.ndarray:
-        """The OCP's initial state: q of the centre of mass, then the modelled followers' wrench d_F
-        (lagged followers), then the thrusts applied in the period just ended (thrust-change term)."""
-        spec = self.nmpc.spec
-        parts = [np.asarray(q0, dtype=float)]
-        if spec.lagged:
-            parts.append(self.follower_wrench)
-        if spec.penalises_change:
-            parts.append(self.applied_thrusts)
-        return np.concatenate(parts)
 
     def _manoeuvre_command(self, stamp_ns: int, t_s: float) -> LeaderCommand:
         self.stats.manoeuvre_periods += 1

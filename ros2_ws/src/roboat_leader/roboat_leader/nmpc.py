@@ -79,19 +79,22 @@ class Nmpc:
         self._plan = None
 
     def solve(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray,
-              disturbance: np.ndarray | None = None) -> NmpcResult:
+              disturbance: np.ndarray | None = None, previous_thrust: np.ndarray | None = None) -> NmpcResult:
         """x0: the centre-of-mass state q(t_k), followed by the modelled followers' wrench d_F
         when the OCP models them; q_ref (H+1) x 6; f_ref H x 4; ``disturbance``: the estimated
-        unmodelled wrench d on the structure (zero if None), held over the horizon."""
+        unmodelled wrench d on the structure (zero if None), held over the horizon;
+        ``previous_thrust``: the thrusts applied in the period just ended (zero if None), from
+        which the thrust-change term measures the first move."""
         d = np.zeros(ND) if disturbance is None else np.asarray(disturbance, dtype=float)
         self.counters.solves += 1
         x0 = np.asarray(x0, dtype=float)
+        f_prev = np.zeros(NU) if previous_thrust is None else np.asarray(previous_thrust, dtype=float)
         inputs_ok = bool(np.all(np.isfinite(x0)) and np.all(np.isfinite(q_ref)) and np.all(np.isfinite(f_ref))
-                         and np.all(np.isfinite(d)))
+                         and np.all(np.isfinite(d)) and np.all(np.isfinite(f_prev)))
         if not inputs_ok:
             return self._fail("non_finite_input", 0, 0.0)
         w0, lam_x0, lam_g0 = self._guess(x0, q_ref, f_ref, d)
-        p = self.ocp.params(x0, q_ref, f_ref, d)
+        p = self.ocp.params(x0, q_ref, f_ref, d, f_prev)
         started = time.perf_counter()
         lbx, ubx = self.ocp.bounds(x0)
         try:

@@ -15,12 +15,14 @@ once into a CasADi NLP solver.
   cost    sum_{k<H} e_k' Q e_k + (f_k - f_ref_k)' R (f_k - f_ref_k) + e_H' Q_N e_H,
           e = q - q_r,  Q = N Q_m,  R = R_m,  Q_N = N Q_Nm   (eq. StageCostFunction; f_ref = 0 is
           the paper's cost, f_ref = the feed-forward removes the steady offset)
-          + sum_{k<H} (f_k - f_{k-1})' S (f_k - f_{k-1}) with a thrust-change weight S > 0 (our
-          addition, ``thrust_change_weight``): f_{-1} is the thrust applied in the period just
-          ended, so the first move is penalised too. The previous thrust is then 4 more states,
-          f_prev,k+1 = f_k, fixed at stage 0 to the applied thrust: the coupling of consecutive
-          stages stays in the dynamics and every stage's cost its own (HPIPM's stage-wise QP).
-          S = 0 leaves the problem as it was (no such states).
+          + (f_0 - f_prev)' S (f_0 - f_prev), S = N S_m (our addition, ``thrust_change_weight``):
+          f_prev, a parameter, is the thrust applied in the period just ended, so the move the
+          leader is about to make costs its size. Only the first move: it is the one applied, and
+          the one the estimate's noise moves from period to period; the rest of the plan is
+          solved again next period. The Hessian stays diagonal (S adds to f_0's), so the QP keeps
+          its size and structure. A penalty on every f_k - f_{k-1} couples consecutive stages: it
+          needs the previous thrust as 4 more states for HPIPM's stage-wise QP, and made the QPs
+          8x slower at N = 65 (docs/results.md, 2026-12-18). S = 0: the cost as it was.
 
 The integral of eq. ObjectiveFunction is discretised as ACADO (the paper's solver) does: a sum over
 the H grid points, without a dt factor. The solver sees the cost divided by N (same minimiser) so its
@@ -30,8 +32,8 @@ Multiple shooting, variables interleaved stage by stage w = [q_0, f_0, q_1, f_1,
 constraints q_{k+1} - F(q_k, f_k) = 0 in the same order and q_0 fixed by its bounds: the layout that
 FATROP's structure detection (it rejects the opposite sign) and HPIPM's stage-wise QPs need; the
 other solvers do not mind.
-Parameters p = [x(t_k), q_r (row per stage), f_ref (row per stage), d], so the reference varies
-over the whole horizon; x(t_k) = [q(t_k), d_F (lagged followers), f_prev (S > 0)].
+Parameters p = [q(t_k), q_r (row per stage), f_ref (row per stage), d, f_prev], so the reference
+varies over the whole horizon.
 """
 
 from __future__ import annotations
@@ -76,11 +78,11 @@ class OcpSpec:
     leader_offset: tuple[float, float] = (0.0, 0.0)  # r_1 [m]: where the leader's force acts
     solver: SolverSpec = SolverSpec()
     rk4_substeps: int = 1
-    change_diag: tuple[float, ...] = ()  # S on f_k - f_{k-1} (per thruster); () or zeros: no such term
+    change_diag: tuple[float, ...] = ()  # S on f_0 - f_prev (per thruster); () or zeros: no such term
 
     @property
     def penalises_change(self) -> bool:
-        """True when the cost has the thrust-change term (and the state the previous thrust)."""
+        """True when the cost has the thrust-change term."""
         return any(s > 0.0 for s in self.change_diag)
 
     @property
@@ -89,13 +91,8 @@ class OcpSpec:
         return self.team if isinstance(self.team, LaggedFollowers) else None
 
     @property
-    def nz(self) -> int:
-        """States of the modelled followers' wrench d_F (0 without lagged followers)."""
-        return NZ if self.lagged else 0
-
-    @property
     def nx(self) -> int:
-        return NQ + self.nz + (NU if self.penalises_change else 0)
+        return NQ + (NZ if self.lagged else 0)
 
 
 def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, dict[str, Any]]:
@@ -119,9 +116,7 @@ def _solver_options(spec: OcpSpec, nlp: dict[str, Any], ng: int) -> tuple[str, d
             # with R > 0, and it drops the dynamics' curvature, which a tracking problem barely needs.
             w, p = nlp["x"], nlp["p"]
             lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", ng)
-            # sqpmethod wants the whole (symmetric) matrix: with the thrust-change term it couples
-            # a stage's thrust with its previous-thrust states (without, it is diagonal)
-            hess = ca.hessian(nlp["f"], w)[0]
+            hess = ca.triu(ca.hessian(nlp["f"], w)[0])
             opts["hess_lag"] = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [lam_f * hess],
                                            ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
         else:
@@ -152,23 +147,21 @@ class Transcription:
         h = spec.steps
         self.step = _discrete_model(model, np.asarray(thrust_matrix, dtype=float), spec)
         w = ca.SX.sym("w", stage * h + nx)
-        p = ca.SX.sym("p", nx + NQ * (h + 1) + NU * h + ND)
-        _, q_ref, f_ref, d = self._split_params(p)
+        p = ca.SX.sym("p", nx + NQ * (h + 1) + NU * h + ND + NU)
+        _, q_ref, f_ref, d, f_prev = self._split_params(p)
         xs = [w[stage * k:stage * k + nx] for k in range(h + 1)]
         us = [w[stage * k + nx:stage * (k + 1)] for k in range(h)]
         n = float(spec.robots)
         q_w = ca.DM(np.asarray(spec.q_diag) / n)
         r_w = ca.DM(np.asarray(spec.r_diag) / n)
         qn_w = ca.DM(np.asarray(spec.qn_diag) / n)
-        s_w = ca.DM(np.asarray(spec.change_diag, dtype=float) / n) if spec.penalises_change else None
-        prev = slice(NQ + spec.nz, nx)  # the previous thrust's states (with S > 0)
         cost, gaps = 0, []
         for k in range(h):
             e, du = xs[k][:NQ] - q_ref[k], us[k] - f_ref[k]
             cost += ca.dot(q_w * e, e) + ca.dot(r_w * du, du)
-            if s_w is not None:
-                change = us[k] - xs[k][prev]
-                cost += ca.dot(s_w * change, change)
+            if k == 0 and spec.penalises_change:
+                move = us[0] - f_prev
+                cost += ca.dot(ca.DM(np.asarray(spec.change_diag, dtype=float) / n) * move, move)
             gaps.append(xs[k + 1] - self.step(xs[k], us[k], d))
         e = xs[h][:NQ] - q_ref[h]
         cost += ca.dot(qn_w * e, e)
@@ -188,7 +181,7 @@ class Transcription:
         lbx[:self.nx] = x0
         return lbx, ubx
 
-    def _split_params(self, p: ca.SX) -> tuple[ca.SX, list[ca.SX], list[ca.SX], ca.SX]:
+    def _split_params(self, p: ca.SX) -> tuple[ca.SX, list[ca.SX], list[ca.SX], ca.SX, ca.SX]:
         h, nx = self.spec.steps, self.nx
         x0 = p[0:nx]
         base = nx
@@ -196,11 +189,15 @@ class Transcription:
         base += NQ * (h + 1)
         f_ref = [p[base + NU * k:base + NU * (k + 1)] for k in range(h)]
         base += NU * h
-        return x0, q_ref, f_ref, p[base:base + ND]
+        return x0, q_ref, f_ref, p[base:base + ND], p[base + ND:base + ND + NU]
 
-    def params(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray, d: np.ndarray) -> np.ndarray:
+    def params(self, x0: np.ndarray, q_ref: np.ndarray, f_ref: np.ndarray, d: np.ndarray,
+               f_prev: np.ndarray | None = None) -> np.ndarray:
+        """p; ``f_prev``: the thrust applied in the period just ended (zero if None; only the
+        thrust-change term reads it)."""
+        prev = np.zeros(NU) if f_prev is None else np.asarray(f_prev, dtype=float).ravel()
         return np.concatenate([np.asarray(x0, dtype=float).ravel(), np.asarray(q_ref, dtype=float).ravel(),
-                               np.asarray(f_ref, dtype=float).ravel(), np.asarray(d, dtype=float).ravel()])
+                               np.asarray(f_ref, dtype=float).ravel(), np.asarray(d, dtype=float).ravel(), prev])
 
     def pack(self, states: np.ndarray, thrusts: np.ndarray) -> np.ndarray:
         """Interleave (H+1) x nx states and H x 4 thrusts into w."""
@@ -236,7 +233,7 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     else:
         leader = ca.DM(offset_wrench_map(spec.leader_offset)) @ b
     ode = structure_ode(model)
-    nz = spec.nz
+    nz = NZ if lagged else 0
     q, u = ca.SX.sym("q", NQ), ca.SX.sym("u", NU + nz + ND)
     tau = leader @ u[:NU] + u[NU + nz:]
     if lagged:
@@ -245,11 +242,9 @@ def _discrete_model(model: Dof3Model, thrust_matrix: np.ndarray, spec: OcpSpec) 
     driven = ca.Function("structure_driven", [q, u], [ode(q, tau)], ["q", "u"], ["q_dot"])
     rigid = rk4_map(driven, spec.dt, spec.rk4_substeps)
     x, f, d = ca.SX.sym("x", spec.nx), ca.SX.sym("f", NU), ca.SX.sym("d", ND)
-    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:NQ + nz], d))
+    q_next = rigid(x[:NQ], ca.vertcat(f, x[NQ:], d))
     if lagged:
         # then d_F moves one period along the consensus common mode; the followers' law reads the
         # leader's wrench and the unmodelled one alike in the measured motion
-        q_next = ca.vertcat(q_next, lagged.pole * x[NQ:NQ + nz] + lagged.input_gain * (b @ f + d))
-    if spec.penalises_change:
-        q_next = ca.vertcat(q_next, f)  # the thrust of this period is the next one's previous thrust
+        q_next = ca.vertcat(q_next, lagged.pole * x[NQ:] + lagged.input_gain * (b @ f + d))
     return ca.Function("leader_prediction", [x, f, d], [q_next], ["x", "f", "d"], ["x_next"])
