@@ -106,12 +106,14 @@
     # [as q_m_diag]
     q_nm_diag: [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]
 
-    # S_m, per-robot weight on the move the leader is about to make, f_0 - f_prev, f_prev the
-    # thrusts applied in the period just ended (S = N S_m, as Q = N Q_m: the NMPC's answer to its
-    # initial state's noise grows with Q, and so must what holds it back). Why: the estimate's noise
-    # enters the NMPC's initial state every period (at N = 65 mostly the yaw rate's, times the
+    # [ADVANCED] S_m, per-robot weight on the move the leader is about to make, f_0 - f_prev, f_prev
+    # the thrusts applied in the period just ended (S = N S_m, as Q = N Q_m: the NMPC's answer to
+    # its initial state's noise grows with Q, and so must what holds it back). Why: the estimate's
+    # noise enters the NMPC's initial state every period (at N = 65 mostly the yaw rate's, times the
     # leader's 4 m lever arm to the centre), and the NMPC answers it period by period
-    # (leader_force_sd_n; design.md, 'The leader'). 0 = the paper's cost
+    # (leader_force_sd_n; design.md, 'The leader'). 0 = the paper's cost, the default: on canal65
+    # 0.1 took the force sd 4.8 -> 3.4 N but the heading 5.3 -> 5.8 deg (docs/results.md,
+    # 2026-12-18)
     # [1/N^2] Range [0, inf].
     thrust_change_weight: 0.0
 

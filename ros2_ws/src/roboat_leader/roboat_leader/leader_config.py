@@ -61,8 +61,9 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "NMPC's answer to its initial state's noise grows with Q, and so must what holds it back). Why: "
               "the estimate's noise enters the NMPC's initial state every period (at N = 65 mostly the yaw "
               "rate's, times the leader's 4 m lever arm to the centre), and the NMPC answers it period by period "
-              "(leader_force_sd_n; design.md, 'The leader'). 0 = the paper's cost",
-              "1/N^2", min=0.0),
+              "(leader_force_sd_n; design.md, 'The leader'). 0 = the paper's cost, the default: on canal65 0.1 "
+              "took the force sd 4.8 -> 3.4 N but the heading 5.3 -> 5.8 deg (docs/results.md, 2026-12-18)",
+              "1/N^2", min=0.0, advanced=True),
     ParamSpec("thrust_feedforward", True, "penalise f - f_ref instead of f, f_ref = the leader's share of the "
               "reference's wrench M_g nu_dot_r + C_g nu_r + D_g nu_r while the modelled followers lag, "
               "allocated (removes the steady offset); false = the paper's cost", advanced=True),
