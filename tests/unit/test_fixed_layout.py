@@ -125,7 +125,8 @@ def test_the_odometry_values_are_what_set_pose_and_set_twist_write():
 
 
 def test_the_controllers_command_and_wrench_bytes_are_the_messages_to_an_independent_reader():
-    from roboat_runtime.ros.convert import ControlMessages, thrust_command_msg, wrench_msg
+    from roboat_runtime.ros.control_messages import ControlMessages
+    from roboat_runtime.ros.convert import thrust_command_msg, wrench_msg
 
     rng = np.random.default_rng(8)
     messages = ControlMessages("r12/base_link")

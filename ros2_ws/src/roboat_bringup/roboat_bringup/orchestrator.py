@@ -32,7 +32,7 @@ from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exi
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
-from roboat_bringup.team import graph_expectations, own_topics, process_specs, unmatched_publishers
+from roboat_bringup.team import graph_expectations, own_topics, process_group, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
@@ -293,16 +293,13 @@ class Team:
             time.sleep(0.05)
 
     # -- stop ---------------------------------------------------------------------------------
-    def _group(self, name: str) -> str:
-        return name if name in ("plant", "recorder") else "robots"
-
     def stop(self) -> dict[str, int]:
         """Stop every process: plant, robots, recorder (SIGINT -> SIGTERM -> SIGKILL). Safe twice."""
         self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             timeouts = RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
-            codes.update(stop_all([p for p in self.processes if self._group(p.name) == group], timeouts))
+            codes.update(stop_all([p for p in self.processes if process_group(p.name) == group], timeouts))
         self.rss.stop()
         if self.monitor is not None:
             self.sim_s_seen = self.monitor.latest()[0]  # run_stats' sim_s_seen, before the monitor goes

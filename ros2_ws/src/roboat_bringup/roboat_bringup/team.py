@@ -23,6 +23,12 @@ class ProcessSpec:
     executor: str
 
 
+def process_group(name: str) -> str:
+    """The kind of a process of ``process_specs``: plant, recorder, or robots (``r<k>`` and
+    ``robots-<i>-<j>``)."""
+    return name if name in ("plant", "recorder") else "robots"
+
+
 def process_specs(plan: TeamPlan, params_dir: Path) -> list[ProcessSpec]:
     def node(kind: str, namespace: str) -> str:
         return f"{kind}@{namespace}={params_dir / (kind + '.yaml')}"

@@ -24,7 +24,7 @@ from roboat_model.errors import ConfigError
 from roboat_model.params import load_module_params
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.run_stats import write_stats
-from roboat_runtime.ros.convert import ControlMessages
+from roboat_runtime.ros.control_messages import ControlMessages
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single

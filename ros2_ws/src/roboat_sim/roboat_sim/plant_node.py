@@ -69,7 +69,6 @@ class PlantNode(ContractNode):
         self._make_interfaces()
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)  # timers independent of use_sim_time
         self._step_s: list[float] = []
-        self._counted_at_finish = False
         self._waiting_since = 0.0
         self._last_report = (time.monotonic(), 0.0)
         self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
@@ -138,6 +137,10 @@ class PlantNode(ContractNode):
 
     # -- commands ---------------------------------------------------------------------------------
     def _on_command(self, robot: int, data: bytes) -> None:
+        if self.core.finished:
+            # the run is over: the commands for the period after the last one arrive at a time
+            # that depends on the machine, and counting them would make two runs' counts differ
+            return
         try:
             t, _frame, names, efforts = read_joint_state(data)
             thrusts = parse_thrusts(names, efforts)
@@ -231,12 +234,8 @@ class PlantNode(ContractNode):
         s = self.stats
         s.finished, s.sim_time_s, s.periods = self.core.finished, sim, self.core.periods
         s.lockstep_timeouts, s.realtime_skipped_s = self.stepping.lockstep_timeouts, self.stepping.realtime_skipped_s
-        if not s.finished or not self._counted_at_finish:
-            # the run's counts are those at its end: a command for the period after the last one
-            # arrives after it, at a time that depends on the machine, and would make them differ
-            s.commands_received, s.late_commands = self.commands.commands_received, self.commands.late_commands
-            s.missed_periods = self.stepping.missed_periods
-            self._counted_at_finish = s.finished
+        s.commands_received, s.late_commands = self.commands.commands_received, self.commands.late_commands
+        s.missed_periods = self.stepping.missed_periods
         s.realtime_factor = (sim - last_sim) / max(wall - last_wall, 1e-9)
         s.step_ms_mean = 1e3 * sum(self._step_s) / len(self._step_s) if self._step_s else 0.0
         now = self._now_ns()

@@ -14,8 +14,8 @@ from roboat_runtime.contract import WORLD_FRAME
 from roboat_runtime.ros import wire
 from roboat_runtime.ros.cdr import FixedLayout
 from roboat_runtime.ros.convert import (
-    NS_PER_S, ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, PLANAR_IDX, planar_pose_values, planar_twist_values,
-    set_pose, set_twist,
+    NS_PER_S, ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, PLANAR_BLOCK, planar, planar_cov, planar_pose_values,
+    planar_twist_values, planar_yaw, set_pose, set_twist,
 )
 from roboat_estimation.ekf_config import EkfConfig
 from roboat_estimation.fusion import Estimate
@@ -24,11 +24,9 @@ from roboat_estimation.measurements import (
 )
 
 UNOBSERVED_VAR = 1e6  # the variance of z, roll and pitch, which the planar filter does not observe
-PLANAR_BLOCK = np.ix_(PLANAR_IDX, PLANAR_IDX)
-Wire = tuple[int, tuple[str, ...], np.ndarray]  # what a wire reader gives: stamp [ns], frames, doubles
 
 
-def imu_from_wire(read: Wire, config: EkfConfig) -> Measurement:
+def imu_from_wire(read: wire.Wire, config: EkfConfig) -> Measurement:
     """Gyro z and planar specific force of an Imu read by ``wire.IMU``; raises InvalidMeasurement."""
     stamp_ns, _frames, d = read
     gyro_cov = d[wire.IMU_ANGULAR_VELOCITY_COV]
@@ -41,17 +39,17 @@ def imu_from_wire(read: Wire, config: EkfConfig) -> Measurement:
     )
 
 
-def odometry_from_wire(read: Wire, config: EkfConfig) -> Measurement:
+def odometry_from_wire(read: wire.Wire, config: EkfConfig) -> Measurement:
     """Planar pose in map and body twist of an Odometry read by ``wire.ODOMETRY``; raises
     InvalidMeasurement."""
     stamp_ns, _frames, d = read
-    yaw = wire.planar_yaw(d[wire.ODOMETRY_ORIENTATION])
+    yaw = planar_yaw(d[wire.ODOMETRY_ORIENTATION])
     if yaw is None:
         raise InvalidMeasurement("odometry orientation: not a finite unit quaternion")
     position = d[wire.ODOMETRY_POSITION]
     return odometry_measurement(
-        stamp_ns, np.array([position[0], position[1], yaw]), wire.planar(d[wire.ODOMETRY_TWIST]),
-        wire.planar_cov_of(d[wire.ODOMETRY_POSE_COV]), wire.planar_cov_of(d[wire.ODOMETRY_TWIST_COV]), config,
+        stamp_ns, np.array([position[0], position[1], yaw]), planar(d[wire.ODOMETRY_TWIST]),
+        planar_cov(d[wire.ODOMETRY_POSE_COV]), planar_cov(d[wire.ODOMETRY_TWIST_COV]), config,
     )
 
 

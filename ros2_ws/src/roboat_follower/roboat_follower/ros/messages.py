@@ -14,7 +14,7 @@ from geometry_msgs.msg import WrenchStamped
 
 from roboat_runtime.ros import wire
 from roboat_runtime.ros.cdr import MalformedMessage
-from roboat_runtime.ros.convert import stamp_to_ns
+from roboat_runtime.ros.convert import planar, stamp_to_ns
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,7 @@ def odom_velocity(data: bytes, expected_frame: str) -> Reading:
         stamp_ns, (_frame, child_frame), d = wire.ODOMETRY.read(data)
     except MalformedMessage as err:
         return Reading(None, None, str(err))
-    nu = wire.planar(d[wire.ODOMETRY_TWIST])
+    nu = planar(d[wire.ODOMETRY_TWIST])
     return _checked(stamp_ns, nu, child_frame, expected_frame, "ekf/odom twist")
 
 
@@ -49,7 +49,7 @@ def accel_rate(data: bytes, expected_frame: str) -> Reading:
         stamp_ns, (frame,), d = wire.ACCEL.read(data)
     except MalformedMessage as err:
         return Reading(None, None, str(err))
-    return _checked(stamp_ns, wire.planar(d[wire.ACCEL_VALUES]), frame, expected_frame, "ekf/accel")
+    return _checked(stamp_ns, planar(d[wire.ACCEL_VALUES]), frame, expected_frame, "ekf/accel")
 
 
 def wrench_value(msg: WrenchStamped) -> Reading:

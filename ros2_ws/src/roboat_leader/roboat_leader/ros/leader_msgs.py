@@ -1,5 +1,5 @@
 """LeaderCommand -> the predicted path, and ekf/odom -> arrays (planar, SI units); the command and
-the wrench are serialised by roboat_runtime.ros.convert.ControlMessages."""
+the wrench are serialised by roboat_runtime.ros.control_messages.ControlMessages."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from roboat_leader.leader_core import LeaderCommand
 from roboat_runtime.contract import WORLD_FRAME
 from roboat_runtime.ros import wire
 from roboat_runtime.ros.cdr import MalformedMessage
-from roboat_runtime.ros.convert import ns_to_stamp, set_pose
+from roboat_runtime.ros.convert import ns_to_stamp, planar, planar_yaw, set_pose
 
 
 def odometry_planar(data: bytes) -> tuple[int | None, np.ndarray, np.ndarray, str]:
@@ -25,11 +25,11 @@ def odometry_planar(data: bytes) -> tuple[int | None, np.ndarray, np.ndarray, st
         return None, nan, nan, str(err)
     if frame not in (WORLD_FRAME, ""):
         return stamp_ns, nan, nan, f"frame_id {frame!r} is not {WORLD_FRAME!r}"
-    yaw = wire.planar_yaw(d[wire.ODOMETRY_ORIENTATION])
+    yaw = planar_yaw(d[wire.ODOMETRY_ORIENTATION])
     if yaw is None:
         return stamp_ns, nan, nan, "orientation is not a unit quaternion"
     position = d[wire.ODOMETRY_POSITION]
-    eta, nu = np.array([position[0], position[1], yaw]), wire.planar(d[wire.ODOMETRY_TWIST])
+    eta, nu = np.array([position[0], position[1], yaw]), planar(d[wire.ODOMETRY_TWIST])
     if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
         return stamp_ns, nan, nan, "non-finite pose or twist"
     return stamp_ns, eta, nu, ""

@@ -30,8 +30,11 @@ from typing import Any, Sequence
 
 import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 
-NS_PER_S = 1_000_000_000
+from roboat_runtime.ros.convert import NS_PER_S, stamp_to_ns
+
 _STAMP = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
 _SENTINEL_STAMP = (0x5A3C1E27, 0x2B4D6F18)
 
@@ -46,6 +49,24 @@ def _resolve(msg: Any, path: str) -> tuple[Any, str]:
 def _sentinel(k: int) -> float:
     """Doubles no real field holds and whose 8 bytes differ from each other's."""
     return -7.291e-301 * (k + 1) - 1.3e-307
+
+
+def _fill_sentinels(probe: Any, fields: Sequence[str]) -> list[int]:
+    """Write a distinct sentinel into every float64 field of ``probe`` (in order, an array's
+    element by element); each field's number of doubles."""
+    sizes = []
+    k = 0
+    for path in fields:
+        owner, leaf = _resolve(probe, path)
+        current = getattr(owner, leaf)
+        if isinstance(current, float):
+            setattr(owner, leaf, _sentinel(k))
+            sizes.append(1)
+        else:
+            setattr(owner, leaf, np.array([_sentinel(k + i) for i in range(len(current))], dtype=np.float64))
+            sizes.append(len(current))
+        k += sizes[-1]
+    return sizes
 
 
 def _message_size(data: bytes, template: Any, at_least: int) -> int:
@@ -70,20 +91,7 @@ class FixedLayout:
         if sys.byteorder != "little":  # the arrays are copied as the machine's doubles
             raise RuntimeError("FixedLayout needs a little-endian machine")
         probe = copy.deepcopy(template)
-        sizes = []
-        k = 0
-        for path in fields:
-            owner, leaf = _resolve(probe, path)
-            current = getattr(owner, leaf)
-            if isinstance(current, float):
-                setattr(owner, leaf, _sentinel(k))
-                sizes.append(1)
-                k += 1
-            else:
-                n = len(current)
-                setattr(owner, leaf, np.array([_sentinel(k + i) for i in range(n)], dtype=np.float64))
-                sizes.append(n)
-                k += n
+        sizes = _fill_sentinels(probe, fields)
         if stamp is not None:
             owner, leaf = _resolve(probe, stamp)
             time_msg = getattr(owner, leaf)
@@ -156,20 +164,10 @@ class StampedDoubles:
         self.strings = tuple(strings)
         self.fields = tuple(fields)
         probe = msg_class()
-        self.size = int(_values_of(probe, self.fields).size)
         for k, path in enumerate(self.strings):
             owner, leaf = _resolve(probe, path)
             setattr(owner, leaf, "f" * (k + 3))
-        k = 0
-        for path in self.fields:
-            owner, leaf = _resolve(probe, path)
-            current = getattr(owner, leaf)
-            if isinstance(current, float):
-                setattr(owner, leaf, _sentinel(k))
-                k += 1
-            else:
-                setattr(owner, leaf, np.array([_sentinel(k + i) for i in range(len(current))], dtype=np.float64))
-                k += len(current)
+        self.size = sum(_fill_sentinels(probe, self.fields))
         probe.header.stamp.sec, probe.header.stamp.nanosec = _SENTINEL_STAMP
         expected = (_SENTINEL_STAMP[0] * NS_PER_S + _SENTINEL_STAMP[1],
                     tuple("f" * (k + 3) for k in range(len(self.strings))),
@@ -185,49 +183,48 @@ class StampedDoubles:
     def read(self, data: bytes) -> tuple[int, tuple[str, ...], np.ndarray]:
         if data[:2] != _CDR_LE:
             return self._read_any(data)
+        name = self.msg_class.__name__
         try:
             sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
             pos = _ENCAPSULATION + 8
             texts = []
             for _ in self.strings:
-                pos += -(pos - _ENCAPSULATION) % 4
-                (length,) = _U32.unpack_from(data, pos)
-                pos += 4
-                if length < 1 or data[pos + length - 1] != 0:
-                    raise MalformedMessage(f"malformed {self.msg_class.__name__}: a string without its terminating NUL")
-                texts.append(data[pos:pos + length - 1].decode("utf-8"))
-                pos += length
+                text, pos = _string_at(data, pos, name)
+                texts.append(text)
         except (struct.error, IndexError, UnicodeDecodeError) as err:
-            raise MalformedMessage(f"malformed {self.msg_class.__name__}: {err}") from None
+            raise MalformedMessage(f"malformed {name}: {err}") from None
         pos += -(pos - _ENCAPSULATION) % 8
         end = pos + 8 * self.size
         if len(data) < end:  # bytes past the end are ignored, as rclpy's deserialisation does
-            raise MalformedMessage(f"malformed {self.msg_class.__name__}: {len(data)} bytes, expected {end}")
+            raise MalformedMessage(f"malformed {name}: {len(data)} bytes, expected {end}")
         values = np.frombuffer(data, dtype="<f8", count=self.size, offset=pos)
         return sec * NS_PER_S + nanosec, tuple(texts), values
 
     def _read_any(self, data: bytes) -> tuple[int, tuple[str, ...], np.ndarray]:
         """Any encapsulation rclpy reads: deserialise, then the same values field by field."""
-        try:
-            msg = deserialize_message(data, self.msg_class)
-        except Exception as err:  # noqa: BLE001 - rclpy raises several kinds for bad bytes
-            raise MalformedMessage(f"malformed {self.msg_class.__name__}: {err}") from None
-        return self.values(msg)
+        return self.values(_deserialize(data, self.msg_class))
 
     def values(self, msg: Any) -> tuple[int, tuple[str, ...], np.ndarray]:
         """What :meth:`read` gives for the serialised ``msg``, read from the message object."""
-        stamp = msg.header.stamp
         texts = tuple(getattr(*_resolve(msg, path)) for path in self.strings)
-        return int(stamp.sec) * NS_PER_S + int(stamp.nanosec), texts, _values_of(msg, self.fields)
+        return stamp_to_ns(msg.header.stamp), texts, _values_of(msg, self.fields)
 
 
-def _string_at(data: bytes, pos: int) -> tuple[str, int]:
+def _deserialize(data: bytes, msg_class: Any) -> Any:
+    """rclpy's deserialisation (any encapsulation it reads); bad bytes raise MalformedMessage."""
+    try:
+        return deserialize_message(data, msg_class)
+    except Exception as err:  # noqa: BLE001 - rclpy raises several kinds for bad bytes
+        raise MalformedMessage(f"malformed {msg_class.__name__}: {err}") from None
+
+
+def _string_at(data: bytes, pos: int, what: str) -> tuple[str, int]:
     """The CDR string at ``pos`` (aligned to 4 first) and the position after it."""
     pos += -(pos - _ENCAPSULATION) % 4
     (length,) = _U32.unpack_from(data, pos)
     pos += 4
     if length < 1 or data[pos + length - 1] != 0:
-        raise MalformedMessage("malformed message: a string without its terminating NUL")
+        raise MalformedMessage(f"malformed {what}: a string without its terminating NUL")
     return data[pos:pos + length - 1].decode("utf-8"), pos + length
 
 
@@ -239,7 +236,7 @@ def _doubles_at(data: bytes, pos: int) -> tuple[np.ndarray, int]:
     if count:
         pos += -(pos - _ENCAPSULATION) % 8
     if pos + 8 * count > len(data):
-        raise MalformedMessage(f"malformed message: a sequence of {count} doubles past the end")
+        raise MalformedMessage(f"malformed JointState: a sequence of {count} doubles past the end")
     return np.frombuffer(data, dtype="<f8", count=count, offset=pos), pos + 8 * count
 
 
@@ -249,18 +246,11 @@ def read_joint_state(data: bytes) -> tuple[int, str, list[str], np.ndarray]:
     past the message's end are ignored, as rclpy's deserialisation does (its serialize_message
     returns some for a JointState)."""
     if data[:2] != _CDR_LE:
-        from sensor_msgs.msg import JointState
-
-        try:
-            msg = deserialize_message(data, JointState)
-        except Exception as err:  # noqa: BLE001 - rclpy raises several kinds for bad bytes
-            raise MalformedMessage(f"malformed JointState: {err}") from None
-        stamp = msg.header.stamp
-        return (int(stamp.sec) * NS_PER_S + int(stamp.nanosec), msg.header.frame_id, list(msg.name),
-                np.asarray(msg.effort, dtype=np.float64))
+        msg = _deserialize(data, JointState)
+        return stamp_to_ns(msg.header.stamp), msg.header.frame_id, list(msg.name), np.asarray(msg.effort, dtype=np.float64)
     try:
         sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
-        frame, pos = _string_at(data, _ENCAPSULATION + 8)
+        frame, pos = _string_at(data, _ENCAPSULATION + 8, "JointState")
         pos += -(pos - _ENCAPSULATION) % 4
         (count,) = _U32.unpack_from(data, pos)
         pos += 4
@@ -268,7 +258,7 @@ def read_joint_state(data: bytes) -> tuple[int, str, list[str], np.ndarray]:
             raise MalformedMessage(f"malformed JointState: {count} names in {len(data)} bytes")
         names = []
         for _ in range(count):
-            name, pos = _string_at(data, pos)
+            name, pos = _string_at(data, pos, "JointState")
             names.append(name)
         _position, pos = _doubles_at(data, pos)
         _velocity, pos = _doubles_at(data, pos)
@@ -281,10 +271,7 @@ def read_joint_state(data: bytes) -> tuple[int, str, list[str], np.ndarray]:
 def clock_ns(data: bytes) -> int:
     """The time [ns] of a serialised rosgraph_msgs/Clock (a builtin_interfaces/Time)."""
     if data[:2] != _CDR_LE:
-        from rosgraph_msgs.msg import Clock
-
-        clock = deserialize_message(data, Clock).clock
-        return int(clock.sec) * NS_PER_S + int(clock.nanosec)
+        return stamp_to_ns(_deserialize(data, Clock).clock)
     try:
         sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
     except struct.error as err:

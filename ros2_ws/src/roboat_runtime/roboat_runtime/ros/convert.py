@@ -11,10 +11,11 @@ from geometry_msgs.msg import Pose, Quaternion, Twist, WrenchStamped
 from sensor_msgs.msg import JointState
 
 from roboat_runtime.contract import THRUSTER_NAMES
-from roboat_runtime.ros.cdr import FixedLayout
 
 # Indices of x, y, yaw in a ROS 6x6 (x y z roll pitch yaw) covariance.
 PLANAR_IDX = (0, 1, 5)
+PLANAR_BLOCK = np.ix_(PLANAR_IDX, PLANAR_IDX)  # the (x, y, yaw) block of a 6x6 covariance
+_PLANAR_6 = np.array(PLANAR_IDX)
 
 
 NS_PER_S = 1_000_000_000
@@ -57,29 +58,25 @@ def wrench_msg(stamp_ns: int, frame: str, wrench: Iterable[float]) -> WrenchStam
     return msg
 
 
-class ControlMessages:
-    """A controller's ``thrusters/command`` and ``wrench`` for its frame, serialised from fixed
-    layouts (roboat_runtime.ros.cdr): the bytes of ``thrust_command_msg`` and ``wrench_msg``,
-    without building and converting two messages every period (docs/performance.md)."""
-
-    def __init__(self, frame: str) -> None:
-        self._command = FixedLayout(thrust_command_msg(0, frame, [0.0] * len(THRUSTER_NAMES)), ("effort",))
-        self._wrench = FixedLayout(wrench_msg(0, frame, [0.0, 0.0, 0.0]),
-                                   ("wrench.force.x", "wrench.force.y", "wrench.torque.z"))
-
-    def command_data(self, stamp_ns: int, thrusts_n: Iterable[float]) -> bytes:
-        return self._command.serialize(stamp_ns, np.asarray(list(thrusts_n), dtype=float))
-
-    def wrench_data(self, stamp_ns: int, wrench: Iterable[float]) -> bytes:
-        return self._wrench.serialize(stamp_ns, *(float(v) for v in wrench))
-
-
 def yaw_to_quaternion(psi: float) -> Quaternion:
     return Quaternion(x=0.0, y=0.0, z=math.sin(psi / 2.0), w=math.cos(psi / 2.0))
 
 
+def _yaw(x: float, y: float, z: float, w: float) -> float:
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def quaternion_to_yaw(q: Quaternion) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return _yaw(q.x, q.y, q.z, q.w)
+
+
+def planar_yaw(quaternion: Iterable[float], tol: float = 1e-3) -> float | None:
+    """The yaw of a finite unit quaternion given as [x, y, z, w]; None if it is not one."""
+    x, y, z, w = (float(v) for v in quaternion)
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not math.isfinite(norm) or abs(norm - 1.0) >= tol:
+        return None
+    return _yaw(x, y, z, w)
 
 
 def pose_to_eta(pose: Pose) -> np.ndarray:
@@ -124,27 +121,11 @@ def set_twist(twist: Twist, nu: Iterable[float]) -> Twist:
     return twist
 
 
+def planar(six: np.ndarray) -> np.ndarray:
+    """[x, y, yaw-axis] of a (linear xyz, angular xyz) 6-vector, e.g. a twist as [u, v, r]."""
+    return np.asarray(six)[_PLANAR_6]
+
+
 def planar_cov(cov6: Iterable[float]) -> np.ndarray:
     """3x3 (x, y, yaw) block of a ROS 6x6 row-major covariance."""
-    full = np.asarray(cov6, dtype=float).reshape(6, 6)
-    return full[np.ix_(PLANAR_IDX, PLANAR_IDX)]
-
-
-def full_cov(cov3: np.ndarray, unobserved_var: float = 1e6) -> list[float]:
-    """A ROS 6x6 covariance with the planar block ``cov3`` and z/roll/pitch unobserved."""
-    full = np.diag([unobserved_var] * 6)
-    full[np.ix_(PLANAR_IDX, PLANAR_IDX)] = cov3
-    return full.reshape(-1).tolist()
-
-
-def quaternion_is_planar_unit(q: Quaternion, tol: float = 1e-3) -> bool:
-    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
-    return abs(norm - 1.0) < tol
-
-
-def all_finite(*values: float | Iterable[float]) -> bool:
-    for value in values:
-        arr = np.asarray(value, dtype=float)
-        if not np.all(np.isfinite(arr)):
-            return False
-    return True
+    return np.asarray(cov6, dtype=float).reshape(6, 6)[PLANAR_BLOCK]

@@ -1,13 +1,12 @@
 """The wire forms of the contract's sensor and estimate messages, read from raw CDR bytes.
 
 Each reader (``roboat_runtime.ros.cdr.StampedDoubles``) gives (stamp [ns], frames, doubles); the
-slices below name where each quantity sits in the doubles, in the message definitions' order.
+slices below name where each quantity sits in the doubles, in the message definitions' order
+(``roboat_runtime.ros.convert``'s ``planar``, ``planar_cov`` and ``planar_yaw`` read them).
 The nodes subscribe these topics raw and read only what they use (docs/performance.md).
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from geometry_msgs.msg import AccelWithCovarianceStamped
@@ -15,7 +14,9 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
 from roboat_runtime.ros.cdr import StampedDoubles
-from roboat_runtime.ros.convert import ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS, PLANAR_IDX
+from roboat_runtime.ros.convert import ODOMETRY_POSE_FIELDS, ODOMETRY_TWIST_FIELDS
+
+Wire = tuple[int, tuple[str, ...], np.ndarray]  # what a reader gives: stamp [ns], frames, doubles
 
 # sensor_msgs/Imu: header.frame_id, then 37 doubles
 IMU = StampedDoubles(Imu, ("header.frame_id",), (
@@ -45,25 +46,3 @@ ACCEL = StampedDoubles(AccelWithCovarianceStamped, ("header.frame_id",), (
 ))
 ACCEL_VALUES = slice(0, 6)
 ACCEL_COV = slice(6, 42)
-
-_PLANAR_6 = np.array(PLANAR_IDX)  # x, y, yaw of a 6-vector (linear x y z, angular x y z)
-_PLANAR_BLOCK = np.ix_(PLANAR_IDX, PLANAR_IDX)
-
-
-def planar(six: np.ndarray) -> np.ndarray:
-    """[x, y, yaw-axis] of a (linear xyz, angular xyz) 6-vector, e.g. a twist as [u, v, r]."""
-    return six[_PLANAR_6]
-
-
-def planar_cov_of(cov36: np.ndarray) -> np.ndarray:
-    """The 3x3 (x, y, yaw) block of a ROS 6x6 row-major covariance given as 36 doubles."""
-    return cov36.reshape(6, 6)[_PLANAR_BLOCK]
-
-
-def planar_yaw(quaternion: np.ndarray, tol: float = 1e-3) -> float | None:
-    """The yaw of a finite unit quaternion [x, y, z, w]; None if it is not one."""
-    x, y, z, w = (float(v) for v in quaternion)
-    norm = math.sqrt(x * x + y * y + z * z + w * w)
-    if not math.isfinite(norm) or abs(norm - 1.0) >= tol:
-        return None
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from roboat_bringup.orchestrator import Team, TeamError
+from roboat_bringup.team import process_group
 from roboat_bringup.team_plan import RunOptions
 
 ROBOTS = (1, 3, 9, 17, 33, 65, 129)
@@ -46,11 +47,6 @@ STATS_FALLBACK = ("peak_rss_mb", "ready_s", "messages_dropped", "wall_s")
 def team_options(robots: int) -> RunOptions:
     """The run of one row: the basin's first DURATION_S with N robots in the squareN layout."""
     return RunOptions(scenario=SCENARIO, layout=f"square{robots}", duration_s=DURATION_S, seed=1)
-
-
-def process_type(name: str) -> str:
-    """plant, recorder, or robots (``r<k>`` and ``robots-<i>-<j>``), as the orchestrator groups them."""
-    return name if name in ("plant", "recorder") else "robots"
 
 
 def cpu_s_by_process(team: Team) -> dict[str, float]:
@@ -77,7 +73,7 @@ def scaling_row(robots: int, metrics: dict[str, Any], run_stats: dict[str, Any],
     if cpu_s_at_start is not None and cpu_s_at_end is not None and periods > 0:
         by_type = dict.fromkeys(PROCESS_TYPES, 0.0)
         for name, end_s in cpu_s_at_end.items():
-            by_type[process_type(name)] += end_s - cpu_s_at_start.get(name, 0.0)
+            by_type[process_group(name)] += end_s - cpu_s_at_start.get(name, 0.0)
         row["cpu_ms_per_period"] = round(1e3 * sum(by_type.values()) / periods, 2)
         row["cpu_ms_per_period_by_type"] = {k: round(1e3 * v / periods, 2) for k, v in by_type.items()}
     row["cpu_s_total"] = round(sum(run_stats.get("cpu_s_by_process", {}).values()), 2)
