@@ -46,25 +46,51 @@ def cmd(v: float) -> np.ndarray:
 
 
 def test_lockstep_uses_the_command_stamped_exactly_at_the_period_start():
-    buf = CommandBuffer(2, TIMEOUT)
+    buf = CommandBuffer(2, TIMEOUT, T)
     buf.start(0)
     assert buf.missing(0) == [0, 1]
-    buf.offer_stamped(0, 0, cmd(1.0))
-    buf.offer_stamped(0, T, cmd(9.0))  # early, for the next period: kept for later
+    assert buf.offer_stamped(0, 0, cmd(1.0)) is None
+    # stamped for a period the plant has not reached: no controller has its samples yet
+    assert buf.offer_stamped(0, T, cmd(9.0)) == "future"
     assert buf.missing(0) == [1]
     buf.offer_stamped(1, 0, cmd(2.0))
     assert buf.missing(0) == []
     assert buf.take_period(0)[:, 0].tolist() == [1.0, 2.0]
-    assert buf.has_command(0, T) and buf.missing(T) == [1]
+    assert buf.due_ns == T and buf.missing(T) == [0, 1]
     # A command for a period already run is stale: counted, not used.
-    assert not buf.offer_stamped(1, 0, cmd(5.0))
-    assert buf.stats[1].stale == 1
+    assert buf.offer_stamped(1, 0, cmd(5.0)) == "stale"
+    assert buf.offer_stamped(0, T, cmd(9.0)) is None
     assert buf.take_period(T)[:, 0].tolist() == [9.0, 2.0]
     assert buf.stats[1].held == 1 and buf.stats[0].held == 0
+    assert (buf.stats[0].future, buf.stats[1].stale, buf.stats[0].rejected, buf.stats[1].rejected) == (1, 1, 1, 1)
+    assert buf.rejected_commands == 2 and buf.rejected_by_reason()["future"] == 1
+
+
+def test_realtime_rejects_a_command_out_of_order_or_more_than_a_period_ahead():
+    buf = CommandBuffer(1, TIMEOUT, T)
+    buf.start(0)
+    assert buf.offer_latest(0, 5 * T, cmd(1.0), 5 * T) is None
+    assert buf.offer_latest(0, 5 * T + 1, cmd(2.0), 5 * T) is None, "the same stamp again is not out of order"
+    assert buf.offer_latest(0, 5 * T + 2, cmd(3.0), 4 * T) == "out_of_order"
+    assert buf.offer_latest(0, 5 * T + 3, cmd(4.0), 6 * T + 4) == "future"
+    assert buf.offer_latest(0, 5 * T + 3, cmd(5.0), 6 * T + 3) is None, "exactly one period ahead is accepted"
+    assert buf.take_latest(5 * T + 4)[0, 0] == 5.0
+    assert (buf.stats[0].accepted, buf.stats[0].out_of_order, buf.stats[0].future) == (3, 1, 1)
+
+
+def test_the_callers_rejections_are_counted_by_reason():
+    buf = CommandBuffer(2, TIMEOUT, T)
+    buf.reject(1, "unauthenticated")
+    buf.reject(1, "malformed")
+    with pytest.raises(ValueError, match="unknown reason"):
+        buf.reject(0, "rude")
+    assert buf.stats[1].rejected == 2 and buf.stats[0].rejected == 0
+    assert buf.rejected_by_reason() == {"malformed": 1, "unauthenticated": 1, "stale": 0, "future": 0,
+                                        "out_of_order": 0}
 
 
 def test_the_watchdog_holds_the_last_command_until_it_is_older_than_the_timeout():
-    buf = CommandBuffer(1, TIMEOUT)
+    buf = CommandBuffer(1, TIMEOUT, T)
     buf.start(0)
     buf.offer_stamped(0, 0, cmd(3.0))
     held = [buf.take_period(k * T)[0, 0] for k in range(8)]
@@ -78,7 +104,7 @@ def test_the_watchdog_holds_the_last_command_until_it_is_older_than_the_timeout(
 
 
 def test_a_robot_that_never_commanded_is_waited_for_until_the_timeout_from_the_start():
-    buf = CommandBuffer(2, TIMEOUT)
+    buf = CommandBuffer(2, TIMEOUT, T)
     buf.start(10 * T)
     assert buf.missing(10 * T) == [0, 1]
     assert buf.missing(15 * T) == [0, 1]
@@ -88,7 +114,7 @@ def test_a_robot_that_never_commanded_is_waited_for_until_the_timeout_from_the_s
 
 
 def test_realtime_keeps_the_latest_command_and_zeroes_it_after_the_timeout():
-    buf = CommandBuffer(1, TIMEOUT)
+    buf = CommandBuffer(1, TIMEOUT, T)
     buf.start(0)
     buf.offer_latest(0, 1_000_000_000, cmd(1.0), 1_000_000_000)
     buf.offer_latest(0, 1_050_000_000, cmd(2.0), 1_000_000_000)
@@ -99,13 +125,15 @@ def test_realtime_keeps_the_latest_command_and_zeroes_it_after_the_timeout():
 
 
 def test_statuses_name_each_concern_with_units_in_the_keys():
-    buf = CommandBuffer(2, TIMEOUT)
+    buf = CommandBuffer(2, TIMEOUT, T)
     buf.start(0)
     buf.offer_stamped(0, 0, cmd(1.0))
     buf.take_period(0)
     for k in range(1, 8):
         buf.take_period(k * T)
-    statuses = robot_statuses(buf, {"r2": 4}, [0, 3], 7 * T)
+    for _ in range(4):
+        buf.reject(1, "unauthenticated")
+    statuses = robot_statuses(buf, [0, 3], 7 * T)
     assert [s.concern for s in statuses] == ["r1 commands", "r2 commands"]
     assert [s.hardware_id for s in statuses] == ["r1", "r2"]
     r1, r2 = statuses
@@ -113,15 +141,21 @@ def test_statuses_name_each_concern_with_units_in_the_keys():
     assert float(r1.value("command_age_s")) == pytest.approx(0.7)
     assert r2.value("command_age_s") == "", "r2 never commanded: no age"
     assert r2.value("rejected_count") == "4" and r2.value("saturated_count") == "3" and r2.level == OK
+    assert r2.value("unauthenticated_count") == "4" and r2.value("stale_count") == "0"
     clock = clock_status(ClockStats("lockstep", started=True, finished=True, lockstep_timeouts=2))
     assert clock.message == "finished" and clock.level == WARN and clock.value("lockstep_timeouts_count") == "2"
     assert clock.hardware_id == "sim"
+    rejecting = clock_status(ClockStats("lockstep", commands_authenticated=True,
+                                        rejected_by_reason=buf.rejected_by_reason()))
+    assert rejecting.value("rejected_commands_count") == "4"
+    assert rejecting.value("rejected_unauthenticated_count") == "4" and rejecting.value("rejected_future_count") == "0"
+    assert rejecting.value("commands_authenticated") == "true"
     quiet = clock_status(ClockStats("lockstep", started=True, lockstep_timeouts=2, lockstep_timeouts_reported=2))
     assert quiet.level == OK and quiet.message == "running"
 
 
 def test_realtime_counts_a_command_late_when_a_step_after_the_one_it_was_due_for_has_run():
-    buf = CommandBuffer(2, TIMEOUT)
+    buf = CommandBuffer(2, TIMEOUT, T)
     buf.start(0)
     buf.stepped(0)
     buf.stepped(T + 7)  # realtime steps end anywhere: the samples are stamped there

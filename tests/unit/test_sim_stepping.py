@@ -19,7 +19,7 @@ def cmd(value: float) -> np.ndarray:
 
 
 def policy(robots: int = 3) -> SteppingPolicy:
-    buf = CommandBuffer(robots, WATCHDOG)
+    buf = CommandBuffer(robots, WATCHDOG, T)
     buf.start(0)
     return SteppingPolicy(buf, T, WAIT)
 
@@ -79,7 +79,7 @@ def test_a_robot_whose_watchdog_tripped_is_not_waited_for():
 
 
 def test_realtime_steps_to_now_and_skips_beyond_the_catch_up_limit():
-    p = SteppingPolicy(CommandBuffer(1, WATCHDOG), T, WAIT)
+    p = SteppingPolicy(CommandBuffer(1, WATCHDOG, T), T, WAIT)
     p.commands.start(0)
     p.commands.offer_latest(0, 0, cmd(2.0), 0)
     assert p.realtime_tick(10 * T, 10 * T) is None and p.realtime_tick(10 * T, 10 * T - 1) is None
@@ -93,21 +93,21 @@ def test_realtime_steps_to_now_and_skips_beyond_the_catch_up_limit():
 
 
 def test_realtime_commands_are_the_watchdogs_at_the_time_the_step_starts():
-    p = SteppingPolicy(CommandBuffer(1, WATCHDOG), T, WAIT)
+    p = SteppingPolicy(CommandBuffer(1, WATCHDOG, T), T, WAIT)
     p.commands.start(0)
     p.commands.offer_latest(0, 0, cmd(2.0), 0)
     # Far behind: the step starts one period before now, past the command's watchdog: zero thrust.
     far = p.realtime_tick(0, WATCHDOG + 2 * T)
     assert far.skip_to_ns == WATCHDOG + T and far.commands[0].tolist() == [0.0] * 4
     # Within the limit, from t = 0: the command is fresh at the step's start.
-    p2 = SteppingPolicy(CommandBuffer(1, WATCHDOG), T, WAIT)
+    p2 = SteppingPolicy(CommandBuffer(1, WATCHDOG, T), T, WAIT)
     p2.commands.start(0)
     p2.commands.offer_latest(0, 0, cmd(2.0), 0)
     assert p2.realtime_tick(0, 3 * T).commands[0, 0] == 2.0
 
 
 def test_a_realtime_step_while_a_robot_has_missed_a_period_is_a_missed_period():
-    p = SteppingPolicy(CommandBuffer(2, WATCHDOG), T, WAIT)
+    p = SteppingPolicy(CommandBuffer(2, WATCHDOG, T), T, WAIT)
     p.commands.start(0)
     p.commands.stepped(0)  # the plant's first samples
     for robot in (0, 1):

@@ -1,9 +1,10 @@
 """Per-period bookkeeping of every robot's thrust commands, and the command watchdog.
 
 Lockstep (docs/interfaces.md, "The clock and the control cycle"): a command is for the period that
-starts at its header stamp. The buffer keeps commands by stamp (integer ns); the period starting at
-``t_k`` uses the command stamped exactly ``t_k``. A command stamped before the current period is
-stale (counted, dropped). A robot without a command for ``t_k`` keeps its last valid command until
+starts at its header stamp. The period starting at ``t_k`` uses the command stamped exactly
+``t_k``, and only that stamp is accepted while the plant waits to integrate it: a command stamped
+before is stale, one stamped after is "future" (no controller can have seen that period's
+samples yet: a replay or a foreign publisher); both are counted and dropped. A robot without a command for ``t_k`` keeps its last valid command until
 that command is older than ``timeout_ns`` in simulated time; then the watchdog zeroes it. The plant
 does not wait for a robot whose watchdog has tripped (it is silent, not slow), so one dead robot
 costs one lockstep timeout per period only until its watchdog trips.
@@ -12,7 +13,11 @@ Realtime: the newest valid command holds; the watchdog compares its receipt time
 step's end is when the plant publishes samples (``stepped``); a command stamped t answers the
 samples of the first step ending at or after t (its estimate's boundary closed with them), and is
 due before the next step. It is late if it came after that step had started: the plant then
-integrated a period without it.
+integrated a period without it. A command stamped before that robot's last accepted one is out of
+order, one stamped more than a period after the plant's now is future; both are rejected.
+
+Every rejection has its reason, counted per robot (:data:`REJECT_REASONS`): the node's own
+(malformed, unauthenticated) through :meth:`CommandBuffer.reject`, the stamp rules here.
 
 A robot that never sent a command counts from the start time, so at the start it is waited for
 like any other robot, and its thrusters stay at zero.
@@ -31,42 +36,75 @@ N_THRUSTERS = len(THRUSTER_NAMES)
 REALTIME_STEPS_KEPT = 100  # step ends remembered to match a command's stamp (10 s at 10 Hz)
 
 
+REJECT_REASONS = ("malformed", "unauthenticated", "stale", "future", "out_of_order")
+
+
 @dataclass
 class RobotCommandStats:
     accepted: int = 0
-    stale: int = 0  # stamped before the current period (lockstep)
+    malformed: int = 0  # not a well-formed command (roboat_sim.thrust_command, the CDR reader)
+    unauthenticated: int = 0  # without the run's tag, or a wrong one (roboat_runtime.command_auth)
+    stale: int = 0  # lockstep: stamped before the period the plant waits to integrate
+    future: int = 0  # stamped after it (lockstep), or more than a period after now (realtime)
+    out_of_order: int = 0  # realtime: stamped before the robot's last accepted command
     late: int = 0  # realtime: received after the step it was due for had started
     held: int = 0  # periods run on the last valid command because the period's command was missing
     watchdog_trips: int = 0
     zeroed: bool = False  # the watchdog holds this robot's thrusters at zero now
 
+    @property
+    def rejected(self) -> int:
+        return sum(getattr(self, reason) for reason in REJECT_REASONS)
+
 
 class CommandBuffer:
-    def __init__(self, robots: int, timeout_ns: int) -> None:
+    def __init__(self, robots: int, timeout_ns: int, period_ns: int) -> None:
         self.robots = robots
         self.timeout_ns = timeout_ns
+        self.period_ns = period_ns
         self._pending: list[dict[int, np.ndarray]] = [{} for _ in range(robots)]
         self._last = np.zeros((robots, N_THRUSTERS))
         self._last_ns: list[int | None] = [None] * robots
         self._answered_ns: list[int | None] = [None] * robots  # realtime: newest step end a command answered
         self._steps: list[int] = []  # realtime: the latest step ends (sample stamps), ascending
+        self._stamp_ns: list[int | None] = [None] * robots  # realtime: the last accepted command's stamp
         self._start_ns = 0
-        self._floor_ns = 0  # lockstep: commands stamped below this are stale
+        self._due_ns = 0  # lockstep: the start of the period the plant waits to integrate
         self.stats = [RobotCommandStats() for _ in range(robots)]
 
     def start(self, start_ns: int) -> None:
         self._start_ns = start_ns
-        self._floor_ns = start_ns
+        self._due_ns = start_ns
+
+    def reject(self, robot: int, reason: str) -> None:
+        """Count a command the caller rejected (one of :data:`REJECT_REASONS`)."""
+        if reason not in REJECT_REASONS:
+            raise ValueError(f"unknown reason {reason!r}")
+        setattr(self.stats[robot], reason, getattr(self.stats[robot], reason) + 1)
+
+    @property
+    def rejected_commands(self) -> int:
+        return sum(s.rejected for s in self.stats)
+
+    def rejected_by_reason(self) -> dict[str, int]:
+        return {reason: sum(getattr(s, reason) for s in self.stats) for reason in REJECT_REASONS}
 
     # -- lockstep ---------------------------------------------------------------------------------
-    def offer_stamped(self, robot: int, stamp_ns: int, thrusts: np.ndarray) -> bool:
-        """Keep a valid command for the period starting at ``stamp_ns``; False if it is stale."""
-        if stamp_ns < self._floor_ns:
-            self.stats[robot].stale += 1
-            return False
+    @property
+    def due_ns(self) -> int:
+        """Lockstep: the only stamp accepted now (the start of the period the plant waits for)."""
+        return self._due_ns
+
+    def offer_stamped(self, robot: int, stamp_ns: int, thrusts: np.ndarray) -> str | None:
+        """Keep a valid command for the period starting at ``stamp_ns``: None if accepted, else
+        the reason it is not ("stale" or "future", counted)."""
+        if stamp_ns != self._due_ns:
+            reason = "stale" if stamp_ns < self._due_ns else "future"
+            self.reject(robot, reason)
+            return reason
         self._pending[robot][stamp_ns] = np.array(thrusts, dtype=float)
         self.stats[robot].accepted += 1
-        return True
+        return None
 
     def has_command(self, robot: int, t_ns: int) -> bool:
         return t_ns in self._pending[robot]
@@ -81,8 +119,8 @@ class CommandBuffer:
         return [i for i in range(self.robots) if not self.has_command(i, t_ns) and self.live(i, t_ns)]
 
     def take_period(self, t_ns: int) -> np.ndarray:
-        """The commands (robots x 4, N) for the period starting at ``t_ns``; later offers stamped
-        <= t_ns are stale."""
+        """The commands (robots x 4, N) for the period starting at ``t_ns``; from now on only the
+        next period's stamp is accepted."""
         out = np.zeros((self.robots, N_THRUSTERS))
         for i in range(self.robots):
             cmd = self._pending[i].pop(t_ns, None)
@@ -94,7 +132,7 @@ class CommandBuffer:
             out[i] = self._apply_watchdog(i, t_ns)
             for stamp in [s for s in self._pending[i] if s <= t_ns]:
                 del self._pending[i][stamp]
-        self._floor_ns = t_ns + 1
+        self._due_ns = t_ns + self.period_ns
         return out
 
     # -- realtime ---------------------------------------------------------------------------------
@@ -104,9 +142,17 @@ class CommandBuffer:
         if len(self._steps) > REALTIME_STEPS_KEPT:
             del self._steps[: len(self._steps) - REALTIME_STEPS_KEPT]
 
-    def offer_latest(self, robot: int, receipt_ns: int, thrusts: np.ndarray, stamp_ns: int) -> None:
+    def offer_latest(self, robot: int, receipt_ns: int, thrusts: np.ndarray, stamp_ns: int) -> str | None:
         """Hold the command received at ``receipt_ns``, stamped ``stamp_ns``; count it late if a step
-        after the one whose samples it answers has already run."""
+        after the one whose samples it answers has already run. None if accepted, else the reason
+        it is not ("out_of_order" or "future", counted)."""
+        last_stamp = self._stamp_ns[robot]
+        reason = ("out_of_order" if last_stamp is not None and stamp_ns < last_stamp
+                  else "future" if stamp_ns > receipt_ns + self.period_ns else None)
+        if reason is not None:
+            self.reject(robot, reason)
+            return reason
+        self._stamp_ns[robot] = stamp_ns
         self._last[robot] = np.array(thrusts, dtype=float)
         self._last_ns[robot] = receipt_ns
         self.stats[robot].accepted += 1
@@ -115,6 +161,7 @@ class CommandBuffer:
         self._answered_ns[robot] = answered if self._answered_ns[robot] is None else max(answered, self._answered_ns[robot])
         if self._steps and self._steps[-1] > answered:
             self.stats[robot].late += 1
+        return None
 
     def behind(self, t_start_ns: int) -> list[int]:
         """Realtime: the live robots (0-based) that have not answered the samples published at

@@ -3,17 +3,20 @@
 The clock's status is about the simulator (hardware_id ``sim``), each robot's about that robot
 (``r<k>``); keys carry their units. The clock's also states the water current the plant applies
 (constant; [0, 0] in calm water), so a recording says what the team was up against.
+
+Rejected commands (roboat_sim.command_buffer.REJECT_REASONS): the clock's status carries the
+total ``rejected_commands_count`` and one ``rejected_<reason>_count`` per reason, each robot's
+its own ``rejected_count`` and ``<reason>_count``; ``commands_authenticated`` says whether the
+plant checks the run's command tags.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Mapping
-
+from dataclasses import dataclass, field
 from roboat_model.layout import robot_namespace
 from roboat_runtime.diagnostics import OK, WARN, Status
 
-from roboat_sim.command_buffer import CommandBuffer
+from roboat_sim.command_buffer import REJECT_REASONS, CommandBuffer
 
 
 @dataclass
@@ -32,6 +35,8 @@ class ClockStats:
     realtime_factor: float = 0.0
     step_ms_mean: float = 0.0
     current_mps: tuple[float, float] = (0.0, 0.0)  # the plant's water current [v_x, v_y] in map
+    rejected_by_reason: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
+    commands_authenticated: bool = False  # the plant checks the run's command tags
 
 
 def clock_status(s: ClockStats) -> Status:
@@ -53,6 +58,9 @@ def clock_status(s: ClockStats) -> Status:
         "commands_received_count": s.commands_received,
         "late_commands_count": s.late_commands,
         "missed_periods_count": s.missed_periods,
+        "commands_authenticated": s.commands_authenticated,
+        "rejected_commands_count": sum(s.rejected_by_reason.values()),
+        **{f"rejected_{reason}_count": s.rejected_by_reason.get(reason, 0) for reason in REJECT_REASONS},
         "realtime_factor": s.realtime_factor,
         "step_ms_mean": s.step_ms_mean,
         "current_x_mps": s.current_mps[0],
@@ -61,8 +69,7 @@ def clock_status(s: ClockStats) -> Status:
     return Status.from_values("clock", level, message, values, hardware_id="sim")
 
 
-def robot_statuses(commands: CommandBuffer, rejected: Mapping[str, int], saturated: list[int],
-                   now_ns: int) -> list[Status]:
+def robot_statuses(commands: CommandBuffer, saturated: list[int], now_ns: int) -> list[Status]:
     out = []
     for i, stats in enumerate(commands.stats):
         ns = robot_namespace(i + 1)
@@ -75,8 +82,8 @@ def robot_statuses(commands: CommandBuffer, rejected: Mapping[str, int], saturat
             level, message = OK, "commanded"
         values = {
             "accepted_count": stats.accepted,
-            "rejected_count": rejected.get(ns, 0),
-            "stale_count": stats.stale,
+            "rejected_count": stats.rejected,
+            **{f"{reason}_count": getattr(stats, reason) for reason in REJECT_REASONS},
             "held_count": stats.held,
             "watchdog_trips_count": stats.watchdog_trips,
             "watchdog_zeroed": stats.zeroed,

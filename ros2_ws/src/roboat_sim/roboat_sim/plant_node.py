@@ -3,6 +3,14 @@
 Publishes each robot's ``imu`` and ``lidar/odom``, the ground truth (``/sim/...``), ``/clock`` in
 lockstep mode and ``/diagnostics``; subscribes each robot's ``thrusters/command``; serves
 ``/sim/start``. The clock protocol is docs/interfaces.md, "The clock and the control cycle".
+The plant's time is its own: in lockstep it steps on its core's time and wall-clock timers and reads
+no ``/clock`` (rclpy's time source under use_sim_time subscribes it, unused), so a foreign
+``/clock`` cannot move it.
+
+Commands (docs/security.md): given the run's key (roboat_runtime.command_auth, from the
+environment) the plant accepts only commands whose tag verifies, before they can take a robot's
+slot; without one (a plant started by hand) it accepts every well-formed command and says so once.
+Then the stamp rules of roboat_sim.command_buffer; every rejection is counted with its reason.
 
 When to step, to what time and with which commands is roboat_sim.stepping's decision; the node
 asks it from its callbacks and runs what it returns.
@@ -32,6 +40,7 @@ from std_srvs.srv import Trigger
 
 from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
+from roboat_runtime import command_auth
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.ros.cdr import MalformedMessage, read_joint_state
 from roboat_runtime.ros.diagnostics import diagnostic_array
@@ -57,11 +66,18 @@ class PlantNode(ContractNode):
         self.cfg: PlantConfig = plant_config(self._declare_parameters())
         if self.cfg.mode == "realtime" and self.get_parameter("use_sim_time").value:
             raise ConfigError("plant.use_sim_time", "a realtime plant stamps with the wall clock: set it false")
+        try:
+            self._command_key = command_auth.key_from_env()
+        except ValueError as err:
+            raise ConfigError("plant.command_key", str(err)) from None
+        if self._command_key is None:
+            self.get_logger().warning(
+                f"plant: no {command_auth.COMMAND_KEY_ENV}: commands are not authenticated (any publisher "
+                "on a command topic is obeyed); the orchestrator sets it")
         self.core = PlantCore(self.cfg)
-        self.commands = CommandBuffer(self.cfg.robots, self.cfg.command_timeout_ns)
+        self.commands = CommandBuffer(self.cfg.robots, self.cfg.command_timeout_ns, self.cfg.control_period_ns)
         self.stepping = SteppingPolicy(self.commands, self.cfg.control_period_ns, self.cfg.lockstep_timeout_s)
-        self.rejects = RejectCounter()
-        self._stale_log = RejectCounter()
+        self._reject_log = RejectCounter()  # the log lines, at most one per robot per second
         self.saturated = [0] * self.cfg.robots
         self.stats = diag.ClockStats(self.cfg.mode, current_mps=self.cfg.current_mps)
         self._sensor_msgs = msgs.SensorMessages(self.cfg.robots, self.cfg.noise)
@@ -141,23 +157,38 @@ class PlantNode(ContractNode):
             # the run is over: the commands for the period after the last one arrive at a time
             # that depends on the machine, and counting them would make two runs' counts differ
             return
+        ns = robot_namespace(robot + 1)
         try:
-            t, _frame, names, efforts = read_joint_state(data)
+            t, frame, names, efforts = read_joint_state(data)
             thrusts = parse_thrusts(names, efforts)
         except (MalformedMessage, BadCommand) as err:
-            self._log_once(self.rejects, robot_namespace(robot + 1), str(err))
+            self._rejected(robot, "malformed", str(err))
             return
+        if self._command_key is not None:
+            try:
+                command_auth.verify(self._command_key, ns, t, thrusts.tobytes(), frame)
+            except command_auth.UnauthenticatedCommand as err:
+                self._rejected(robot, "unauthenticated", f"{err} (not the robot's controller)")
+                return
         if self.cfg.mode == "realtime":
-            self.commands.offer_latest(robot, self.get_clock().now().nanoseconds, thrusts, t)
+            now = self.get_clock().now().nanoseconds
+            reason = self.commands.offer_latest(robot, now, thrusts, t)
+            if reason is not None:
+                self._log(robot, f"{reason} command stamped {t * 1e-9:.3f} s (plant at {now * 1e-9:.3f} s)")
             return
-        if not self.commands.offer_stamped(robot, t, thrusts):
-            self._log_once(self._stale_log, robot_namespace(robot + 1),
-                           f"stale command stamped {t * 1e-9:.3f} s (plant at {self.core.sim_time_s:.3f} s)")
+        reason = self.commands.offer_stamped(robot, t, thrusts)
+        if reason is not None:
+            self._log(robot, f"{reason} command stamped {t * 1e-9:.3f} s "
+                             f"(plant waits for {self.commands.due_ns * 1e-9:.3f} s)")
         elif self._can_step():
             self._run(self.stepping.after_command(self.core.t_ns))
 
-    def _log_once(self, counter: RejectCounter, source: str, reason: str) -> None:
-        line = counter.reject(source, reason)
+    def _rejected(self, robot: int, reason: str, why: str) -> None:
+        self.commands.reject(robot, reason)
+        self._log(robot, f"{reason}: {why}")
+
+    def _log(self, robot: int, text: str) -> None:
+        line = self._reject_log.reject(robot_namespace(robot + 1), text)
         if line:
             self.get_logger().warning(line)
 
@@ -236,10 +267,12 @@ class PlantNode(ContractNode):
         s.lockstep_timeouts, s.realtime_skipped_s = self.stepping.lockstep_timeouts, self.stepping.realtime_skipped_s
         s.commands_received, s.late_commands = self.commands.commands_received, self.commands.late_commands
         s.missed_periods = self.stepping.missed_periods
+        s.rejected_by_reason = self.commands.rejected_by_reason()
+        s.commands_authenticated = self._command_key is not None
         s.realtime_factor = (sim - last_sim) / max(wall - last_wall, 1e-9)
         s.step_ms_mean = 1e3 * sum(self._step_s) / len(self._step_s) if self._step_s else 0.0
         now = self._now_ns()
-        statuses = [diag.clock_status(s), *diag.robot_statuses(self.commands, self.rejects.counts, self.saturated, now)]
+        statuses = [diag.clock_status(s), *diag.robot_statuses(self.commands, self.saturated, now)]
         s.lockstep_timeouts_reported = s.lockstep_timeouts
         self._last_report, self._step_s = (wall, sim), []
         self._diag_pub.publish(diagnostic_array(statuses, self.get_fully_qualified_name(), "sim", now))
