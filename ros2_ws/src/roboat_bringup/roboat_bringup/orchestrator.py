@@ -34,6 +34,7 @@ from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
 from roboat_bringup.team import graph_expectations, own_topics, process_group, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
+from roboat_runtime import command_auth
 from roboat_runtime.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
 from roboat_bringup.dds_profile import FASTDDS_PROFILES_ENV, PROFILE_FILE, profile_xml
@@ -129,6 +130,8 @@ class Team:
         self.argv = argv or []
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
         self.processes: list[ManagedProcess] = []
+        # the run's command key (docs/security.md): in the children's environment only, never on disk
+        self._command_key = command_auth.new_key().hex()
         self.lease: DomainLease | None = None
         self.monitor: Any = None
         self.sim_s_seen: float | None = None  # the monitor's last /clock, kept when it closes
@@ -171,6 +174,7 @@ class Team:
             "ROS_LOG_DIR": str(self.run_dir / "logs" / "ros"),
             "PYTHONUNBUFFERED": "1",
             "RCUTILS_COLORIZED_OUTPUT": "0",
+            command_auth.COMMAND_KEY_ENV: self._command_key,
         })
         env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir))
         return env

@@ -4,8 +4,14 @@ Subscriptions take the serialized bytes (``raw=True``): nothing is deserialised 
 Expected topics are subscribed up front with the contract's QoS (so nothing published after the
 start is missed); others are discovered on a steady-clock timer and subscribed with a QoS that
 matches their publishers' offered QoS, as rosbag2 does. Log times are the node clock (simulated
-time in lockstep runs). At shutdown the bag is closed and what was received per topic is written to
+time in lockstep runs; a ``/clock`` going back is ignored for them, so they never decrease). At
+shutdown the bag is closed and what was received per topic is written to
 ``$ROBOAT_STATS_DIR/recorder.received.json`` for the orchestrator's drop check.
+
+The record stays true (roboat_bringup.record_filter): a message with a non-finite value, a
+malformed one, or a thruster command without the run's tag is not written; it is counted per
+reason and topic in ``$ROBOAT_STATS_DIR/recorder.rejected.json`` and the first of each topic is
+logged.
 """
 
 from __future__ import annotations
@@ -16,12 +22,15 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Infinite
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from std_srvs.srv import Trigger
 
 from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag.writer import BagWriter
+from roboat_bringup.record_filter import RecordFilter
 from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
-from roboat_runtime import contract
+from roboat_runtime import command_auth, contract
+from roboat_model.errors import ConfigError
 from roboat_runtime.ros.cdr import MalformedMessage, clock_ns
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.qos import message_class
@@ -37,6 +46,12 @@ class RecorderNode(ContractNode):
         self.config = recorder_config(self.declare_specs(PARAM_SPECS))
         self.bag = BagWriter(Path(self.config.output_dir), flush_period_s=self.config.flush_period_s)
         self.received: dict[str, int] = {}
+        try:
+            key = command_auth.key_from_env()
+        except ValueError as err:
+            raise ConfigError("recorder.command_key", str(err)) from None
+        self.filter = RecordFilter(key, deserialize_message)
+        self._classes: dict[str, Any] = {}
         self._subs: dict[str, Any] = {}
         for name, msg_type in self.config.topics:
             self._subscribe(name, msg_type, self._contract_qos(name))
@@ -76,6 +91,7 @@ class RecorderNode(ContractNode):
         if name in self._subs or self.config.excluded(name):
             return
         self.received.setdefault(name, 0)
+        self._classes[name] = message_class(msg_type)
         self._subs[name] = self.create_subscription(
             message_class(msg_type), name, lambda data, n=name, t=msg_type: self._on_message(n, t, data), qos,
             raw=True,
@@ -94,6 +110,12 @@ class RecorderNode(ContractNode):
 
     # -- writing ------------------------------------------------------------------------------
     def _on_message(self, name: str, msg_type: str, data: bytes) -> None:
+        self.received[name] += 1
+        reason = self.filter.reject(name, self._classes[name], data)
+        if reason is not None:
+            if self.filter.counts[reason][name] == 1:
+                self.get_logger().warning(f"recorder: not recording a {reason} message on {name} (counted)")
+            return
         if name not in self.bag.topics:
             infos = self.get_publishers_info_by_topic(name)
             offered = [_offered(i.qos_profile) for i in infos]
@@ -101,15 +123,14 @@ class RecorderNode(ContractNode):
             self.bag.add_topic(name, msg_type, offered, type_hash)
         if self._own_clock:
             if name == CLOCK_TOPIC:
-                try:
-                    self._clock_ns = clock_ns(data)
+                try:  # a time going back is not the plant's: log times never decrease
+                    self._clock_ns = max(self._clock_ns, clock_ns(data))
                 except MalformedMessage:
                     pass  # the node's time source would not take it either: the time stays
             now_ns = self._clock_ns
         else:
             now_ns = self.get_clock().now().nanoseconds
         self.bag.write(name, data, now_ns)
-        self.received[name] += 1
 
     def drain_progress(self) -> int:
         """Messages written so far: the runner keeps spinning after a stop while this grows."""
@@ -118,6 +139,7 @@ class RecorderNode(ContractNode):
     def on_shutdown(self) -> None:
         self.bag.close()
         write_stats("recorder.received", self.received)
+        write_stats("recorder.rejected", self.filter.summary())
 
 
 def _matches(spec: contract.TopicSpec, name: str) -> bool:

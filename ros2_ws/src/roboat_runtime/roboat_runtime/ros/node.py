@@ -16,6 +16,7 @@ from roboat_runtime.contract import topic
 from roboat_runtime.paramspec import ParamSpec
 from roboat_runtime.ros.params import declare_parameters
 from roboat_runtime.ros.qos import message_class, qos_profile
+from roboat_runtime.ros.sim_clock import SimClockGuard
 
 FLUSH_POLL_S = 0.02  # the exit flush's polling interval
 FLUSH_MAX_S = 12.0  # ... and its bound (the orchestrator's SIGINT allowance is longer)
@@ -54,6 +55,8 @@ class ContractNode(Node):
         self.published: Counter[str] = Counter()
         self._counted: list[CountedPublisher] = []
         self._matches_pub: Any = None
+        # use_sim_time: the node's time only moves forward, whoever else publishes /clock
+        self.clock_guard = SimClockGuard(self) if self.get_parameter("use_sim_time").value else None
 
     def declare_specs(self, specs: Sequence[ParamSpec]) -> dict[str, Any]:
         return declare_parameters(self, specs, owner=self.get_name())
