@@ -222,7 +222,7 @@ def test_diagnostics_report_holds_failures_and_unreachable_references(module):
     assert float(disturbance.value("force_x_n")) == ctrl.disturbance_estimate[0]
     assert all(k.endswith(("_s", "_ms", "_n", "_nm", "_count", "_fraction", "_holds", "_stamps")) or k in (
         "solver", "team_model", "iterations", "status", "outcome", "cost", "solves", "failures", "model",
-        "consecutive_failures", "fallback_plan_steps", "failure_statuses", "commands", "source",
+        "consecutive_failures", "fallback_plan_steps", "failure_statuses", "commands", "source", "digest",
         "solve_ms_median", "solve_ms_max") for s in statuses.values() for k in s.keys())
 
 

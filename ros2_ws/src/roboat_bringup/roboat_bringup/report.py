@@ -7,6 +7,7 @@ while it ran), so a report can be regenerated at any time.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -121,6 +122,8 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     manifest = json.loads((run_dir / "manifest.json").read_text())
     stats = json.loads((run_dir / "run_stats.json").read_text()) if (run_dir / "run_stats.json").exists() else {}
     data = read_run(run_dir)
+    if data.reference is None:
+        print(f"roboat report: warning: {data.reference_note}", file=sys.stderr)
     module = manifest["module_params"]
     size = (module["length_a_m"], module["width_b_m"])
     scenario = get_scenario(manifest["scenario"])
@@ -133,6 +136,8 @@ def make_report(run_dir: Path) -> dict[str, Any]:
         "mode": manifest["mode"],
         "noise": manifest["noise"],
         "tracking_point": "structure centre of mass (ground truth vs reference)",
+        # the reference the leader reported using (run_data.choose_reference), never any other
+        "reference_scored": data.reference_note,
         "duration_s": float(data.truth_t[-1] - data.truth_t[0]) if len(data.truth_t) else None,
     }
     wall_s = stats.get("wall_s")

@@ -1,5 +1,13 @@
 """A recorded run as numpy arrays, read from its bag with the ``rosbags`` reader (pure Python:
-a run's report can be regenerated on a machine without ROS)."""
+a run's report can be regenerated on a machine without ROS).
+
+The reference a run is scored against is the one the leader used, never one anyone published on
+``/r1/reference``: the leader reports its reference's digest (roboat_model.reference_digest) in
+its ``reference`` diagnostics, and :func:`choose_reference` takes the recorded message with that
+digest, else the run directory's ``reference.csv`` if it has it, else none (no tracking figures;
+``reference_note`` says why). A bag whose leader reported no digest (recorded before it did) is
+scored as it was: against its last recorded reference.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +20,8 @@ from pathlib import Path
 import numpy as np
 from rosbags.highlevel import AnyReader
 
+from roboat_model.errors import ConfigError
+from roboat_model.reference_digest import reference_digest
 from roboat_model.trajectory import Trajectory
 from roboat_model.trajectory_io import load_csv
 
@@ -54,10 +64,48 @@ class RunData:
     diagnostics: list[tuple[float, str, dict[str, str]]]
     # the leader's /r1/thrusters/command: (t, [left, right, anterior, rear] thrusts [N]) per period
     leader_thrust: tuple[np.ndarray, np.ndarray] = field(default_factory=lambda: (np.zeros(0), np.zeros((0, 4))))
+    reference_note: str = ""  # which reference the run is scored against, and why
 
 
 LEADER_COMMAND = "/r1/thrusters/command"
 WANTED = ("/sim/structure/odom", "/sim/modules/poses", "/r1/reference", "/diagnostics", LEADER_COMMAND)
+LEADER_REFERENCE_STATUS = "/r1/leader: reference"
+
+
+def leader_reference(diagnostics: list[tuple[float, str, dict[str, str]]]) -> tuple[str | None, float]:
+    """(digest, start [s]) of the reference the leader last reported using; digest None when it
+    never reported one (an older bag), "" when it reported having none."""
+    reports = [(t, kv) for t, name, kv in diagnostics if name == LEADER_REFERENCE_STATUS and "digest" in kv]
+    if not reports:
+        return None, 0.0
+    named = [(t, kv) for t, kv in reports if kv["digest"]]
+    if not named:
+        return "", 0.0
+    _t, kv = max(named, key=lambda item: item[0])
+    try:
+        start = float(kv.get("start_s", "0"))
+    except ValueError:
+        start = 0.0
+    return kv["digest"], start
+
+
+def choose_reference(recorded: list[Trajectory], digest: str | None, start_s: float,
+                     csv: Trajectory | None) -> tuple[Trajectory | None, str]:
+    """The reference the leader used and a note on where it came from (see the module's doc)."""
+    if digest is None:
+        chosen = recorded[-1] if recorded else csv
+        return chosen, "the leader reported no reference digest: the last recorded reference, unverified"
+    if not digest:
+        return None, "the leader reported no reference in use: no tracking figures"
+    for traj in reversed(recorded):
+        if reference_digest(traj) == digest:
+            return traj, f"/r1/reference with the leader's digest {digest}"
+    if csv is not None:
+        shifted = Trajectory(csv.t + start_s, csv.eta, csv.nu)
+        if reference_digest(shifted) == digest:
+            return shifted, f"reference.csv, matching the leader's digest {digest}"
+    return None, (f"no recorded reference matches the leader's digest {digest} ({len(recorded)} recorded): "
+                  "no tracking figures")
 
 
 def read_run(run_dir: Path) -> RunData:
@@ -65,7 +113,7 @@ def read_run(run_dir: Path) -> RunData:
     truth, meas, wrench, thrust = Series(), defaultdict(Series), defaultdict(Series), Series()
     mod_t: list[float] = []
     mod_eta: list[list[list[float]]] = []
-    reference = None
+    recorded: list[Trajectory] = []
     diagnostics: list[tuple[float, str, dict[str, str]]] = []
     with AnyReader([bag]) as reader:
         total = reader.message_count
@@ -87,7 +135,9 @@ def read_run(run_dir: Path) -> RunData:
                 mod_t.append(_t(msg.header.stamp))
                 mod_eta.append([[p.position.x, p.position.y, _yaw(p.orientation)] for p in msg.poses])
             elif topic == "/r1/reference":
-                reference = _trajectory(msg)
+                traj = _trajectory(msg)
+                if traj is not None:
+                    recorded.append(traj)
             elif topic == LEADER_COMMAND:
                 thrust.t.append(_t(msg.header.stamp))
                 thrust.v.append([float(f) for f in msg.effort])
@@ -104,8 +154,9 @@ def read_run(run_dir: Path) -> RunData:
                     tw = msg.twist.twist
                     meas[int(k)].t.append(_t(msg.header.stamp))
                     meas[int(k)].v.append([tw.linear.x, tw.linear.y, tw.angular.z])
-    if reference is None and (Path(run_dir) / "reference.csv").exists():
-        reference = load_csv(Path(run_dir) / "reference.csv")
+    csv_path = Path(run_dir) / "reference.csv"
+    csv = load_csv(csv_path) if csv_path.exists() else None
+    reference, note = choose_reference(recorded, *leader_reference(diagnostics), csv)
     tt, tv = truth.arrays()
     order = np.argsort(mod_t, kind="stable") if mod_t else []
     leader_thrust = thrust.arrays() if thrust.t else (np.zeros(0), np.zeros((0, 4)))
@@ -116,7 +167,7 @@ def read_run(run_dir: Path) -> RunData:
         wrench={k: s.arrays() for k, s in sorted(wrench.items())},
         measured_nu={k: s.arrays() for k, s in sorted(meas.items())},
         reference=reference, message_count=total, messages_by_topic=dict(sorted(by_topic.items())), diagnostics=diagnostics,
-        leader_thrust=leader_thrust,
+        leader_thrust=leader_thrust, reference_note=note,
     )
 
 
@@ -132,4 +183,7 @@ def _trajectory(msg) -> Trajectory | None:  # noqa: ANN001
         return None
     data = np.asarray(rows)
     start = _t(msg.header.stamp)
-    return Trajectory(data[:, 0] + start, data[:, 1:4], data[:, 4:7])
+    try:
+        return Trajectory(data[:, 0] + start, data[:, 1:4], data[:, 4:7])
+    except ConfigError:  # not a trajectory (times not increasing): no leader would have used it
+        return None

@@ -12,8 +12,10 @@ NAN = float("nan")
 
 
 def leader_statuses(core: LeaderController, last: LeaderCommand | None, recent_solve_ms: list[float],
-                    rejected: dict[str, int], reference_source: str) -> list[Status]:
-    """``recent_solve_ms``: the solve times since the previous report (wall time, reporting only)."""
+                    rejected: dict[str, int], reference_source: str, reference_digest: str = "") -> list[Status]:
+    """``recent_solve_ms``: the solve times since the previous report (wall time, reporting only);
+    ``reference_digest``: of the reference in use (roboat_model.reference_digest), which the run
+    report matches against the recorded ones."""
     c = core.nmpc.counters
     s = core.stats
     res = last.nmpc if last is not None else None
@@ -50,6 +52,7 @@ def leader_statuses(core: LeaderController, last: LeaderCommand | None, recent_s
     reference = Status.from_values("reference", OK if ref is not None else WARN,
                                    "loaded" if ref is not None else "no reference", {
         "source": reference_source,
+        "digest": reference_digest,
         "duration_s": float(ref.traj.duration_s) if ref else NAN,
         "start_s": float(ref.start_s) if ref else NAN,
         "end_s": float(ref.end_s) if ref else NAN,

@@ -5,6 +5,8 @@ estimate with a new stamp t_k it publishes exactly one ``thrusters/command`` sta
 thrust when it holds), its ``wrench`` and the predicted ``nmpc/path``: in lockstep the plant
 waits for that command, so a period is never left without one. With reference_source file the
 reference is loaded at start and published latched on ``reference`` so the run records it.
+The reference in use is named by its digest (roboat_model.reference_digest) in the ``reference``
+diagnostics: the run report scores the run against the recorded reference with that digest.
 ``/diagnostics`` at diagnostics_rate_hz (node clock). On shutdown the solve times go to
 ``<stats dir>/nmpc_solve_ms.json`` (roboat_runtime.run_stats; the run report reads them).
 """
@@ -22,6 +24,7 @@ from roboat_leader.ros import leader_msgs as msgs
 from roboat_runtime.contract import WORLD_FRAME
 from roboat_model.errors import ConfigError
 from roboat_model.params import load_module_params
+from roboat_model.reference_digest import reference_digest
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.run_stats import write_stats
 from roboat_runtime.ros.control_messages import ControlMessages
@@ -48,6 +51,7 @@ class LeaderNode(ContractNode):
         self.pub_diagnostics = self.contract_publisher("diagnostics")
         self.pub_oracle = self.contract_publisher("oracle_wrench") if self.cfg.publishes_oracle_wrench else None
         self._file_reference = None
+        self.reference_digest = ""  # of the reference in use ("" before one)
         if self.cfg.reference_source == "file":
             self._file_reference = load_csv(self.cfg.reference_file)
             self.pub_reference = self.contract_publisher("reference")
@@ -64,6 +68,7 @@ class LeaderNode(ContractNode):
 
     def _start_file_reference(self, start_s: float) -> None:
         self.core.set_reference(self._file_reference, start_s)
+        self.reference_digest = reference_digest(self._file_reference, start_s)
         self.pub_reference.publish(trajectory_to_msg(self._file_reference, start_s, dt=None))
         self._file_reference = None
 
@@ -102,11 +107,14 @@ class LeaderNode(ContractNode):
             self._reject("reference", str(err))
             return
         self.core.set_reference(traj, start_s)
-        self.get_logger().info(f"leader: new reference, {traj.duration_s:.1f} s from t = {start_s:.3f} s")
+        self.reference_digest = reference_digest(traj, start_s)
+        self.get_logger().info(f"leader: new reference, {traj.duration_s:.1f} s from t = {start_s:.3f} s "
+                               f"(digest {self.reference_digest})")
 
     def publish_diagnostics(self) -> None:
         recent, self._reported = self.solve_ms[self._reported:], len(self.solve_ms)
-        statuses = leader_statuses(self.core, self.last, recent, dict(self.rejects.counts), self.cfg.reference_source)
+        statuses = leader_statuses(self.core, self.last, recent, dict(self.rejects.counts), self.cfg.reference_source,
+                                   self.reference_digest)
         self.pub_diagnostics.publish(diagnostic_array(
             statuses, self.get_fully_qualified_name(), self.get_namespace().strip("/"),
             self.get_clock().now().nanoseconds,
