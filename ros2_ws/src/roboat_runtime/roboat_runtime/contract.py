@@ -112,9 +112,12 @@ TOPICS: tuple[TopicSpec, ...] = (
         "thrust_command", "thrusters/command", "sensor_msgs/msg/JointState", "hardware", "command",
         "{ns}/base_link", "control_rate_hz (default 10 Hz)",
         "name = [left, right, anterior, rear]; effort [N] (left/right push +x, anterior/rear push +y); "
-        "position and velocity empty",
+        "position and velocity empty; in a run, header.frame_id = {ns}/base_link#<tag>: 32 hex digits of "
+        "HMAC-SHA256 with the run's key over the robot, the stamp and the efforts "
+        "(roboat_runtime.command_auth, docs/security.md)",
         "leader / follower", ("plant / driver",),
-        "The module's four thruster forces for the period starting at header.stamp.",
+        "The module's four thruster forces for the period starting at header.stamp; a plant given the run's "
+        "key obeys only commands with its tag.",
     ),
     TopicSpec(
         "ekf_odom", "ekf/odom", "nav_msgs/msg/Odometry", "robot", "state", "map",
