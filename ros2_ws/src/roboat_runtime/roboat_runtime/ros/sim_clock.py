@@ -4,8 +4,9 @@ rclpy's TimeSource sets the node's ROS time to every ``/clock`` message it recei
 publisher: a second publisher replaying older times throws the node's time back and forth (the
 leader then finds its estimates "stale" and holds). In lockstep only the plant publishes
 ``/clock`` and its time never decreases, so a step back can only come from someone else: the
-guard takes over the node's ``/clock`` subscription, ignores any time before the newest one it
-accepted, and counts it (``backward_steps``; logged at most once a second). A foreign time
+guard takes over the node's ``/clock`` subscription (deeper than rclpy's depth 1, so a flood of
+foreign messages cannot push the plant's out of the queue), ignores any time before the newest one
+it accepted, and counts it (``backward_steps``; logged at most once a second). A foreign time
 *ahead* of the plant's cannot be told from the plant's own (Clock carries nothing to sign):
 docs/security.md says what that can still do.
 
@@ -23,6 +24,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
+from roboat_runtime.contract import QOS
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.ros.cdr import MalformedMessage, clock_ns
 
@@ -51,9 +53,12 @@ class SimClockGuard:
         self.malformed = 0
         self._log = RejectCounter()
         node._time_source.detach_node()  # noqa: SLF001 - rclpy has no public accessor
-        # the QoS of rclpy's own time source
+        # best effort as rclpy's own time source, but deep: with depth 1 a second publisher's
+        # message displaces the plant's between two spins, and the node's time lags behind
+        depth = QOS["clock"].depth
         self._sub = node.create_subscription(
-            Clock, CLOCK_TOPIC, self._on_clock, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
+            Clock, CLOCK_TOPIC, self._on_clock, QoSProfile(depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT),
+            raw=True)
 
     @property
     def backward_steps(self) -> int:
