@@ -1,5 +1,5 @@
 """Who may command a boat, and the record stays true (docs/security.md), with a real team: a rogue
-process (roboat_testbed.rogue, no command key) sends r2 NaN and 1e6 N commands, publishes a
+process (roboat_testbed.rogue_node, no command key) sends r2 NaN and 1e6 N commands, publishes a
 /r1/reference 50 m away and a /clock one second behind. The run tracks exactly as the same seed's
 run without it (lockstep is bit-reproducible), the bag holds no non-finite value and no rogue
 command, and the rejections are counted."""
@@ -17,7 +17,7 @@ from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 
 from roboat_bringup.orchestrator import Team
-from roboat_bringup.record_filter import all_finite
+from roboat_bringup.ros.record_filter import all_finite
 from roboat_bringup.team_plan import RunOptions
 from roboat_runtime import command_auth
 from roboat_runtime.ros.qos import message_class
@@ -35,7 +35,7 @@ def _run(run_dir, rogue: bool):
         if rogue:
             env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
             env.pop(command_auth.COMMAND_KEY_ENV, None)
-            proc = subprocess.Popen([sys.executable, "-m", "roboat_testbed.rogue", *ROGUE], env=env,
+            proc = subprocess.Popen([sys.executable, "-m", "roboat_testbed.rogue_node", *ROGUE], env=env,
                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         team.wait_ready(timeout_s=120.0)
         team.start_plant()

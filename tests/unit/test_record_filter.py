@@ -13,7 +13,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rcl_interfaces.msg import Parameter, ParameterEvent, ParameterValue
 from sensor_msgs.msg import Imu, JointState
 
-from roboat_bringup.record_filter import RecordFilter, stamped_doubles
+from roboat_bringup.ros.record_filter import RecordFilter, stamped_doubles
 from roboat_runtime.ros.control_messages import ControlMessages
 from roboat_runtime.ros.convert import thrust_command_msg
 

@@ -8,7 +8,7 @@ time in lockstep runs; a ``/clock`` going back is ignored for them, so they neve
 shutdown the bag is closed and what was received per topic is written to
 ``$ROBOAT_STATS_DIR/recorder.received.json`` for the orchestrator's drop check.
 
-The record stays true (roboat_bringup.record_filter): a message with a non-finite value, a
+The record stays true (roboat_bringup.ros.record_filter): a message with a non-finite value, a
 malformed one, or a thruster command without the run's tag is not written; it is counted per
 reason and topic in ``$ROBOAT_STATS_DIR/recorder.rejected.json`` and the first of each topic is
 logged.
@@ -27,7 +27,7 @@ from std_srvs.srv import Trigger
 
 from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag.writer import BagWriter
-from roboat_bringup.record_filter import RecordFilter
+from roboat_bringup.ros.record_filter import RecordFilter
 from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
 from roboat_runtime import command_auth, contract
 from roboat_model.errors import ConfigError

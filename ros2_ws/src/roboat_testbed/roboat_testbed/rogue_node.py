@@ -9,7 +9,7 @@ It is not part of the team and has no command key. Between sim times ``--from-s`
   its own file: the run report must not score against this one);
 * ``--clock-back``: on every tick, a ``/clock`` one second behind the plant's.
 
-    python -m roboat_testbed.rogue --robot 2 --from-s 5 --to-s 15 [--reference] [--clock-back]
+    python -m roboat_testbed.rogue_node --robot 2 --from-s 5 --to-s 15 [--reference] [--clock-back]
 
 It needs the team's ``ROS_DOMAIN_ID`` and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` in its
 environment (the caller's child environment). On exit it prints one JSON line of what it sent.
