@@ -91,3 +91,4 @@ def test_a_rogue_publisher_changes_nothing_and_leaves_no_trace_in_the_record(run
     assert int(final["rejected_malformed_count"]) > 0 and int(final["rejected_unauthenticated_count"]) > 0
     assert sent["commands"] - 2 <= int(final["rejected_commands_count"]) <= sent["commands"], (final, sent)
     assert final["commands_authenticated"] == "true"
+    assert int(final["clock_backward_ignored_count"]) > 0, "the rogue's /clock, seen and ignored by the plant"

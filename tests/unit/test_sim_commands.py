@@ -150,6 +150,7 @@ def test_statuses_name_each_concern_with_units_in_the_keys():
     assert rejecting.value("rejected_commands_count") == "4"
     assert rejecting.value("rejected_unauthenticated_count") == "4" and rejecting.value("rejected_future_count") == "0"
     assert rejecting.value("commands_authenticated") == "true"
+    assert clock_status(ClockStats("lockstep", clock_backward_ignored=3)).value("clock_backward_ignored_count") == "3"
     quiet = clock_status(ClockStats("lockstep", started=True, lockstep_timeouts=2, lockstep_timeouts_reported=2))
     assert quiet.level == OK and quiet.message == "running"
 

@@ -7,7 +7,8 @@ The clock's status is about the simulator (hardware_id ``sim``), each robot's ab
 Rejected commands (roboat_sim.command_buffer.REJECT_REASONS): the clock's status carries the
 total ``rejected_commands_count`` and one ``rejected_<reason>_count`` per reason, each robot's
 its own ``rejected_count`` and ``<reason>_count``; ``commands_authenticated`` says whether the
-plant checks the run's command tags.
+plant checks the run's command tags; ``clock_backward_ignored_count`` the ``/clock`` messages
+going back that the plant's time source ignored (only someone else publishes those).
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ class ClockStats:
     current_mps: tuple[float, float] = (0.0, 0.0)  # the plant's water current [v_x, v_y] in map
     rejected_by_reason: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
     commands_authenticated: bool = False  # the plant checks the run's command tags
+    clock_backward_ignored: int = 0  # /clock messages going back (not the plant's), ignored
 
 
 def clock_status(s: ClockStats) -> Status:
@@ -59,6 +61,7 @@ def clock_status(s: ClockStats) -> Status:
         "late_commands_count": s.late_commands,
         "missed_periods_count": s.missed_periods,
         "commands_authenticated": s.commands_authenticated,
+        "clock_backward_ignored_count": s.clock_backward_ignored,
         "rejected_commands_count": sum(s.rejected_by_reason.values()),
         **{f"rejected_{reason}_count": s.rejected_by_reason.get(reason, 0) for reason in REJECT_REASONS},
         "realtime_factor": s.realtime_factor,

@@ -269,6 +269,7 @@ class PlantNode(ContractNode):
         s.missed_periods = self.stepping.missed_periods
         s.rejected_by_reason = self.commands.rejected_by_reason()
         s.commands_authenticated = self._command_key is not None
+        s.clock_backward_ignored = self.clock_guard.backward_steps if self.clock_guard is not None else 0
         s.realtime_factor = (sim - last_sim) / max(wall - last_wall, 1e-9)
         s.step_ms_mean = 1e3 * sum(self._step_s) / len(self._step_s) if self._step_s else 0.0
         now = self._now_ns()
