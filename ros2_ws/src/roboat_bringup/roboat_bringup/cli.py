@@ -40,6 +40,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--trajectory", dest="trajectory_file", default="", metavar="CSV",
                      help="reference of the centre of mass (header t,x,y,psi,u,v,r; from t = 0) in place of "
                           "the scenario's; the scenario still gives the layout and walls")
+    run.add_argument("--fault", dest="faults", action="append", default=[], metavar="SPEC",
+                     help="inject a fault (repeatable): kill:ROBOT@T, thruster:ROBOT:NAME@T, "
+                     "dropout:ROBOT:imu|odom@T1-T2, nan:ROBOT@T, delay:ROBOT:MS, rogue:ROBOT@T1-T2; ROBOT is the "
+                     "index (1 = r1, the leader), times simulated seconds (docs/usage.md, Faults)")
+    run.add_argument("--respawn", action="store_true", help="restart a killed robot's process once it died")
     run.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
 
     sub.add_parser("scenarios", help="list the scenarios")
@@ -65,8 +70,9 @@ def main(argv: list[str] | None = None) -> int:
 
         fields = {k: getattr(args, k) for k in (
             "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "out", "domain_id", "plant",
-            "record", "robots_per_process", "module_params_file", "max_position_error_m", "trajectory_file")}
-        options = RunOptions(**fields, sets=tuple(args.sets))
+            "record", "robots_per_process", "module_params_file", "max_position_error_m", "trajectory_file",
+            "respawn")}
+        options = RunOptions(**fields, sets=tuple(args.sets), faults=tuple(args.faults))
         return run(options, argv=["roboat", *argv], echo=sys.stdout, quiet=args.quiet)
     if args.command == "scenarios":
         for s in SCENARIOS.values():

@@ -63,6 +63,7 @@ def write_manifest(path: Path, plan: TeamPlan, argv: list[str], domain_id: int, 
         "notes": list(plan.notes),
         **trajectory_source(o.trajectory_file),
         "max_position_error_m": o.max_position_error_m,
+        "faults": list(o.faults), "respawn": o.respawn,  # run --fault, --respawn
         "ros_domain_id": domain_id,
         "module_params": plan.module.as_dict(),
         "team": {"robots": plan.layout.robots, "control_rate_hz": plan.control_rate_hz,

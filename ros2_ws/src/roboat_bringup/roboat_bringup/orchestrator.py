@@ -27,6 +27,8 @@ import yaml
 
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
+from roboat_bringup.fault_driver import FaultDriver
+from roboat_bringup.faults import plan_faults
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
 from roboat_bringup.progress import Progress
@@ -128,6 +130,9 @@ class Team:
         self.status = status  # the orchestrator's own progress lines (the start-up's wait)
         self.argv = argv or []
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
+        self.faults = FaultDriver(plan_faults(options.faults, options.respawn, self.plan.layout.robots,  # --fault
+                                              self.plan.duration_s, self.plan.robot_groups, self.plan.with_plant),
+                                  self.run_dir)
         self.processes: list[ManagedProcess] = []
         self.lease: DomainLease | None = None
         self.monitor: Any = None
@@ -173,6 +178,7 @@ class Team:
             "RCUTILS_COLORIZED_OUTPUT": "0",
         })
         env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir))
+        env.update(self.faults.child_env())
         return env
 
     def start(self) -> None:
@@ -199,6 +205,7 @@ class Team:
                 spec.name, python_argv("roboat_bringup.ros.host", *args), env,
                 self.run_dir / "logs" / f"{spec.name}.log", echo=self.echo, preexec=_die_with_parent,
             ))
+        self.faults.start(self.monitor.node, env, self.echo, _die_with_parent)
         self.rss.start()
 
     def _check_children(self) -> None:
@@ -273,6 +280,7 @@ class Team:
         while True:
             self._check_children()
             sim_t, truth = self.monitor.latest()
+            self.faults.tick(sim_t, self.processes, lambda: self.monitor.latest()[0])
             if sim_t != last_t:
                 last_t, last_change = sim_t, time.monotonic()
             if truth is not None:
@@ -296,6 +304,7 @@ class Team:
     def stop(self) -> dict[str, int]:
         """Stop every process: plant, robots, recorder (SIGINT -> SIGTERM -> SIGKILL). Safe twice."""
         self.rss.sample()  # the last CPU times, while everyone still runs
+        self.warnings += self.faults.stop()  # the rogue publishers first
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             timeouts = RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
@@ -377,6 +386,7 @@ class Team:
             "drops_by_topic": detail,
             "interrupted": self.interrupted,
             "abort_reason": self.abort_reason,
+            "faults": self.faults.outcomes,  # what the orchestrator's faults did (kill, respawn)
         }
 
 

@@ -18,6 +18,7 @@ from roboat_model.layout import parse_layout
 from roboat_model.params import module_params_from_mapping
 
 from roboat_bringup import figures
+from roboat_bringup.fault_report import fault_metrics
 from roboat_bringup.consensus_floor import Wrenches, floor_metrics, ideal_run
 from roboat_bringup.geometry import footprint_clearance
 from roboat_bringup.metrics import (CONSENSUS_FROM_S, consensus_errors, follower_share, follower_thrust_fraction,
@@ -164,6 +165,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
     metrics["ready_s"] = stats.get("ready_s")  # the start-up: from the command's start to every node ready
     metrics["abort_reason"] = stats.get("abort_reason")  # the watchdog's, if it ended the run early
+    metrics["faults"] = fault_metrics(manifest.get("faults", []), run_dir / "bag")  # run --fault
     metrics = rounded(metrics)
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     out = run_dir / "report"

@@ -29,6 +29,7 @@ from typing import Any
 
 import yaml
 
+from roboat_bringup.faults import plant_fault_params
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, with_trajectory
 from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
@@ -58,7 +59,8 @@ SET_INSTEAD = {
     "duration_s": "--duration", "autostart": "the orchestrator (it starts the plant)",
     "start_min_subscribers": "--no-record", "leader_offset_x_m": "--layout", "leader_offset_y_m": "--layout",
     "reference_file": "--trajectory", "reference_start_s": "--mode", "output_dir": "--out",
-    "topics": "the topic contract",
+    "topics": "the topic contract", "fault_thrusters": "--fault thruster:ROBOT:NAME@T",
+    "fault_dropouts": "--fault dropout:ROBOT:imu|odom@T1-T2",
 }
 
 
@@ -80,6 +82,8 @@ class RunOptions:
     module_params_file: str = ""
     max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M  # the watchdog's bound; 0 = off
     trajectory_file: str = ""  # a reference CSV (roboat_model.trajectory_io) in place of the scenario's
+    faults: tuple[str, ...] = ()  # --fault specs (roboat_bringup.faults)
+    respawn: bool = False  # restart a killed robot's process once it died
 
 
 @dataclass(frozen=True)
@@ -174,8 +178,8 @@ def team_facts(lay: Layout, module: ModuleParams) -> dict[str, Any]:
             "structure_second_moments_m2": [round(v, 9) for v in lay.second_moments(module)]}
 
 
-def recorded_topics(robots: int, lockstep: bool, with_plant: bool) -> dict[str, str]:
-    names = contract.expected_topics(robots, with_sim=with_plant)
+def recorded_topics(robots: int, lockstep: bool, with_plant: bool, faults: bool = False) -> dict[str, str]:
+    names = contract.expected_topics(robots, with_sim=with_plant, faults=faults)
     if not (lockstep and with_plant):
         names.pop("/clock", None)
     names["/rosout"] = "rcl_interfaces/msg/Log"
@@ -236,6 +240,7 @@ def derived_params(plan_facts: dict[str, Any], own: dict[str, dict[str, Any]], r
             "layout": layout_value, "mode": o.mode, "noise_preset": o.noise, "seed": o.seed,
             "initial_pose": plan_facts["scenario"].start_pose, "duration_s": plan_facts["duration_s"],
             "autostart": False, "start_min_subscribers": 2 if o.record else 1,  # the EKF, and the recorder
+            **plant_fault_params(o.faults),
         },
         "ekf": own["ekf"] | _team_facts_of("ekf", team),
         "leader": own["leader"] | _team_facts_of("leader", team) | {
@@ -249,7 +254,8 @@ def derived_params(plan_facts: dict[str, Any], own: dict[str, dict[str, Any]], r
         "follower": own["follower"] | _team_facts_of("follower", team),
         "recorder": own["recorder"] | {
             "output_dir": str(run_dir / "bag"),
-            "topics": [f"{name}|{t}" for name, t in recorded_topics(lay.robots, lockstep, o.plant == "sim").items()],
+            "topics": [f"{name}|{t}" for name, t in
+                       recorded_topics(lay.robots, lockstep, o.plant == "sim", bool(o.faults)).items()],
         },
     }
     return params

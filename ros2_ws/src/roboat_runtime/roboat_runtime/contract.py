@@ -11,6 +11,7 @@ Scopes:
   global    shared infrastructure (``/clock``, ``/diagnostics``)
   sim       simulation only: ground truth for recording and evaluation; no robot subscribes
   baseline  experiment baselines outside the communication-free system (off by default)
+  fault     the record of injected faults (``run --fault``; only in runs that inject some)
 
 Frames (REP-103/REP-105): ``map`` is the world frame (ENU, z up; the LiDAR-NDT map), each
 module's body frame is ``r<k>/base_link`` (x forward, y left, z up), the structure's centre of
@@ -52,6 +53,8 @@ QOS = {
     "latched": QosSpec("reliable", "transient_local", 1),
     "clock": QosSpec("reliable", "volatile", 100),
     "diagnostics": QosSpec("reliable", "volatile", 100),
+    # a few events a run: a recorder that matched late still gets every one of them
+    "events": QosSpec("reliable", "transient_local", 100),
 }
 
 
@@ -204,6 +207,15 @@ TOPICS: tuple[TopicSpec, ...] = (
         "The leader's wrench broadcast to every follower: a communicating team's baseline, outside "
         "the communication-free system and off by default.",
     ),
+    TopicSpec(
+        "faults", "/roboat/faults", "diagnostic_msgs/msg/DiagnosticStatus", "fault", "events", "",
+        "on each injected fault's start, end and outcome (runs with --fault only)",
+        "name = the fault's spec (e.g. kill:2@20); hardware_id = r<k>; message = what happened; values: "
+        "kind, robot, sim_time_s [s] (when it happened), and per kind e.g. exit, commands",
+        "orchestrator (kill, respawn), plant (thruster, dropout), the robot's command hook (nan, delay), "
+        "the rogue publisher (rogue)", ("recorder",),
+        "The record of the faults a run injected (roboat_bringup.faults), as the injector saw each happen.",
+    ),
 )
 
 SERVICES = (
@@ -223,13 +235,17 @@ def topic_name(key: str, robot_index: int | None = None) -> str:
     return _BY_KEY[key].resolve(robot_index)
 
 
-def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False) -> dict[str, str]:
-    """Every topic of a team of ``robots``: absolute name -> type."""
+def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False,
+                    faults: bool = False) -> dict[str, str]:
+    """Every topic of a team of ``robots``: absolute name -> type (the fault record only in a run
+    that injects faults)."""
     names: dict[str, str] = {}
     for spec in TOPICS:
         if spec.scope == "sim" and not with_sim:
             continue
         if spec.scope == "baseline" and not baselines:
+            continue
+        if spec.scope == "fault" and not faults:
             continue
         names |= {name: spec.msg_type for name in spec.names(robots)}
     return names

@@ -137,3 +137,16 @@
     # starts (2 with a recorder: the EKF and the recorder), so no robot misses t0
     # Range [1, inf].
     start_min_subscribers: 1
+
+    # [DERIVED] injected thruster failures 'ROBOT:NAME@T': from the first period starting at or
+    # after T [s] that thruster produces no force (run --fault thruster:...;
+    # roboat_sim.plant_faults)
+    # Left out: a parameter file cannot give an empty string array (rcl cannot type it); the node's
+    # default is empty.
+    # fault_thrusters: []
+
+    # [DERIVED] injected sensor dropouts 'ROBOT:imu|odom@T1-T2': that robot's samples of that sensor
+    # stamped in [T1, T2) [s] are not published (run --fault dropout:...)
+    # Left out: a parameter file cannot give an empty string array (rcl cannot type it); the node's
+    # default is empty.
+    # fault_dropouts: []

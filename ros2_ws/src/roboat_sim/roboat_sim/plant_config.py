@@ -19,6 +19,8 @@ from roboat_runtime.paramspec import ParamSpec, resolve
 from roboat_model.structure import STRUCTURE_MODELS
 
 from roboat_sim.noise import NOISE_PRESETS, NoiseSpec, noise_spec
+from roboat_runtime.command_faults import FaultSpecError
+from roboat_sim.plant_faults import SensorDropout, ThrusterFault, parse_dropout, parse_thruster_fault
 from roboat_sim.truth_model import QuadraticDrag, load_truth_module
 
 OWNER = "plant"
@@ -89,6 +91,11 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("autostart", True, "start integrating at once; false = wait for the /sim/start service", role="derived"),
     ParamSpec("start_min_subscribers", 1, "matched subscriptions every imu and lidar/odom publisher needs before "
               "the plant starts (2 with a recorder: the EKF and the recorder), so no robot misses t0", min=1, role="derived"),
+    ParamSpec("fault_thrusters", [], "injected thruster failures 'ROBOT:NAME@T': from the first period starting at "
+              "or after T [s] that thruster produces no force (run --fault thruster:...; roboat_sim.plant_faults)",
+              item=str, role="derived"),
+    ParamSpec("fault_dropouts", [], "injected sensor dropouts 'ROBOT:imu|odom@T1-T2': that robot's samples of that "
+              "sensor stamped in [T1, T2) [s] are not published (run --fault dropout:...)", item=str, role="derived"),
 )
 
 
@@ -135,6 +142,8 @@ class PlantConfig:
     duration_ns: int  # 0 = unlimited
     autostart: bool
     start_min_subscribers: int
+    thruster_faults: tuple[ThrusterFault, ...] = ()
+    sensor_dropouts: tuple[SensorDropout, ...] = ()
 
     @property
     def robots(self) -> int:
@@ -187,6 +196,13 @@ def _schedule(name: str, rate_hz: float, control_rate_hz: float, period_ns: int,
     return SampleSchedule(int(round(1e12 / rate_hz)), 1000)
 
 
+def _fault(parse, name: str, spec: Any):
+    try:
+        return parse(str(spec))
+    except FaultSpecError as err:
+        raise ConfigError(_field(name), f"{spec!r}: {err}") from None
+
+
 def _custom_noise(values: Mapping[str, Any], preset: str) -> NoiseSpec:
     custom = {field: values[name] for name, field, _, _ in _CUSTOM_NOISE}
     return noise_spec(preset, custom)
@@ -228,9 +244,15 @@ def plant_config(values: Mapping[str, Any]) -> PlantConfig:
         raise ConfigError(_field("current_mps"), f"must be at most {MAX_CURRENT_MPS:g} m/s, got {current!r}")
 
     module, quadratic = _load_module(v["module_params_file"])
+    layout = _load_layout(v["layout"], rows)
+    thruster_faults = tuple(_fault(parse_thruster_fault, "fault_thrusters", f) for f in v["fault_thrusters"])
+    dropouts = tuple(_fault(parse_dropout, "fault_dropouts", f) for f in v["fault_dropouts"])
+    for name, fault in [("fault_thrusters", f) for f in thruster_faults] + [("fault_dropouts", d) for d in dropouts]:
+        if fault.robot > layout.robots:
+            raise ConfigError(_field(name), f"{fault.spec}: robot {fault.robot} is not in a team of {layout.robots}")
     return PlantConfig(
         module=module,
-        layout=_load_layout(v["layout"], rows),
+        layout=layout,
         structure_model=v["structure_model"],
         quadratic_drag=quadratic,
         current_mps=(float(current[0]), float(current[1])),
@@ -249,4 +271,6 @@ def plant_config(values: Mapping[str, Any]) -> PlantConfig:
         duration_ns=_seconds_to_ns(v["duration_s"]),
         autostart=v["autostart"],
         start_min_subscribers=v["start_min_subscribers"],
+        thruster_faults=thruster_faults,
+        sensor_dropouts=dropouts,
     )

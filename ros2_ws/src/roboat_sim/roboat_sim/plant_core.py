@@ -14,7 +14,8 @@ Notation (Fossen; roboat_model.vessel), SI units, REP-103 axes:
 
 One control period [t_k, t_k + T] with the commands f_cmd held:
 
-1. f_cmd is clipped to +-thrust_max_n per thruster (saturation).
+1. f_cmd is clipped to +-thrust_max_n per thruster (saturation); an injected failed thruster
+   (roboat_sim.plant_faults) gets f_cmd = 0 from the first period starting at or after its time.
 2. Thruster lag (time constant tau_f > 0): f(t) = f_cmd + (f(t_k) - f_cmd) exp(-(t - t_k)/tau_f),
    the exact solution of tau_f f' = f_cmd - f; f(t_k + T) comes from integrators.linear_decay_step.
    tau_g is linear in the thrusts, so tau_g(t) = G_cmd + (G_0 - G_cmd) exp(-(t - t_k)/tau_f) is exact.
@@ -46,6 +47,7 @@ from roboat_model.structure import composite_structure_model, paper_structure_mo
 from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, thrust_matrix, state_jacobian
 
 from roboat_sim.plant_config import NS_PER_S, PlantConfig
+from roboat_sim.plant_faults import PlantFaults
 from roboat_sim.sensor_models import ImuSample, OdomSample, imu_sample, module_poses, odom_sample
 from roboat_sim.truth_model import truth_dynamics
 
@@ -101,6 +103,8 @@ class PlantCore:
         self._imu_n = 0
         self._odom_n = 0
         self._tau_last = np.zeros(3)  # tau_g just before t_ns (for nu_dot at a boundary)
+        # injected faults (run --fault): failed thrusters here, sensor dropouts at the node's publication
+        self.faults = PlantFaults(self.robots, cfg.thruster_faults, cfg.sensor_dropouts)
 
     # -- lifecycle --------------------------------------------------------------------------------
     @property
@@ -145,6 +149,9 @@ class PlantCore:
         if not np.all(np.isfinite(commands)):
             raise ValueError("commands must be finite (the node rejects bad commands)")
         f_cmd = np.clip(commands, -self.thrust_max_n, self.thrust_max_n)
+        failed = self.faults.thrust_mask((t_a - self.start_ns) / NS_PER_S)
+        if failed is not None:
+            f_cmd = f_cmd * failed  # a failed thruster's command produces no force
         saturated = np.any(np.abs(commands) > self.thrust_max_n, axis=1)
         noise = self.rng.standard_normal((self.robots, 3)) * self.cfg.noise.actuation_std
 

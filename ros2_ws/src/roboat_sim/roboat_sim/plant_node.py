@@ -35,6 +35,7 @@ from roboat_model.layout import robot_namespace
 from roboat_runtime.rejects import RejectCounter
 from roboat_runtime.ros.cdr import MalformedMessage, read_joint_state
 from roboat_runtime.ros.diagnostics import diagnostic_array
+from roboat_runtime.ros.fault_events import fault_status
 from roboat_runtime.ros.node import ContractNode
 from roboat_runtime.ros.runner import main_single
 
@@ -99,6 +100,7 @@ class PlantNode(ContractNode):
                             ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust")}
         self._clock_pub = self.contract_publisher("clock") if self.cfg.mode == "lockstep" else None
         self._diag_pub = self.contract_publisher("diagnostics")
+        self._fault_pub = self.contract_publisher("faults") if self.core.faults.any else None  # run --fault
         self._command_subs = [
             self.contract_subscription("thrust_command", partial(self._on_command, k - 1), robot_index=k, raw=True)
             for k in robots
@@ -208,12 +210,19 @@ class PlantNode(ContractNode):
     def _publish(self, out: PeriodOutput) -> None:
         # robot by robot, the leader first: its estimate and NMPC solve are the longest chain of a
         # lockstep period, and each robot can start once its own samples are out
+        faults = self.core.faults
         for i, (imu_pub, odom_pub) in enumerate(zip(self._imu_pubs, self._odom_pubs)):
             for sample in out.samples:
-                if isinstance(sample, ImuSample):
+                imu = isinstance(sample, ImuSample)
+                if faults.dropouts and faults.drops(i, "imu" if imu else "odom", sample.t_ns, self.core.start_ns):
+                    continue  # an injected dropout (run --fault dropout:...)
+                if imu:
                     imu_pub.publish(self._sensor_msgs.imu_data(i, sample))
                 else:
                     odom_pub.publish(self._sensor_msgs.odom_data(i, sample))
+        if self._fault_pub is not None:
+            for e in faults.events(self.core.sim_time_s):
+                self._fault_pub.publish(fault_status(e.spec, e.kind, e.robot, e.what, e.t_s))
         truth = out.truth
         self._truth_pubs["truth_structure"].publish(msgs.structure_odom(truth))
         self._truth_pubs["truth_structure_accel"].publish(msgs.structure_accel(truth))

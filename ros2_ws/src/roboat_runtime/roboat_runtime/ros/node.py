@@ -14,6 +14,7 @@ from rclpy.node import Node
 
 from roboat_runtime.contract import topic
 from roboat_runtime.paramspec import ParamSpec
+from roboat_runtime.ros.command_fault_hook import with_command_faults
 from roboat_runtime.ros.params import declare_parameters
 from roboat_runtime.ros.qos import message_class, qos_profile
 
@@ -82,7 +83,8 @@ class ContractNode(Node):
         counted = CountedPublisher(pub, self.published)
         self._counted.append(counted)
         self.report_matches()
-        return counted
+        # run --fault nan/delay: made faulty where the robot publishes them (its own hook)
+        return with_command_faults(self, counted) if key == "thrust_command" else counted
 
     def report_matches(self) -> None:
         """Publish (latched) how many subscriptions DDS matched to each contract publisher: the
