@@ -26,7 +26,7 @@ from roboat_model.layout import robot_namespace
 from roboat_runtime import contract
 
 KILL_WAIT_S = 5.0  # a SIGKILLed process is gone at once; this bounds a zombie's reaping
-ROGUE_MODULE = "roboat_testbed.fault_rogue"
+ROGUE_MODULE = "roboat_testbed.fault_rogue_node"
 
 
 def respawn_argv(argv: list[str], name: str) -> list[str]:

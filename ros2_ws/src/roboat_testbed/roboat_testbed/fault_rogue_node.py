@@ -1,6 +1,6 @@
 """A foreign publisher on one robot's command topic (``run --fault rogue:ROBOT@T1-T2``).
 
-    python -m roboat_testbed.fault_rogue --robot 2 --from 5 --to 15 --spec rogue:2@5-15
+    python -m roboat_testbed.fault_rogue_node --robot 2 --from 5 --to 15 --spec rogue:2@5-15
 
 From simulated time T1 to T2 (its node clock under use_sim_time, i.e. the plant's /clock) it
 publishes on ``/r<k>/thrusters/command``, once per control period and stamped with the current
