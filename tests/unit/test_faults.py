@@ -223,3 +223,26 @@ def test_the_report_lists_every_fault_even_one_that_never_happened(tmp_path: Pat
         {"spec": "dropout:3:imu@1-2", "kind": "dropout", "robot": 3, "t0_s": 1.0, "t1_s": 2.0, "events": []},
     ]
     assert _number("-9") == -9 and _number("22.200") == 22.2 and _number("nan") == "nan" and _number("") is None
+
+
+def test_a_tripped_robot_that_commands_again_is_waited_for_and_taken_back():
+    """--respawn in lockstep: the restarted robot's first command comes after the plant stepped
+    (it was not waited for); from the next period on it is, and the watchdog takes it back."""
+    from roboat_sim.command_buffer import CommandBuffer
+
+    buf = CommandBuffer(2, 5 * T)
+    buf.start(0)
+    buf.offer_stamped(0, 0, np.full(4, 2.0))
+    buf.offer_stamped(1, 0, np.full(4, 1.0))
+    buf.take_period(0)
+    for k in range(1, 8):  # robot 1 died: silent
+        buf.offer_stamped(0, k * T, np.full(4, 2.0))
+        buf.take_period(k * T)
+    assert buf.stats[1].zeroed and 1 not in buf.missing(8 * T), "a tripped robot is not waited for"
+    buf.offer_stamped(0, 8 * T, np.full(4, 2.0))
+    buf.take_period(8 * T)
+    assert not buf.offer_stamped(1, 8 * T, np.full(4, 3.0)), "its first command is stale"
+    assert 1 in buf.missing(9 * T), "from now on it is waited for"
+    buf.offer_stamped(0, 9 * T, np.full(4, 2.0))
+    assert buf.offer_stamped(1, 9 * T, np.full(4, 3.0))
+    assert buf.take_period(9 * T)[1].tolist() == [3.0] * 4 and not buf.stats[1].zeroed

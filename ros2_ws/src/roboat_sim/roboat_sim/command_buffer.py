@@ -16,6 +16,12 @@ integrated a period without it.
 
 A robot that never sent a command counts from the start time, so at the start it is waited for
 like any other robot, and its thrusters stay at zero.
+
+A robot whose watchdog has tripped and that commands again (a restarted process, ``run --fault
+kill --respawn``) is not waited for, so its first commands come after the plant stepped: stale.
+A stale command still says the robot is back, so the plant waits for it again from the next
+period on; its next command is on time and the watchdog takes it back. (Without this the rejoined
+robot's every command would be stale and its thrusters zeroed for the rest of the run.)
 """
 
 from __future__ import annotations
@@ -48,6 +54,7 @@ class CommandBuffer:
         self._pending: list[dict[int, np.ndarray]] = [{} for _ in range(robots)]
         self._last = np.zeros((robots, N_THRUSTERS))
         self._last_ns: list[int | None] = [None] * robots
+        self._heard_ns: list[int | None] = [None] * robots  # lockstep: newest stamp of a stale command
         self._answered_ns: list[int | None] = [None] * robots  # realtime: newest step end a command answered
         self._steps: list[int] = []  # realtime: the latest step ends (sample stamps), ascending
         self._start_ns = 0
@@ -63,6 +70,7 @@ class CommandBuffer:
         """Keep a valid command for the period starting at ``stamp_ns``; False if it is stale."""
         if stamp_ns < self._floor_ns:
             self.stats[robot].stale += 1
+            self._heard_ns[robot] = max(stamp_ns, self._heard_ns[robot] or stamp_ns)
             return False
         self._pending[robot][stamp_ns] = np.array(thrusts, dtype=float)
         self.stats[robot].accepted += 1
@@ -77,8 +85,13 @@ class CommandBuffer:
         return t_ns - (self._start_ns if ref is None else ref) <= self.timeout_ns
 
     def missing(self, t_ns: int) -> list[int]:
-        """Live robots (0-based) that have not yet commanded the period starting at ``t_ns``."""
-        return [i for i in range(self.robots) if not self.has_command(i, t_ns) and self.live(i, t_ns)]
+        """Live robots (0-based) that have not yet commanded the period starting at ``t_ns``, and
+        tripped ones that sent a (stale) command within the timeout: they are back."""
+        return [i for i in range(self.robots) if not self.has_command(i, t_ns) and self._waited_for(i, t_ns)]
+
+    def _waited_for(self, robot: int, t_ns: int) -> bool:
+        heard = self._heard_ns[robot]
+        return self.live(robot, t_ns) or (heard is not None and t_ns - heard <= self.timeout_ns)
 
     def take_period(self, t_ns: int) -> np.ndarray:
         """The commands (robots x 4, N) for the period starting at ``t_ns``; later offers stamped
