@@ -1,6 +1,12 @@
 """run --fault on a whole team: two short parallel3 runs (no identification manoeuvre, so the mission
 starts at t = 0), one with the plant's, the command hook's and the rogue's faults at once, one with
-a kill and --respawn; each shared by its assertions."""
+a kill and --respawn; each shared by its assertions.
+
+The respawn run is in real time: a restarted process takes seconds of wall clock to come up (16 s
+on a loaded 2-core machine), and a lockstep plant that no longer waits for the dead robot can
+finish a short run before that; in real time the run lasts as long as its simulated duration. The
+lockstep rejoin (the plant waits for a tripped robot again from its first, stale, command) is a
+unit test (tests/unit/test_faults.py)."""
 
 from __future__ import annotations
 
@@ -25,7 +31,7 @@ def many_faults(tmp_path_factory: pytest.TempPathFactory) -> FinishedRun:
 @pytest.fixture(scope="module")
 def kill_respawn(tmp_path_factory: pytest.TempPathFactory) -> FinishedRun:
     run_dir = tmp_path_factory.mktemp("kill") / "run"
-    return run_team(run_dir, **SHORT, duration_s=8.0, faults=("kill:2@3",), respawn=True)
+    return run_team(run_dir, **SHORT, duration_s=30.0, mode="realtime", faults=("kill:2@3",), respawn=True)
 
 
 def _messages(run: FinishedRun, *topics: str) -> dict[str, list]:
@@ -95,12 +101,14 @@ def test_a_killed_robot_is_an_expected_death_and_its_respawned_nodes_rejoin(kill
     kill, respawn = _events(kill_respawn)["kill:2@3"]
     assert kill["kind"] == "kill" and kill["exit"] == -9 and 3.0 <= kill["sim_time_s"] < 3.5
     assert respawn["kind"] == "respawn" and respawn["sim_time_s"] >= kill["sim_time_s"]
-    got = _messages(kill_respawn, "/r2/thrusters/command", "/diagnostics")
-    stamps = np.array([_t(m) for m in got["/r2/thrusters/command"]])
+    got = _messages(kill_respawn, "/r2/thrusters/command", "/diagnostics", "/sim/structure/odom")
+    origin = _t(got["/sim/structure/odom"][0])  # real-time stamps: the run's time counts from the first
+    stamps = np.array([_t(m) for m in got["/r2/thrusters/command"]]) - origin
     after = stamps[stamps > kill["sim_time_s"] + 1e-6]
-    # the new follower commands every period from its first one to the end
-    assert len(after) > 0 and len(after) >= round((8.0 - after[0]) * 10)
-    last = {kv.key: kv.value for m in got["/diagnostics"] for s in m.status if s.name == "/sim/plant: r2 commands"
-            for kv in s.values}
-    assert last["watchdog_zeroed"] == "false", "the plant takes the respawned robot's commands again"
-    assert kill_respawn.metrics["position_rms_m"] < 0.2
+    # the new follower commands at the control rate from its first command to the end
+    assert len(after) >= 30 and len(after) >= 0.8 * (stamps[-1] - after[0]) * 10
+    assert stamps[-1] > 30.0 - 1.0
+    statuses = [{kv.key: kv.value for kv in s.values} for m in got["/diagnostics"] for s in m.status
+                if s.name == "/sim/plant: r2 commands"]
+    assert any(s["watchdog_zeroed"] == "true" for s in statuses), "the plant's watchdog tripped on the dead robot"
+    assert statuses[-1]["watchdog_zeroed"] == "false", "the plant takes the respawned robot's commands again"

@@ -64,8 +64,8 @@ def test_a_bad_spec_is_one_line_naming_it(spec, words):
     assert text.startswith(f"fault: {spec!r}: ") and words in text and "\n" not in text
 
 
-def _plan(specs, respawn=False, robots=3, duration_s=60.0, groups=GROUPS3, with_plant=True):
-    return plan_faults(tuple(specs), respawn, robots, duration_s, groups, with_plant)
+def _plan(specs, respawn=False, robots=3, duration_s=60.0, groups=GROUPS3, with_plant=True, lockstep=True):
+    return plan_faults(tuple(specs), respawn, robots, duration_s, groups, with_plant, lockstep)
 
 
 @pytest.mark.parametrize("specs, respawn, kwargs, words", [
@@ -77,6 +77,7 @@ def _plan(specs, respawn=False, robots=3, duration_s=60.0, groups=GROUPS3, with_
     (["kill:2@5", "kill:r2@9"], False, {}, "a second kill of r2"),
     (["delay:2:5", "delay:2:9"], False, {}, "a second delay of r2"),
     (["nan:2@5"], True, {}, "respawn: restarts a killed robot"),
+    (["rogue:2@1-2"], False, {"lockstep": False}, "only --mode lockstep has"),
 ])
 def test_the_plan_refuses_what_this_run_cannot_do(specs, respawn, kwargs, words):
     with pytest.raises(ConfigError, match=words):

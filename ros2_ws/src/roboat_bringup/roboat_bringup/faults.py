@@ -129,10 +129,11 @@ def plant_fault_params(specs: tuple[str, ...]) -> dict[str, list[str]]:
 
 
 def plan_faults(specs: tuple[str, ...], respawn: bool, robots: int, duration_s: float,
-                robot_groups: tuple[tuple[int, ...], ...], with_plant: bool) -> FaultPlan:
+                robot_groups: tuple[tuple[int, ...], ...], with_plant: bool, lockstep: bool = True) -> FaultPlan:
     """Parse and check every spec against the run: the robot is in the team, every time inside
     the run, a killed robot has a process of its own, a plant-side fault has the simulated plant,
-    one kill and one delay per robot, and --respawn has a kill to answer."""
+    one kill and one delay per robot, a rogue has the /clock it follows (lockstep), and --respawn
+    has a kill to answer."""
     faults = tuple(parse_fault(s) for s in specs)
     shared = {k for group in robot_groups if len(group) > 1 for k in group}
     seen: set[tuple[str, int]] = set()
@@ -146,6 +147,8 @@ def plan_faults(specs: tuple[str, ...], respawn: bool, robots: int, duration_s: 
         if kind == "kill" and fault.robot in shared:
             raise ConfigError(FIELD, f"{spec!r}: {robot_namespace(fault.robot)} shares its process with other "
                               "robots, whose death it would be too (--robots-per-process 1 gives it its own)")
+        if kind == "rogue" and not lockstep:
+            raise ConfigError(FIELD, f"{spec!r}: the rogue publisher follows /clock, which only --mode lockstep has")
         if kind in ("thruster", "dropout") and not with_plant:
             raise ConfigError(FIELD, f"{spec!r}: injected by the simulated plant, and this run has --plant none")
         if kind in ("kill", "delay"):

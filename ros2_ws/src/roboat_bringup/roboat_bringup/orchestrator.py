@@ -131,7 +131,8 @@ class Team:
         self.argv = argv or []
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
         self.faults = FaultDriver(plan_faults(options.faults, options.respawn, self.plan.layout.robots,  # --fault
-                                              self.plan.duration_s, self.plan.robot_groups, self.plan.with_plant),
+                                              self.plan.duration_s, self.plan.robot_groups, self.plan.with_plant,
+                                              self.plan.lockstep),
                                   self.run_dir)
         self.processes: list[ManagedProcess] = []
         self.lease: DomainLease | None = None
