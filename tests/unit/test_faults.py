@@ -231,7 +231,7 @@ def test_a_tripped_robot_that_commands_again_is_waited_for_and_taken_back():
     (it was not waited for); from the next period on it is, and the watchdog takes it back."""
     from roboat_sim.command_buffer import CommandBuffer
 
-    buf = CommandBuffer(2, 5 * T)
+    buf = CommandBuffer(2, 5 * T, T)
     buf.start(0)
     buf.offer_stamped(0, 0, np.full(4, 2.0))
     buf.offer_stamped(1, 0, np.full(4, 1.0))
@@ -242,8 +242,8 @@ def test_a_tripped_robot_that_commands_again_is_waited_for_and_taken_back():
     assert buf.stats[1].zeroed and 1 not in buf.missing(8 * T), "a tripped robot is not waited for"
     buf.offer_stamped(0, 8 * T, np.full(4, 2.0))
     buf.take_period(8 * T)
-    assert not buf.offer_stamped(1, 8 * T, np.full(4, 3.0)), "its first command is stale"
+    assert buf.offer_stamped(1, 8 * T, np.full(4, 3.0)) == "stale", "its first command is stale"
     assert 1 in buf.missing(9 * T), "from now on it is waited for"
     buf.offer_stamped(0, 9 * T, np.full(4, 2.0))
-    assert buf.offer_stamped(1, 9 * T, np.full(4, 3.0))
+    assert buf.offer_stamped(1, 9 * T, np.full(4, 3.0)) is None
     assert buf.take_period(9 * T)[1].tolist() == [3.0] * 4 and not buf.stats[1].zeroed
