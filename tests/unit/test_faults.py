@@ -247,3 +247,20 @@ def test_a_tripped_robot_that_commands_again_is_waited_for_and_taken_back():
     buf.offer_stamped(0, 9 * T, np.full(4, 2.0))
     assert buf.offer_stamped(1, 9 * T, np.full(4, 3.0)) is None
     assert buf.take_period(9 * T)[1].tolist() == [3.0] * 4 and not buf.stats[1].zeroed
+
+
+def test_a_bag_without_fault_records_has_no_events(tmp_path: Path):
+    """Every run without --fault: its bag has other topics but no /roboat/faults (rosbags reads
+    every connection when given none, which once fed /rosout's Log to the fault reader)."""
+    from rclpy.serialization import serialize_message
+    from rcl_interfaces.msg import Log
+
+    from roboat_bringup.bag import qos_yaml
+    from roboat_bringup.bag.writer import BagWriter
+    from roboat_bringup.fault_report import recorded_fault_events
+
+    bag = BagWriter(tmp_path / "bag", flush_period_s=0.0)
+    bag.add_topic("/rosout", "rcl_interfaces/msg/Log", [qos_yaml.qos_dict(history=3, depth=0, reliability=1, durability=2)])
+    bag.write("/rosout", serialize_message(Log(msg="hello")), 1_000_000_000)
+    bag.close()
+    assert recorded_fault_events(tmp_path / "bag") == []

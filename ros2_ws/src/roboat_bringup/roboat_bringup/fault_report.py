@@ -23,6 +23,8 @@ def recorded_fault_events(bag_dir: Path) -> list[dict[str, Any]]:
     events = []
     with AnyReader([Path(bag_dir)]) as reader:
         wanted = [c for c in reader.connections if c.topic == TOPIC]
+        if not wanted:  # rosbags reads every connection for an empty list
+            return []
         for conn, _t, raw in reader.messages(connections=wanted):
             msg = reader.deserialize(raw, conn.msgtype)
             values = {kv.key: _number(kv.value) for kv in msg.values}
