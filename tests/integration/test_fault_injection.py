@@ -61,7 +61,7 @@ def test_a_run_with_many_faults_ends_cleanly_and_lists_each_with_what_happened(m
     assert events["nan:2@5"][-1]["commands"] == 10
     assert events["delay:3:20"][0]["what"] == "every command published 20 ms late"
     rogue = events["rogue:2@7-8"][-1]
-    assert rogue["nan_commands"] > 0 and rogue["huge_commands"] > 0
+    assert rogue["commands"] > 0
 
 
 def test_the_plant_applies_the_thruster_and_dropout_faults(many_faults):
@@ -75,12 +75,11 @@ def test_the_plant_applies_the_thruster_and_dropout_faults(many_faults):
     assert len(got["/r3/imu"]) >= 10 * 50 * 0.99, "the imu of the same robot keeps coming"
 
 
-def test_the_bad_commands_are_rejected_and_nothing_the_team_or_plant_made_is_non_finite(many_faults):
-    """The recorded commands themselves are what the nan and rogue faults sent (the recorder's
-    filter of non-finite input is another part of issue 21); the plant's output and the robots'
-    estimates must stay finite."""
+def test_the_bad_commands_are_rejected_and_nothing_recorded_is_non_finite(many_faults):
+    """The nan fault's and the rogue's commands are rejected by the plant (by reason) and kept out
+    of the bag by the recorder; the plant's output and the robots' estimates stay finite."""
     topics = ("/sim/thrusters/applied", "/sim/structure/odom", "/r1/ekf/odom", "/r2/ekf/odom", "/r3/ekf/odom",
-              "/r1/wrench", "/r2/wrench", "/r3/wrench")
+              "/r1/wrench", "/r2/wrench", "/r3/wrench", "/r2/thrusters/command")
     got = _messages(many_faults, *topics, "/diagnostics")
     for name in topics:
         assert got[name], name
@@ -89,9 +88,11 @@ def test_the_bad_commands_are_rejected_and_nothing_the_team_or_plant_made_is_non
     for name in ("/sim/structure/odom", "/r1/ekf/odom", "/r2/ekf/odom", "/r3/ekf/odom"):
         assert all(math.isfinite(v) for m in got[name] for v in (m.pose.pose.position.x, m.pose.pose.position.y,
                                                                   m.twist.twist.linear.x)), name
-    rejected = [int(kv.value) for m in got["/diagnostics"] for s in m.status if s.name == "/sim/plant: r2 commands"
-                for kv in s.values if kv.key == "rejected_count"]
-    assert rejected and max(rejected) >= 10 + 1, "the nan fault's 10 and the rogue's NaN commands were rejected"
+    assert all(math.isfinite(e) and abs(e) < 1e3 for m in got["/r2/thrusters/command"] for e in m.effort)
+    counts = [{kv.key: int(kv.value) for kv in s.values if kv.key.endswith("_count")}
+              for m in got["/diagnostics"] for s in m.status if s.name == "/sim/plant: r2 commands"]
+    assert counts[-1]["malformed_count"] >= 10 + 1, "the nan fault's 10 and the rogue's NaN commands"
+    assert counts[-1]["unauthenticated_count"] >= 1, "the rogue's 1e6 N commands carry no tag"
     assert many_faults.metrics["position_rms_m"] < 0.2
 
 

@@ -24,9 +24,10 @@ from roboat_bringup.faults import FaultPlan, Kill, Rogue
 from roboat_bringup.process import ManagedProcess, describe_exit, python_argv
 from roboat_model.layout import robot_namespace
 from roboat_runtime import contract
+from roboat_runtime.command_auth import COMMAND_KEY_ENV
 
 KILL_WAIT_S = 5.0  # a SIGKILLed process is gone at once; this bounds a zombie's reaping
-ROGUE_MODULE = "roboat_testbed.fault_rogue_node"
+ROGUE_MODULE = "roboat_testbed.rogue_node"
 
 
 def respawn_argv(argv: list[str], name: str) -> list[str]:
@@ -38,8 +39,8 @@ def respawn_argv(argv: list[str], name: str) -> list[str]:
 
 
 def rogue_argv(rogue: Rogue) -> list[str]:
-    return python_argv(ROGUE_MODULE, "--robot", str(rogue.robot), "--from", f"{rogue.t0_s:g}",
-                       "--to", f"{rogue.t1_s:g}", "--spec", rogue.spec)
+    return python_argv(ROGUE_MODULE, "--robot", str(rogue.robot), "--from-s", f"{rogue.t0_s:g}",
+                       "--to-s", f"{rogue.t1_s:g}", "--spec", rogue.spec)
 
 
 class FaultDriver:
@@ -74,9 +75,10 @@ class FaultDriver:
         self._publisher = node.create_publisher(DiagnosticStatus, contract.topic_name("faults"),
                                                 qos_profile(contract.topic("faults").qos))
         self._env, self._echo, self._preexec = env, echo, preexec
+        foreign_env = {k: v for k, v in env.items() if k != COMMAND_KEY_ENV}  # a rogue has no key
         for rogue in self.plan.rogues:
             name = f"rogue-{robot_namespace(rogue.robot)}"
-            self.rogues.append(ManagedProcess(name, rogue_argv(rogue), env, self.run_dir / "logs" / f"{name}.log",
+            self.rogues.append(ManagedProcess(name, rogue_argv(rogue), foreign_env, self.run_dir / "logs" / f"{name}.log",
                                               echo=echo, preexec=preexec))
 
     def _record(self, spec: str, kind: str, robot: int, what: str, t_s: float | None, **values: Any) -> None:

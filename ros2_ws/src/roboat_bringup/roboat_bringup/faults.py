@@ -8,7 +8,7 @@ against the team plan before anything starts (pure).
                                roboat_runtime.command_faults)
   delay:ROBOT:MS               the robot's commands are published MS ms late, the whole run (its hook)
   rogue:ROBOT@T1-T2            a foreign process publishes NaN and 1e6 N commands on the robot's
-                               command topic, stamped with the current /clock (roboat_testbed.fault_rogue_node)
+                               command topic, stamped with the current /clock (roboat_testbed.rogue_node)
 
 ROBOT is the robot's index (``2`` or ``r2``; 1 = r1, the leader); times are the run's simulated
 seconds (the plant's clock from 0, the identification manoeuvre included). A bad spec is a
