@@ -81,6 +81,9 @@ def test_commands_must_carry_the_runs_tag_for_their_own_robot():
     other = ControlMessages("r2/base_link", key=bytes(32)).command_data(300_000_000, [1.0, 2.0, 3.0, 4.0])
     assert f.reject("/r2/thrusters/command", JointState, other) == "unauthenticated"
     assert f.summary()["unauthenticated"] == {"/r2/thrusters/command": 2, "/r3/thrusters/command": 1}
+    # a NaN command is non-finite whoever sent it (as the plant counts it: values before the tag)
+    nan = serialize_message(thrust_command_msg(300_000_000, "r2/base_link", [math.nan, 1.0, 1.0, 1.0]))
+    assert f.reject("/r2/thrusters/command", JointState, nan) == "non_finite"
     # the applied thrust is not a command: only its values are checked
     applied = serialize_message(JointState(name=["r1/left"], effort=[math.nan]))
     assert f.reject("/sim/thrusters/applied", JointState, applied) == "non_finite"

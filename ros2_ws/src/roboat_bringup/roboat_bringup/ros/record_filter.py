@@ -178,7 +178,8 @@ class RecordFilter:
         self.counts: dict[str, Counter[str]] = {reason: Counter() for reason in REASONS}
 
     def reject(self, topic: str, msg_class: Any, data: bytes) -> str | None:
-        reason = self._command_reason(topic, data) or self._finite_reason(msg_class, data)
+        # values first, as the plant checks them: a NaN command is non-finite whoever sent it
+        reason = self._finite_reason(msg_class, data) or self._command_reason(topic, data)
         if reason is not None:
             self.counts[reason][topic] += 1
         return reason
