@@ -12,7 +12,6 @@ SIGTERM stop the team cleanly and still finalise the bag) and an exit code.
 from __future__ import annotations
 
 import ctypes
-import json
 import os
 import signal
 import sys
@@ -28,7 +27,8 @@ import yaml
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
 from roboat_bringup.manifest import write_manifest
-from roboat_bringup.process import STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
+from roboat_bringup.process import EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
+from roboat_bringup.preflight import check_domain_id, check_out_dir, create_out_dir, low_space_reason
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
@@ -37,7 +37,7 @@ from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime.domain import DomainLease, lease_domain
 from roboat_model.errors import ConfigError
 from roboat_bringup.dds_profile import FASTDDS_PROFILES_ENV, PROFILE_FILE, profile_xml
-from roboat_runtime.run_stats import STATS_DIR_ENV, cleanup_exit_code
+from roboat_runtime.run_stats import STATS_DIR_ENV, cleanup_exit_code, write_json_atomic
 from roboat_model.trajectory_io import save_csv
 
 REPO_ROOT = Path(__file__).resolve().parents[4]
@@ -78,6 +78,7 @@ class Summary:
 
 
 WAIT_REPORT_S = 5.0  # how often the wait for the graph says what it still waits for
+DISK_CHECK_S = 1.0  # how often a running team checks the free space of its run directory
 
 
 def waiting_line(phase: str, missing: list[str], total: int) -> str:
@@ -87,12 +88,14 @@ def waiting_line(phase: str, missing: list[str], total: int) -> str:
     return f"roboat run: waiting for {phase}: {ready}/{total} ready; e.g. {missing[0]}{more}"
 
 
-def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None) -> tuple[str, str] | None:
+def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None,
+                 ran: bool = True) -> tuple[str, str] | None:
     """None for exit 0; else ("failure" | "warning", the line to print). A process that our stop
     signals ended (SIGTERM or SIGKILL) after its clean-up was done with exit 0 (``cleanup_code``,
     the runner's marker) was in DDS teardown: its exit flush and message counts are in, so the
     run's data is complete: a warning. The run's exit code reflects lost data, not a slow
-    teardown."""
+    teardown. Nor is a process our stop killed before the run ran (``ran``: the plant had not
+    stepped yet), e.g. the leader still building its NMPC: there was no data to lose."""
     if code == 0:
         return None
     message = f"[{process.name}] {describe_stop(process, code)}"
@@ -100,6 +103,8 @@ def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None) -
     if ended_by_our_stop and cleanup_code == 0:
         return "warning", (f"{message} (in DDS teardown: its clean-up, exit flush and message counts were done, so "
                            "the run's data is complete)")
+    if ended_by_our_stop and not ran:
+        return "warning", f"{message} (stopped before the run started: no data of the run was lost)"
     return "failure", message
 
 
@@ -140,8 +145,11 @@ class Team:
         self.failures: list[str] = []
         self.warnings: list[str] = []
         self.interrupted = False
-        self.abort_reason: str | None = None  # the watchdog's, when it ended the run
+        self.abort_reason: str | None = None  # why the run ended early (the first reason), else None
+        self.owns_run_dir = False  # start() created the run directory: finish() may write into it
         self._stop = threading.Event()
+        self.stop_requested: str | None = None  # what interrupted the run (e.g. "SIGTERM")
+        self.stop_s_by_group: dict[str, float] = {}  # how long each group of STOP_ORDER took to stop
         self._finished: Summary | None = None
 
     # -- start ------------------------------------------------------------------------------
@@ -176,12 +184,20 @@ class Team:
         return env
 
     def start(self) -> None:
-        if self.run_dir.exists() and any(self.run_dir.iterdir()):
-            raise ConfigError("out", f"{self.run_dir} exists and is not empty")
-        self.run_dir.mkdir(parents=True, exist_ok=True)
-        self.lease = lease_domain(self.options.domain_id)
+        # the run directory and the domain are checked before anything is written (preflight)
+        check_out_dir(self.run_dir)
+        check_domain_id(self.options.domain_id)
+        try:
+            self.lease = lease_domain(self.options.domain_id)
+        except RuntimeError as err:  # the id asked for is leased by another run
+            raise ConfigError("domain_id", str(err)) from None
+        create_out_dir(self.run_dir)
+        self.owns_run_dir = True
         specs = process_specs(self.plan, self.run_dir / "params")
-        write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
+        try:
+            write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
+        except OSError as err:  # a disk that filled since the check, a directory made read-only
+            raise ConfigError("out", f"cannot write the run's files in {self.run_dir}: {err.strerror or err}") from None
         from roboat_bringup.ros.monitor import RunMonitor  # rclpy only from here on
 
         # the orchestrator's own participant too: a Team used as a library may come from a
@@ -198,14 +214,31 @@ class Team:
             self.processes.append(ManagedProcess(
                 spec.name, python_argv("roboat_bringup.ros.host", *args), env,
                 self.run_dir / "logs" / f"{spec.name}.log", echo=self.echo, preexec=_die_with_parent,
+                cleanup_done=lambda name=spec.name: cleanup_exit_code(self.run_dir / "stats", name) is not None,
             ))
         self.rss.start()
+
+    def _sim_time_text(self) -> str:
+        sim_t = self.monitor.latest()[0] if self.monitor is not None else self.sim_s_seen
+        return "before the clock started" if sim_t is None else f"at t = {sim_t:.1f} s"
+
+    def _abort(self, reason: str, failure: str | None = None) -> TeamError:
+        """Record why the run ends early (the first reason counts: ``abort_reason``) and the error
+        to raise; ``failure`` is the line to print if it says more than the reason."""
+        if self.abort_reason is None:
+            self.abort_reason = reason
+        if self.ended_wall is None:
+            self.ended_wall = time.monotonic()
+        return TeamError(failure or reason)
 
     def _check_children(self) -> None:
         for p in self.processes:
             code = p.poll()
             if code is not None and not p.stopped_by_us:
-                raise TeamError(f"[{p.name}] ended unexpectedly ({describe_exit(code)}); see {p.log_path}")
+                disk = low_space_reason(self.run_dir)
+                why = f"{p.name} ended unexpectedly ({describe_exit(code)}) {self._sim_time_text()}"
+                why += f"; {disk}" if disk else ""
+                raise self._abort(why, f"[{p.name}] {why.removeprefix(p.name + ' ')}; see {p.log_path}")
 
     def wait_ready(self, timeout_s: float = 90.0) -> None:
         """Until every expected publisher and subscriber shows in the graph, the recorder's
@@ -220,7 +253,7 @@ class Team:
             if self.options.record:
                 ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
                 if not ok:
-                    raise TeamError(f"the recorder did not match every publisher: {message}")
+                    raise self._abort(f"the recorder did not match every publisher: {message}")
             own = own_topics(self.plan)
             self._wait_for(f"publishers not matched after {timeout_s:.0f} s", end,
                            lambda: unmatched_publishers(expectations, own, self.monitor.publisher_matches()),
@@ -241,12 +274,12 @@ class Team:
             if not missing:
                 return
             if self._stop.is_set():
-                raise TeamError(f"stopped while waiting: {what}")
+                raise self._abort(f"interrupted by {self.stop_requested} while waiting for {phase or what}")
             if self.status is not None and phase and time.monotonic() >= next_report:
                 print(waiting_line(phase, missing, total), file=self.status, flush=True)
                 next_report += WAIT_REPORT_S
             time.sleep(0.2)
-        raise TeamError(f"{what}: {len(missing)} missing, e.g. {missing[:3]}")
+        raise self._abort(f"{what}: {len(missing)} missing, e.g. {missing[:3]}")
 
     def start_plant(self, timeout_s: float = 30.0) -> None:
         if not self.plan.with_plant:
@@ -254,11 +287,13 @@ class Team:
             return
         ok, message = self.monitor.start_plant(timeout_s)
         if not ok:
-            raise TeamError(f"the plant did not start: {message}")
+            raise self._abort(f"the plant did not start: {message}")
         self.plant_started_wall = time.monotonic()
 
     # -- follow -------------------------------------------------------------------------------
-    def request_stop(self) -> None:
+    def request_stop(self, why: str = "a stop request") -> None:
+        if not self.interrupted:
+            self.stop_requested = why
         self.interrupted = True
         self._stop.set()
 
@@ -270,26 +305,32 @@ class Team:
                                     self.plan.mission_start_s)
         end = None if timeout_s is None else time.monotonic() + timeout_s
         last_t, last_change = None, time.monotonic()
+        next_disk_check = time.monotonic()
         while True:
             self._check_children()
             sim_t, truth = self.monitor.latest()
             if sim_t != last_t:
                 last_t, last_change = sim_t, time.monotonic()
             if truth is not None:
-                self.abort_reason = watchdog.check(truth[0], truth[1])
-                if self.abort_reason is not None:
-                    self.ended_wall = time.monotonic()
-                    raise TeamError(self.abort_reason)
+                reason = watchdog.check(truth[0], truth[1])
+                if reason is not None:
+                    raise self._abort(reason)
+            if time.monotonic() >= next_disk_check:  # a statvfs: cheap, but once a second is enough
+                next_disk_check += DISK_CHECK_S
+                disk = low_space_reason(self.run_dir)
+                if disk is not None:
+                    raise self._abort(f"{disk} ({self._sim_time_text()})")
             if progress is not None:
                 progress.update(sim_t, watchdog.last_error_m)
             if sim_t is not None and sim_t >= self.plan.duration_s - 1e-6:
                 self.ended_wall = time.monotonic()
                 return True
             if self._stop.is_set() or (end is not None and time.monotonic() > end):
-                self.ended_wall = time.monotonic()
+                why = f"interrupted by {self.stop_requested}" if self._stop.is_set() else f"timeout of {timeout_s:g} s"
+                self._abort(f"{why} {self._sim_time_text()}")
                 return False
             if time.monotonic() - last_change > stall_s:
-                raise TeamError(f"simulated time stalled at {sim_t} s for {stall_s:.0f} s")
+                raise self._abort(f"simulated time stalled at {sim_t} s for {stall_s:.0f} s")
             time.sleep(0.05)
 
     # -- stop ---------------------------------------------------------------------------------
@@ -298,8 +339,10 @@ class Team:
         self.rss.sample()  # the last CPU times, while everyone still runs
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
-            timeouts = RECORDER_STOP_TIMEOUTS_S if group == "recorder" else STOP_TIMEOUTS_S
-            codes.update(stop_all([p for p in self.processes if process_group(p.name) == group], timeouts))
+            started = time.monotonic()
+            codes.update(stop_all([p for p in self.processes if process_group(p.name) == group],
+                                  self._stop_timeouts(group)))
+            self.stop_s_by_group.setdefault(group, round(time.monotonic() - started, 2))  # the first stop's
         self.rss.stop()
         if self.monitor is not None:
             self.sim_s_seen = self.monitor.latest()[0]  # run_stats' sim_s_seen, before the monitor goes
@@ -308,6 +351,13 @@ class Team:
         if self.lease is not None:
             self.lease.release()
         return codes
+
+    def _stop_timeouts(self, group: str) -> tuple[float, float]:
+        """SIGINT's and SIGTERM's allowance for ``group``: the recorder's longer (it drains what is
+        queued); the producers' short if the plant never stepped (nothing to flush)."""
+        if group == "recorder":
+            return RECORDER_STOP_TIMEOUTS_S
+        return STOP_TIMEOUTS_S if self.plant_started_wall is not None else EARLY_STOP_TIMEOUTS_S
 
     def run_to_end(self, on_ready: Callable[["Team"], None] | None = None, ready_timeout_s: float = 90.0,
                    done_timeout_s: float | None = None) -> Summary:
@@ -336,27 +386,46 @@ class Team:
         codes = self.stop()
         by_name = {p.name: p for p in self.processes}
         for name, code in codes.items():
-            problem = exit_problem(by_name[name], code, cleanup_exit_code(self.run_dir / "stats", name))
+            problem = exit_problem(by_name[name], code, cleanup_exit_code(self.run_dir / "stats", name),
+                                   ran=self.plant_started_wall is not None)
             if problem is not None:
                 (self.warnings if problem[0] == "warning" else self.failures).append(problem[1])
-        stats = self._run_stats(codes)
-        (self.run_dir / "run_stats.json").write_text(json.dumps(stats, indent=2))
         metrics: dict[str, Any] = {}
-        if self.options.record and (self.run_dir / "bag").exists():
-            bag_dir = self.run_dir / "bag"
+        if self.owns_run_dir:  # a team refused before its start wrote nothing, and writes nothing now
+            metrics = self._write_results(codes)
+        self._finished = Summary(self.run_dir, codes, list(self.failures), self.interrupted, metrics,
+                                 list(self.warnings))
+        return self._finished
+
+    def _write_results(self, codes: dict[str, int]) -> dict[str, Any]:
+        """run_stats.json, the bag made whole, metrics.json and the figures. Each step on its own:
+        one that fails (a full disk: OSError) is a failure of the run, the others still run, and
+        the JSON files are written whole or not at all."""
+        try:
+            write_json_atomic(self.run_dir / "run_stats.json", self._run_stats(codes))
+        except OSError as err:
+            self.failures.append(f"[run_stats] cannot write {self.run_dir / 'run_stats.json'}: {err}")
+        if not (self.options.record and (self.run_dir / "bag").exists()):
+            return {}
+        bag_dir = self.run_dir / "bag"
+        try:
             mcaps = list(bag_dir.glob("*.mcap"))
             if mcaps and not is_complete(mcaps[0]):
                 repair_bag(bag_dir)
                 self.failures.append("[recorder] bag was incomplete and has been repaired")
-            try:
-                from roboat_bringup.report import make_report  # heavy (matplotlib): only when it reports
+        except OSError as err:
+            self.failures.append(f"[recorder] the bag could not be repaired: {err}")
+        try:
+            from roboat_bringup.report import make_report  # the bag reader: only when it reports
 
-                metrics = make_report(self.run_dir)
-            except Exception as err:  # noqa: BLE001 - a report failure must not hide the run
-                self.failures.append(f"[report] {type(err).__name__}: {err}")
-        self._finished = Summary(self.run_dir, codes, list(self.failures), self.interrupted, metrics,
-                                 list(self.warnings))
-        return self._finished
+            metrics = make_report(self.run_dir, figures_too=not self.interrupted)
+            if self.interrupted:  # stopped by the user: the figures would double the stop's time
+                self.warnings.append(f"[report] interrupted: no figures drawn; ./scripts/roboat report {self.run_dir} "
+                                     "draws them")
+            return metrics
+        except Exception as err:  # noqa: BLE001 - a report failure must not hide the run
+            self.failures.append(f"[report] {type(err).__name__}: {err}")
+            return {}
 
     def _run_stats(self, codes: dict[str, int]) -> dict[str, Any]:
         from roboat_bringup.drops import count_drops
@@ -377,6 +446,7 @@ class Team:
             "drops_by_topic": detail,
             "interrupted": self.interrupted,
             "abort_reason": self.abort_reason,
+            "stop_s_by_group": dict(self.stop_s_by_group),
         }
 
 
@@ -387,6 +457,8 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
     try:
         team = Team(options, echo=None if quiet else echo, argv=argv, status=echo,
                     started=process_started_monotonic())
+        check_out_dir(team.run_dir)  # again in start(); here before the run says anything
+        check_domain_id(options.domain_id)
     except ConfigError as err:
         print(f"roboat run: configuration error: {err}", file=sys.stderr)
         return 2
@@ -395,7 +467,7 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
     def on_signal(signum: int, _frame: object) -> None:
         if not team.interrupted:
             print(f"\nroboat run: {signal.Signals(signum).name}: stopping the team ...", file=sys.stderr, flush=True)
-        team.request_stop()
+        team.request_stop(signal.Signals(signum).name)
 
     for sig in previous:
         signal.signal(sig, on_signal)

@@ -6,7 +6,9 @@
   :class:`roboat_bringup.echo.NodeEcho` folds a team's identical start-up lines) and kept verbatim
   in ``logs/<name>.log``.
 * :meth:`ManagedProcess.stop`: SIGINT, wait; SIGTERM, wait; SIGKILL - to the whole process group;
-  safe to call twice and from several threads.
+  safe to call twice and from several threads. A process that says its clean-up is done
+  (``cleanup_done``, the runner's marker: only DDS teardown is left, its data delivered) gets
+  TEARDOWN_GRACE_S from then on, not the rest of SIGINT's allowance, which is for the exit flush.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 from typing import IO, Callable, Sequence
 
@@ -24,6 +27,14 @@ from roboat_bringup.echo import NodeEcho
 # after SIGINT, after SIGTERM; then SIGKILL. SIGINT's allowance covers a node's exit flush, which
 # waits up to FLUSH_MAX_S (12 s) while a lagging recorder catches up (roboat_runtime.ros.node)
 STOP_TIMEOUTS_S = (15.0, 3.0)
+# after the clean-up marker: the runner's own bound on DDS teardown (TEARDOWN_MAX_S, 2 s) and a
+# margin; a teardown that blocks in the middleware with the interpreter's lock held cannot end
+# itself, and waiting the whole SIGINT allowance for it was most of a stop's time
+TEARDOWN_GRACE_S = 3.0
+POLL_S = 0.05  # how often stop() looks at a process it waits for
+# a team stopped before it ran (no plant step yet) has nothing to flush: a node still building
+# (the leader's NMPC takes up to 20 s on a loaded machine) is not waited for
+EARLY_STOP_TIMEOUTS_S = (2.0, 1.0)
 
 
 class ManagedProcess:
@@ -36,8 +47,10 @@ class ManagedProcess:
         echo: IO[str] | NodeEcho | None = None,
         cwd: Path | None = None,
         preexec: Callable[[], None] | None = None,
+        cleanup_done: Callable[[], bool] | None = None,
     ) -> None:
         self.name = name
+        self._cleanup_done = cleanup_done or (lambda: False)
         self.argv = list(argv)
         self.log_path = Path(log_path)
         if echo is not None and not isinstance(echo, NodeEcho):
@@ -47,6 +60,8 @@ class ManagedProcess:
         self._lock = threading.Lock()
         self.stopped_by_us = False
         self.killed_after_s: float | None = None  # stop() sent SIGKILL this long after its SIGINT
+        self.cleanup_seen_s: float | None = None  # stop() saw the clean-up marker this long after its SIGINT
+        self.stop_s: float | None = None  # SIGINT to exit
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         self._log = open(self.log_path, "w", buffering=1)
         self.proc = subprocess.Popen(
@@ -91,22 +106,37 @@ class ManagedProcess:
         except (ProcessLookupError, PermissionError):
             pass
 
+    def _wait_stopping(self, timeout: float, started: float) -> bool:
+        """Wait up to ``timeout`` for the exit; True if it exited. Cut short TEARDOWN_GRACE_S
+        after the clean-up marker appeared."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if self.proc.poll() is not None:
+                return True
+            if self._cleanup_done():
+                if self.cleanup_seen_s is None:
+                    self.cleanup_seen_s = time.monotonic() - started
+                end = min(end, started + self.cleanup_seen_s + TEARDOWN_GRACE_S)
+            time.sleep(POLL_S)
+        return self.proc.poll() is not None
+
     def stop(self, timeouts: tuple[float, float] = STOP_TIMEOUTS_S) -> int:
         """Stop the process group: SIGINT -> SIGTERM -> SIGKILL. Returns the exit code."""
         with self._lock:
             if self.proc.poll() is None:
                 self.stopped_by_us = True
+                started = time.monotonic()
                 for sig, timeout in ((signal.SIGINT, timeouts[0]), (signal.SIGTERM, timeouts[1])):
                     self._signal(sig)
-                    try:
-                        self.proc.wait(timeout=timeout)
+                    if self._wait_stopping(timeout, started):
                         break
-                    except subprocess.TimeoutExpired:
-                        continue
                 if self.proc.poll() is None:
-                    self.killed_after_s = sum(timeouts)
+                    # the allowance it had: SIGINT's and SIGTERM's, or its teardown's grace
+                    self.killed_after_s = (sum(timeouts) if self.cleanup_seen_s is None
+                                           else round(min(sum(timeouts), self.cleanup_seen_s + TEARDOWN_GRACE_S), 1))
                     self._signal(signal.SIGKILL)
                     self.proc.wait()
+                self.stop_s = time.monotonic() - started
             # the group may hold grandchildren even after the leader exited
             self._signal(signal.SIGKILL)
             self._reader.join(timeout=2.0)
@@ -142,7 +172,10 @@ def describe_stop(process: ManagedProcess, code: int | None) -> str:
     """``describe_exit``, and for a process stop() had to kill, how long it was given and where its
     stacks are (the nodes' runner dumps them to its log at SIGTERM)."""
     text = describe_exit(code)
-    if process.killed_after_s is not None:
+    if process.killed_after_s is not None and process.cleanup_seen_s is not None:
+        text += (f": its clean-up was done {process.cleanup_seen_s:.1f} s after SIGINT, its DDS teardown did not "
+                 f"end within {TEARDOWN_GRACE_S:g} s more; the stacks it dumped at SIGTERM are in {process.log_path}")
+    elif process.killed_after_s is not None:
         text += (f": it did not exit within {process.killed_after_s:g} s of SIGINT; the stacks it dumped at "
                  f"SIGTERM are in {process.log_path}")
     return text

@@ -17,13 +17,14 @@ from roboat_model.errors import ConfigError
 from roboat_model.layout import parse_layout
 from roboat_model.params import module_params_from_mapping
 
-from roboat_bringup import figures
 from roboat_bringup.consensus_floor import Wrenches, floor_metrics, ideal_run
 from roboat_bringup.geometry import footprint_clearance
 from roboat_bringup.metrics import (CONSENSUS_FROM_S, consensus_errors, follower_share, follower_thrust_fraction,
                                     leader_force_sd, leader_saturated_fraction, percentile, rounded, team_span_from,
                                     tracking_errors, velocity_errors)
+from roboat_bringup.run_counters import counter_metrics
 from roboat_bringup.run_data import RunData, read_run
+from roboat_runtime.run_stats import write_json_atomic
 from roboat_bringup.scenarios import get_scenario
 
 TRACKING_KEYS = ("position_rms_m", "max_position_error_m", "heading_rms_deg", "max_heading_error_deg", "speed_rms_m_s",
@@ -116,7 +117,9 @@ def team_share_metrics(manifest: dict[str, Any], data: RunData) -> dict[str, Any
     }
 
 
-def make_report(run_dir: Path) -> dict[str, Any]:
+def make_report(run_dir: Path, figures_too: bool = True) -> dict[str, Any]:
+    """Write metrics.json and, with ``figures_too``, report/*.png; return the metrics. (An
+    interrupted run skips the figures: drawing them is most of a stop's time on a loaded machine.)"""
     run_dir = Path(run_dir)
     manifest = json.loads((run_dir / "manifest.json").read_text())
     stats = json.loads((run_dir / "run_stats.json").read_text()) if (run_dir / "run_stats.json").exists() else {}
@@ -156,6 +159,7 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     metrics["nmpc_solve_ms_median"] = percentile(solves, 50)
     metrics["nmpc_solve_ms_p99"] = percentile(solves, 99)
     metrics.update(deadline_metrics(data.diagnostics))
+    metrics.update(counter_metrics(data.diagnostics))
     metrics["messages_recorded"] = data.message_count
     # per topic, so a reader can tell sim-time streams (equal for equal seeds) from /diagnostics,
     # which the plant also publishes on its wall clock (a stalled lockstep must still report)
@@ -163,9 +167,13 @@ def make_report(run_dir: Path) -> dict[str, Any]:
     metrics["messages_dropped"] = stats.get("messages_dropped")
     metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
     metrics["ready_s"] = stats.get("ready_s")  # the start-up: from the command's start to every node ready
-    metrics["abort_reason"] = stats.get("abort_reason")  # the watchdog's, if it ended the run early
+    metrics["abort_reason"] = stats.get("abort_reason")  # why the run ended early (a crash, the watchdog, ...)
     metrics = rounded(metrics)
-    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    write_json_atomic(run_dir / "metrics.json", metrics)  # whole or not at all (a full disk)
+    if not figures_too:
+        return metrics
+    from roboat_bringup import figures  # matplotlib: seconds to import, only for the figures
+
     out = run_dir / "report"
     out.mkdir(exist_ok=True)
     figures.trajectory(data, walls, size, out / "trajectory.png")

@@ -194,6 +194,9 @@ SCENARIOS: dict[str, Scenario] = {
 }
 
 DEFAULT_SCENARIO = "parallel3"
+# the longest run (--duration) and reference (--trajectory): an hour of simulated time, about an
+# hour of wall time for a pool team in lockstep and 10 h for canal65's (RTF 0.1)
+MAX_DURATION_S = 3600.0
 
 
 def with_trajectory(scenario: Scenario, trajectory: Trajectory, source: str) -> Scenario:
@@ -201,6 +204,8 @@ def with_trajectory(scenario: Scenario, trajectory: Trajectory, source: str) -> 
     duration and the start pose are the trajectory's, which must start at t = 0."""
     if abs(float(trajectory.t[0])) > 1e-9:
         raise ConfigError("trajectory", f"{source}: must start at t = 0 s, starts at {trajectory.t[0]:g} s")
+    if float(trajectory.t[-1]) > MAX_DURATION_S:
+        raise ConfigError("trajectory", f"{source}: lasts {trajectory.t[-1]:g} s, at most {MAX_DURATION_S:g} s")
     return replace(scenario, description=f"{scenario.description}; reference from {source}",
                    duration_s=float(trajectory.t[-1]), trajectory=lambda: trajectory)
 

@@ -27,10 +27,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from roboat_bringup.node_types import NODE_TYPES
-from roboat_bringup.scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, with_trajectory
+from roboat_bringup.fit import check_fit
+from roboat_bringup.scenarios import MAX_DURATION_S, DEFAULT_SCENARIO, Scenario, get_scenario, with_trajectory
 from roboat_bringup.watchdog import DEFAULT_MAX_POSITION_ERROR_M
 from roboat_follower.variant import VARIANT_KEYS, FollowerVariant, variant_from_values
 from roboat_leader.leader_config import FOLLOWERS_PREFIX
@@ -46,6 +48,10 @@ from roboat_runtime.paramspec import ParamSpec, resolve
 MODES = ("lockstep", "realtime")
 PLANTS = ("sim", "none")
 MAX_ROBOT_PROCESSES = 8  # Fast DDS LOCALHOST discovery tops out near 32 participants
+# The largest team: the largest the scaling bench has run on a 2-core machine (``./scripts/roboat
+# bench --only scaling``: 129 robots in the basin, ready in about a minute, 1.4 GB). Beyond it nothing
+# was measured; 1 000 robots were not ready after 240 s and took 5.2 GB.
+MAX_ROBOTS = 129
 TEAM = "team"  # the --set prefix of the team's settable facts
 TEAM_SETTABLE = {"control_rate_hz": 10.0}  # team.KEY -> its default
 
@@ -110,19 +116,43 @@ class TeamPlan:
         return team_model_for(self.followers, self.layout.robots, 1.0 / self.control_rate_hz).kind
 
 
+def declared_robots(spec: str) -> int | None:
+    """The team size an ``LxW`` or ``squareN`` layout names (None for a preset)."""
+    match = re.fullmatch(r"\s*(\d+)\s*x\s*(\d+)\s*|\s*square(\d+)\s*", spec)
+    if match is None:
+        return None
+    return int(match.group(3)) if match.group(3) else int(match.group(1)) * int(match.group(2))
+
+
 def layout_for(options: RunOptions, scenario: Scenario) -> Layout:
+    if options.robots is not None and not 1 <= options.robots <= MAX_ROBOTS:
+        raise ConfigError("robots", f"must be in 1..{MAX_ROBOTS} (the largest team measured on this machine), "
+                          f"got {options.robots}")
     if options.layout:
+        declared = declared_robots(options.layout)
+        if declared is not None and declared > MAX_ROBOTS:  # refused before its cells are built
+            raise ConfigError("layout", f"{options.layout}: {declared} robots, at most {MAX_ROBOTS} (the largest "
+                              "team measured on this machine)")
         layout = parse_layout(options.layout)
         if options.robots is not None and options.robots != layout.robots:
             raise ConfigError("robots", f"--robots {options.robots} but layout {options.layout} has {layout.robots}")
-        return layout
-    if options.robots is not None:
-        if options.robots < 1:
-            raise ConfigError("robots", f"must be >= 1, got {options.robots}")
+    elif options.robots is not None:
         n = options.robots
         w = max(d for d in range(1, int(math.isqrt(n)) + 1) if n % d == 0)
-        return rectangle_layout(n // w, w)  # the most compact rectangle, longer along x
-    return parse_layout(scenario.layout)
+        layout = rectangle_layout(n // w, w)  # the most compact rectangle, longer along x
+    else:
+        layout = parse_layout(scenario.layout)
+    if layout.robots > MAX_ROBOTS:
+        raise ConfigError("layout", f"{options.layout}: {layout.robots} robots, at most {MAX_ROBOTS} (the largest "
+                          "team measured on this machine)")
+    return layout
+
+
+def check_team_fits(scenario: Scenario, layout: Layout, module: ModuleParams, duration_s: float) -> None:
+    """The layout along the scenario's reference keeps clear of its walls (``roboat_bringup.fit``)."""
+    what = f"{layout.robots} robots ({layout.l}x{layout.w})"
+    check_fit(what, scenario.trajectory(), layout.offsets(module), module.length_a_m, module.width_b_m,
+              [np.asarray(w, dtype=float) for w in scenario.walls], scenario.name, until_s=duration_s)
 
 
 def robot_groups(robots: int, per_process: int | None) -> tuple[tuple[int, ...], ...]:
@@ -308,8 +338,8 @@ def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
         raise ConfigError("mode", f"must be one of {', '.join(MODES)}, got {options.mode!r}")
     if options.plant not in PLANTS:
         raise ConfigError("plant", f"must be one of {', '.join(PLANTS)}, got {options.plant!r}")
-    if options.duration_s is not None and not options.duration_s > 0:
-        raise ConfigError("duration", f"must be > 0 s, got {options.duration_s}")
+    if options.duration_s is not None and not 0 < options.duration_s <= MAX_DURATION_S:
+        raise ConfigError("duration", f"must be in (0, {MAX_DURATION_S:g}] s, got {options.duration_s}")
     if not (math.isfinite(options.max_position_error_m) and options.max_position_error_m >= 0):
         raise ConfigError("max_error", f"must be >= 0 m (0 = no watchdog), got {options.max_position_error_m}")
     sets: dict[str, dict[str, Any]] = {}
@@ -323,6 +353,7 @@ def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
     own = {kind: own_values(kind, scenario_params.get(kind, {}), sets.get(kind, {})) for kind in NODE_TYPES}
     module = load_module_params(options.module_params_file or None)
     layout = layout_for(options, scenario)
+    check_team_fits(scenario, layout, module, options.duration_s or scenario.duration_s)
     mission_start_s = _mission_start_s(own["follower"], options)
     facts = {"options": options, "scenario": scenario, "layout": layout, "module": module,
              "mission_start_s": mission_start_s,

@@ -13,6 +13,10 @@ from roboat_model.errors import ConfigError
 from roboat_model.trajectory import Trajectory
 
 COLUMNS = ("t", "x", "y", "psi", "u", "v", "r")
+# The largest file load_csv parses: an hour at 20 Hz (72 000 rows of about 70 bytes) is 5 MB. The
+# size is checked before reading: a 200 MB file would take minutes to parse (and be copied whole
+# into the run directory).
+MAX_FILE_BYTES = 16 * 1024 * 1024
 
 
 def save_csv(traj: Trajectory, path: str | Path) -> None:
@@ -25,9 +29,15 @@ def load_csv(path: str | Path, field: str = "reference_file") -> Trajectory:
     if it cannot be read or is not a trajectory."""
     path = Path(path)
     try:
-        header = path.read_text().splitlines()[0].strip()
-    except (OSError, IndexError, UnicodeDecodeError):
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ConfigError(field, f"{path}: {size / 1048576:.0f} MB, at most {MAX_FILE_BYTES // 1048576} MB")
+        with open(path) as f:
+            header = f.readline().strip()
+    except (OSError, UnicodeDecodeError):
         raise ConfigError(field, f"cannot read {path}") from None
+    if not header:
+        raise ConfigError(field, f"cannot read {path}")
     if tuple(h.strip() for h in header.split(",")) != COLUMNS:
         raise ConfigError(field, f"{path}: header must be {','.join(COLUMNS)}, got {header!r}")
     try:

@@ -16,17 +16,33 @@ def stats_dir() -> Path | None:
     return Path(value) if value else None
 
 
+def write_json_atomic(path: Path, data: Any, indent: int = 2, sort_keys: bool = False) -> Path:
+    """Write ``data`` as JSON to ``path`` so that a reader finds the whole new file or the old one
+    (or none), never a truncated one: into a temporary file beside it, flushed to disk, then
+    renamed over it. If writing fails (a full disk: OSError ENOSPC) the temporary file is removed
+    and the error raised; ``path`` is untouched."""
+    path = Path(path)
+    text = json.dumps(data, indent=indent, sort_keys=sort_keys) + "\n"  # before opening: a bad value leaves nothing
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
 def write_stats(name: str, data: Any) -> Path | None:
     """Write ``<stats dir>/<name>.json`` atomically (nothing without a stats dir)."""
     directory = stats_dir()
     if directory is None:
         return None
     directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{name}.json"
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-    tmp.replace(path)
-    return path
+    return write_json_atomic(directory / f"{name}.json", data, indent=1, sort_keys=True)
 
 
 # <stats dir>/<process>.cleanup.json, written by the nodes' runner once on_shutdown, the exit flush
