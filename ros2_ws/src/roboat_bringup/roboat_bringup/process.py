@@ -172,7 +172,7 @@ def describe_stop(process: ManagedProcess, code: int | None) -> str:
     """``describe_exit``, and for a process stop() had to kill, how long it was given and where its
     stacks are (the nodes' runner dumps them to its log at SIGTERM)."""
     text = describe_exit(code)
-    if process.killed_after_s is not None and process.cleanup_seen_s is not None:
+    if process.killed_after_s is not None and getattr(process, "cleanup_seen_s", None) is not None:
         text += (f": its clean-up was done {process.cleanup_seen_s:.1f} s after SIGINT, its DDS teardown did not "
                  f"end within {TEARDOWN_GRACE_S:g} s more; the stacks it dumped at SIGTERM are in {process.log_path}")
     elif process.killed_after_s is not None:
