@@ -71,7 +71,8 @@ def test_a_bad_parameter_stops_before_anything_starts(tmp_path):
 
 
 def test_a_large_team_runs_several_robots_per_process(run_dir):
-    run = run_team(run_dir, layout="5x5", duration_s=4.0, sets=("follower.identification=none",))
+    # in the basin: 5 x 5 modules (4.5 x 2.25 m) do not fit the pool at its start pose
+    run = run_team(run_dir, scenario="basin", layout="5x5", duration_s=4.0, sets=("follower.identification=none",))
     assert_clean_exit(run.summary)
     names = [p["name"] for p in json.loads((run_dir / "manifest.json").read_text())["processes"]]
     assert "robots-1-4" in names and len(names) <= 10  # 25 robots in 7 processes + plant + recorder
