@@ -66,7 +66,8 @@ def test_refusals_are_one_line_exit_2_and_touch_nothing(tmp_path, read_only):
 
     a_file = tmp_path / "notes.txt"
     a_file.write_text("mine")
-    assert refused("--out", str(a_file)) == f"roboat run: configuration error: out: {a_file} exists and is not a directory"
+    line = refused("--out", str(a_file))
+    assert line == f"roboat run: configuration error: out: {a_file} exists and is not a directory"
     assert "is not a directory" in refused("--out", str(a_file / "run"))
     assert a_file.read_text() == "mine"
     assert "cannot be written: read-only" in refused("--out", str(read_only / "run"))

@@ -27,7 +27,8 @@ import yaml
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
 from roboat_bringup.manifest import write_manifest
-from roboat_bringup.process import EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit, describe_stop, python_argv, stop_all
+from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
+                                    describe_stop, python_argv, stop_all)
 from roboat_bringup.preflight import check_domain_id, check_out_dir, create_out_dir, low_space_reason
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler, process_started_monotonic
@@ -191,7 +192,12 @@ class Team:
             self.lease = lease_domain(self.options.domain_id)
         except RuntimeError as err:  # the id asked for is leased by another run
             raise ConfigError("domain_id", str(err)) from None
-        create_out_dir(self.run_dir)
+        try:
+            create_out_dir(self.run_dir)
+        except ConfigError:
+            self.lease.release()
+            self.lease = None
+            raise
         self.owns_run_dir = True
         specs = process_specs(self.plan, self.run_dir / "params")
         try:
