@@ -75,12 +75,14 @@ class InterruptedRun:
 
 def interrupt_run(out: Path, sig: signal.Signals, after_s: float, *args: str) -> InterruptedRun:
     """``./scripts/roboat run --duration 600 --out OUT --quiet ARGS``, sent ``sig`` ``after_s``
-    once the run is under way (its plant log exists), and waited for (30 s at most)."""
+    once the run is under way (its plant has started: on a loaded machine the start-up takes
+    longer than ``after_s``), and waited for (30 s at most)."""
     proc = subprocess.Popen([str(REPO / "scripts" / "roboat"), "run", "--duration", "600", "--out", str(out),
                              "--quiet", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             cwd=REPO, env=dict(os.environ))
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
+    plant_log = out / "logs" / "plant.log"
+    while time.monotonic() < deadline and not (plant_log.exists() and "plant: started" in plant_log.read_text()):
         time.sleep(0.2)
     time.sleep(after_s)
     try:
