@@ -52,6 +52,7 @@ def test_the_paper_teams_fit_their_water(tmp_path):
         build_team_plan(RunOptions(scenario=name), tmp_path)
     build_team_plan(RunOptions(scenario="basin", layout=f"square{MAX_ROBOTS}"), tmp_path)
     build_team_plan(RunOptions(layout="single"), tmp_path)
+    build_team_plan(RunOptions(layout="4x2"), tmp_path)  # docs/results.md runs it in the pool: 0.18 m to spare
 
 
 def test_a_team_too_large_for_the_pool_is_refused_naming_the_layout(tmp_path):

@@ -4,10 +4,11 @@ The rigid structure is swept along its reference: at the reference's start pose 
 FIT_STEP_S after, each module's rectangle (a x b at its offset r_i from the centre of mass,
 rotated by psi) must keep FIT_MARGIN_M from every wall and lie inside every closed wall (the pool,
 the basin). A tracked structure deviates from its reference by centimetres (position RMS
-0.03-0.1 m, the largest error 0.06-0.18 m in docs/results.md's runs; the integration tests bound it
-at 0.3 m), so the margin is that bound: a layout that touches a wall on its reference, or comes within a tracking error of it, is
-refused: ``--robots 24`` (6 x 4 modules, 5.4 x 1.8 m) crosses the pool's wall at its start pose,
-``--robots 12`` (4 x 3) passes within 0.06 m of it in the turn.
+0.03-0.1 m, the largest error 0.06-0.18 m in docs/results.md's runs), so the margin is about the
+largest such error: a layout that touches a wall on its reference, or comes within a tracking error
+of it, is refused. ``--robots 24`` (6 x 4 modules, 5.4 x 1.8 m) crosses the pool's wall at its
+start pose; ``--robots 12`` (4 x 3) passes within 0.06 m of it in the turn. A larger margin would
+refuse teams that have run in the pool: 4x2 keeps 0.18 m (docs/results.md runs it), 3x3 0.27 m.
 
 Exact distances are computed only near a wall (within the margin of the structure's enclosing
 circle) and only for the modules with a free side: canal65's check takes about a second.
@@ -21,7 +22,7 @@ from roboat_bringup.geometry import module_corners, segment_distances
 from roboat_model.errors import ConfigError
 from roboat_model.trajectory import Trajectory
 
-FIT_MARGIN_M = 0.3  # the tests' bound on the largest tracking error (0.06-0.18 m in docs/results.md)
+FIT_MARGIN_M = 0.15  # about the largest tracking error of the pool teams (0.06-0.18 m in docs/results.md)
 FIT_STEP_S = 1.0  # at 0.4 m/s the reference moves 0.4 m between two checked poses
 
 
