@@ -117,7 +117,7 @@ def test_a_process_past_its_clean_up_marker_gets_the_teardown_grace_not_sigints_
     code = p.stop(timeouts=(15.0, 3.0))
     waited_s = time.monotonic() - started
     assert code == -9 and p.killed_by_us
-    assert waited_s < 0.5 + TEARDOWN_GRACE_S + 2.0, waited_s  # not 18 s
+    assert waited_s < 0.5 + TEARDOWN_GRACE_S + 2.0, waited_s  # not 18 s (the default grace: a process of no nodes)
     assert p.cleanup_seen_s is not None and p.killed_after_s == pytest.approx(p.cleanup_seen_s + TEARDOWN_GRACE_S,
                                                                               abs=0.11)
     assert "its clean-up was done" in describe_stop(p, code)
@@ -127,9 +127,18 @@ def test_a_process_past_its_clean_up_marker_gets_the_teardown_grace_not_sigints_
 
 def test_a_process_killed_before_the_run_ran_is_a_warning(tmp_path):
     p = ManagedProcess("r1", [sys.executable, "-c", "import signal, time; signal.signal(signal.SIGINT, "
-                              "signal.SIG_IGN); signal.signal(signal.SIGTERM, signal.SIG_IGN); time.sleep(60)"],
-                       {}, tmp_path / "r1.log")
-    time.sleep(0.3)
+                              "signal.SIG_IGN); signal.signal(signal.SIGTERM, signal.SIG_IGN); print('ready', "
+                              "flush=True); time.sleep(60)"], {}, tmp_path / "r1.log")
+    deadline = time.monotonic() + 30
+    while "ready" not in p.log_path.read_text() and time.monotonic() < deadline:
+        time.sleep(0.05)
     code = p.stop(timeouts=(0.2, 0.2))
     assert orchestrator.exit_problem(p, code, None, ran=False)[0] == "warning"
     assert orchestrator.exit_problem(p, code, None, ran=True)[0] == "failure"
+
+
+def test_the_teardown_grace_grows_with_the_nodes_a_process_hosts():
+    from roboat_bringup.process import STOP_TIMEOUTS_S, teardown_grace_s
+
+    pool, canal = teardown_grace_s(2), teardown_grace_s(18)  # r1 (ekf, leader); 9 robots' ekf and follower
+    assert TEARDOWN_GRACE_S < pool < canal <= STOP_TIMEOUTS_S[0]  # never longer than SIGINT's allowance

@@ -28,7 +28,7 @@ from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
-                                    describe_stop, python_argv, stop_all)
+                                    describe_stop, python_argv, stop_all, teardown_grace_s)
 from roboat_bringup.preflight import check_domain_id, check_out_dir, create_out_dir, low_space_reason
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler, process_started_monotonic
@@ -221,6 +221,7 @@ class Team:
                 spec.name, python_argv("roboat_bringup.ros.host", *args), env,
                 self.run_dir / "logs" / f"{spec.name}.log", echo=self.echo, preexec=_die_with_parent,
                 cleanup_done=lambda name=spec.name: cleanup_exit_code(self.run_dir / "stats", name) is not None,
+                teardown_grace=teardown_grace_s(len(spec.nodes)),
             ))
         self.rss.start()
 

@@ -8,7 +8,8 @@
 * :meth:`ManagedProcess.stop`: SIGINT, wait; SIGTERM, wait; SIGKILL - to the whole process group;
   safe to call twice and from several threads. A process that says its clean-up is done
   (``cleanup_done``, the runner's marker: only DDS teardown is left, its data delivered) gets
-  TEARDOWN_GRACE_S from then on, not the rest of SIGINT's allowance, which is for the exit flush.
+  ``teardown_grace`` from then on (``teardown_grace_s``: by the nodes it hosts), not the rest of
+  SIGINT's allowance, which is for the exit flush.
 """
 
 from __future__ import annotations
@@ -28,9 +29,16 @@ from roboat_bringup.echo import NodeEcho
 # waits up to FLUSH_MAX_S (12 s) while a lagging recorder catches up (roboat_runtime.ros.node)
 STOP_TIMEOUTS_S = (15.0, 3.0)
 # after the clean-up marker: the runner's own bound on DDS teardown (TEARDOWN_MAX_S, 2 s) and a
-# margin; a teardown that blocks in the middleware with the interpreter's lock held cannot end
-# itself, and waiting the whole SIGINT allowance for it was most of a stop's time
+# margin, and more for each node the process hosts (canal65's processes host 18 nodes each, and
+# SIGTERM in the middle of their teardown has ended two of them with SIGSEGV); a teardown that
+# blocks in the middleware with the interpreter's lock held cannot end itself, and waiting the
+# whole SIGINT allowance for it was most of a stop's time
 TEARDOWN_GRACE_S = 3.0
+TEARDOWN_GRACE_PER_NODE_S = 0.5
+
+
+def teardown_grace_s(nodes: int) -> float:
+    return TEARDOWN_GRACE_S + TEARDOWN_GRACE_PER_NODE_S * nodes
 POLL_S = 0.05  # how often stop() looks at a process it waits for
 # a team stopped before it ran (no plant step yet) has nothing to flush: a node still building
 # (the leader's NMPC takes up to 20 s on a loaded machine) is not waited for
@@ -48,9 +56,11 @@ class ManagedProcess:
         cwd: Path | None = None,
         preexec: Callable[[], None] | None = None,
         cleanup_done: Callable[[], bool] | None = None,
+        teardown_grace: float = TEARDOWN_GRACE_S,
     ) -> None:
         self.name = name
         self._cleanup_done = cleanup_done or (lambda: False)
+        self.teardown_grace_s = teardown_grace
         self.argv = list(argv)
         self.log_path = Path(log_path)
         if echo is not None and not isinstance(echo, NodeEcho):
@@ -116,7 +126,7 @@ class ManagedProcess:
             if self._cleanup_done():
                 if self.cleanup_seen_s is None:
                     self.cleanup_seen_s = time.monotonic() - started
-                end = min(end, started + self.cleanup_seen_s + TEARDOWN_GRACE_S)
+                end = min(end, started + self.cleanup_seen_s + self.teardown_grace_s)
             time.sleep(POLL_S)
         return self.proc.poll() is not None
 
@@ -133,7 +143,7 @@ class ManagedProcess:
                 if self.proc.poll() is None:
                     # the allowance it had: SIGINT's and SIGTERM's, or its teardown's grace
                     self.killed_after_s = (sum(timeouts) if self.cleanup_seen_s is None
-                                           else round(min(sum(timeouts), self.cleanup_seen_s + TEARDOWN_GRACE_S), 1))
+                                           else round(min(sum(timeouts), self.cleanup_seen_s + self.teardown_grace_s), 1))
                     self._signal(signal.SIGKILL)
                     self.proc.wait()
                 self.stop_s = time.monotonic() - started
@@ -174,7 +184,8 @@ def describe_stop(process: ManagedProcess, code: int | None) -> str:
     text = describe_exit(code)
     if process.killed_after_s is not None and getattr(process, "cleanup_seen_s", None) is not None:
         text += (f": its clean-up was done {process.cleanup_seen_s:.1f} s after SIGINT, its DDS teardown did not "
-                 f"end within {TEARDOWN_GRACE_S:g} s more; the stacks it dumped at SIGTERM are in {process.log_path}")
+                 f"end within {process.teardown_grace_s:g} s more; the stacks it dumped at SIGTERM are in "
+                 f"{process.log_path}")
     elif process.killed_after_s is not None:
         text += (f": it did not exit within {process.killed_after_s:g} s of SIGINT; the stacks it dumped at "
                  f"SIGTERM are in {process.log_path}")
