@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import subprocess
 from pathlib import Path
 
 import pytest
 
-from roboat_bringup.preflight import (MB, MIN_FREE_RUN_MB, MIN_FREE_START_MB, check_domain_id, check_out_dir,
-                                      create_out_dir, low_space_reason)
+from roboat_bringup.preflight import (MB, MIN_FREE_RUN_MB, MIN_FREE_START_MB, RESERVE_FILE, DiskReserve,
+                                      check_domain_id, check_out_dir, create_out_dir, low_space_reason)
 from roboat_model.errors import ConfigError
 
 
@@ -100,3 +101,22 @@ def test_low_space_stops_a_run_below_its_floor_only(tmp_path):
 
     assert low_space_reason(tmp_path / "gone", free=gone) is None
     assert low_space_reason(tmp_path) is None  # this machine's real disk has room
+
+
+def test_the_disk_reserve_holds_its_room_until_released(tmp_path):
+    reserve = DiskReserve(tmp_path, mb=2.0)
+    assert reserve.path.parent == tmp_path and reserve.path.name == RESERVE_FILE
+    assert reserve.path.stat().st_blocks * 512 >= 2 * MB  # allocated, not a sparse file
+    reserve.release()
+    reserve.release()  # safe twice
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_reserve_the_disk_cannot_hold_is_a_config_error_leaving_nothing(tmp_path, monkeypatch):
+    def full(fd, offset, length):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "posix_fallocate", full)
+    with pytest.raises(ConfigError, match=r"^out: .*cannot reserve 20 MB .*No space left on device"):
+        DiskReserve(tmp_path)
+    assert list(tmp_path.iterdir()) == []

@@ -29,7 +29,7 @@ from roboat_bringup.echo import NodeEcho
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
                                     describe_stop, python_argv, stop_all, teardown_grace_s)
-from roboat_bringup.preflight import check_domain_id, check_out_dir, create_out_dir, low_space_reason
+from roboat_bringup.preflight import DiskReserve, check_domain_id, check_out_dir, create_out_dir, low_space_reason
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
@@ -148,6 +148,7 @@ class Team:
         self.interrupted = False
         self.abort_reason: str | None = None  # why the run ended early (the first reason), else None
         self.owns_run_dir = False  # start() created the run directory: finish() may write into it
+        self.reserve: DiskReserve | None = None
         self._stop = threading.Event()
         self.stop_requested: str | None = None  # what interrupted the run (e.g. "SIGTERM")
         self.stop_s_by_group: dict[str, float] = {}  # how long each group of STOP_ORDER took to stop
@@ -199,6 +200,7 @@ class Team:
             self.lease = None
             raise
         self.owns_run_dir = True
+        self.reserve = DiskReserve(self.run_dir)  # freed when the run stops: room to close the bag and report
         specs = process_specs(self.plan, self.run_dir / "params")
         try:
             write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
@@ -344,6 +346,8 @@ class Team:
     def stop(self) -> dict[str, int]:
         """Stop every process: plant, robots, recorder (SIGINT -> SIGTERM -> SIGKILL). Safe twice."""
         self.rss.sample()  # the last CPU times, while everyone still runs
+        if self.reserve is not None:  # the room the recorder's close and the report need, on a full disk too
+            self.reserve.release()
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             started = time.monotonic()

@@ -9,6 +9,10 @@ byte for byte.
 ``low_space_reason``: while a run goes on, the file system of its directory keeps at least
 MIN_FREE_RUN_MB free; below that the orchestrator stops the run while the bag can still be closed
 and the report written (a disk that fills to its last byte leaves truncated files).
+
+``DiskReserve``: RESERVE_MB allocated in the run directory at the start and freed when the run
+stops, so that even a disk another process filled to its last byte between two checks leaves the
+recorder room to close the bag and the orchestrator room to write run_stats.json and metrics.json.
 """
 
 from __future__ import annotations
@@ -77,6 +81,29 @@ def create_out_dir(path: Path) -> None:
         Path(path).mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise ConfigError("out", f"{path} cannot be created: {err.strerror or err}") from None
+
+
+RESERVE_MB = 20.0  # a parallel3 bag's summary and index, metrics.json and run_stats.json take under 1 MB
+RESERVE_FILE = ".disk_reserve"
+
+
+class DiskReserve:
+    """RESERVE_MB of disk held in ``directory/RESERVE_FILE`` until ``release()`` (safe twice)."""
+
+    def __init__(self, directory: Path, mb: float = RESERVE_MB) -> None:
+        self.path = Path(directory) / RESERVE_FILE
+        fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        try:
+            os.posix_fallocate(fd, 0, int(mb * MB))
+        except OSError as err:
+            os.close(fd)
+            self.path.unlink(missing_ok=True)
+            raise ConfigError("out", f"{directory}: cannot reserve {mb:.0f} MB for the end of the run "
+                              f"({err.strerror or err})") from None
+        os.close(fd)
+
+    def release(self) -> None:
+        self.path.unlink(missing_ok=True)
 
 
 def check_domain_id(domain_id: int | None) -> None:

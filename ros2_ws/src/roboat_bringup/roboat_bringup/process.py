@@ -68,6 +68,7 @@ class ManagedProcess:
             echo.end_startup()  # a stream of its own: nothing to fold with
         self._echo = echo
         self._lock = threading.Lock()
+        self._log_lock = threading.Lock()
         self.stopped_by_us = False
         self.killed_after_s: float | None = None  # stop() sent SIGKILL this long after its SIGINT
         self.cleanup_seen_s: float | None = None  # stop() saw the clean-up marker this long after its SIGINT
@@ -92,11 +93,27 @@ class ManagedProcess:
 
     def _pump(self) -> None:
         assert self.proc.stdout is not None
+        log_ok = True
         for line in self.proc.stdout:
-            self._log.write(line)
+            if log_ok:
+                try:
+                    self._log.write(line)
+                except OSError as err:  # a full disk: the echo goes on, the process is not blocked
+                    log_ok = False
+                    print(f"roboat: [{self.name}] log {self.log_path} stopped: {err.strerror or err}",
+                          file=sys.stderr, flush=True)
             if self._echo is not None:
                 self._echo.write(self.name, line)
-        self._log.flush()
+        self._close_log()
+
+    def _close_log(self) -> None:
+        with self._log_lock:
+            if self._log.closed:
+                return
+            try:
+                self._log.close()
+            except OSError:  # what a full disk kept from being written is lost; the run says why
+                pass
 
     @property
     def killed_by_us(self) -> bool:
@@ -150,8 +167,7 @@ class ManagedProcess:
             # the group may hold grandchildren even after the leader exited
             self._signal(signal.SIGKILL)
             self._reader.join(timeout=2.0)
-            if not self._log.closed:
-                self._log.close()
+            self._close_log()
             return self.proc.returncode
 
     def wait(self, timeout: float | None = None) -> int | None:
