@@ -79,8 +79,9 @@ def test_a_rogue_publisher_changes_nothing_and_leaves_no_trace_in_the_record(run
         topics = {c.topic for c in reader.connections}
     assert r2_commands >= 100 and "/r1/reference" in topics
     rejected = json.loads((run_dir / "stats" / "recorder.rejected.json").read_text())
-    assert rejected["unauthenticated"]["/r2/thrusters/command"] == sent["commands"]
-    assert sum(rejected["non_finite"].values()) == 0, "the nodes publish nothing non-finite here"
+    # half the rogue's commands are NaN (non-finite, whoever sent them), half 1e6 N without a tag
+    assert rejected["unauthenticated"] == {"/r2/thrusters/command": sent["commands"] // 2}
+    assert rejected["non_finite"] == {"/r2/thrusters/command": sent["commands"] // 2}, "the nodes' own are finite"
     # the plant counted them, by reason, in its diagnostics
     with AnyReader([run_dir / "bag"]) as reader:
         conns = [c for c in reader.connections if c.topic == "/diagnostics"]

@@ -31,21 +31,27 @@ def test_sigint_mid_run_stops_everyone_and_leaves_a_complete_bag(tmp_path):
     assert 10.0 < metrics["duration_s"] < 600.0  # interrupted, and everything up to then is there
 
 
-def test_a_crashed_child_ends_the_run_non_zero_and_says_which(run_dir):
+@pytest.mark.parametrize("name", ["r2", "recorder"])
+def test_a_crashed_child_ends_the_run_non_zero_and_says_which(run_dir, name):
+    """A robot or the recorder SIGKILLed mid-run: the run aborts, says which and why, and the bag
+    (repaired when the recorder could not close it) reads."""
     team = Team(RunOptions(scenario="parallel3", duration_s=60.0), run_dir=run_dir, echo=None)
     team.start()
     team.wait_ready(timeout_s=90.0)
     team.start_plant()
     time.sleep(2.0)
-    victim = next(p for p in team.processes if p.name == "r2")
+    victim = next(p for p in team.processes if p.name == name)
     os.killpg(victim.pid, signal.SIGKILL)
-    with pytest.raises(TeamError, match=r"\[r2\] ended unexpectedly \(killed by SIGKILL\)"):
+    with pytest.raises(TeamError, match=rf"\[{name}\] ended unexpectedly \(killed by SIGKILL\)"):
         team.wait_done(timeout_s=60.0)
     summary = team.finish()
-    assert any("r2" in f and "SIGKILL" in f for f in summary.failures)
+    assert any(name in f and "SIGKILL" in f for f in summary.failures)
     assert all(not p.running for p in team.processes)
+    stats = json.loads((run_dir / "run_stats.json").read_text())
+    assert stats["abort_reason"].startswith(f"{name} ended unexpectedly (killed by SIGKILL)")
     with AnyReader([run_dir / "bag"]) as reader:
         assert reader.message_count > 0
+        assert sum(1 for _ in reader.messages()) == reader.message_count
 
 
 def test_a_bad_parameter_stops_before_anything_starts(tmp_path):

@@ -13,7 +13,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rcl_interfaces.msg import Parameter, ParameterEvent, ParameterValue
 from sensor_msgs.msg import Imu, JointState
 
-from roboat_bringup.ros.record_filter import RecordFilter, stamped_doubles
+from roboat_bringup.ros.record_filter import RecordFilter, doubles_finite, stamped_doubles
 from roboat_runtime.ros.control_messages import ControlMessages
 from roboat_runtime.ros.convert import thrust_command_msg
 
@@ -97,3 +97,13 @@ def test_without_a_key_commands_are_not_checked_but_their_values_are():
     assert f.reject("/r2/thrusters/command", JointState, bare) is None
     nan = serialize_message(thrust_command_msg(0, "r2/base_link", [math.nan, 2.0, 3.0, 4.0]))
     assert f.reject("/r2/thrusters/command", JointState, nan) == "non_finite"
+
+
+def test_the_doubles_check_finds_every_non_finite_value_and_passes_huge_finite_ones():
+    values = np.full(85, 1e308)  # a sum would overflow to inf; the dot product with zeros does not
+    assert doubles_finite(values) and doubles_finite(np.zeros(0))
+    for bad in (math.nan, math.inf, -math.inf):
+        for index in (0, 42, 84):
+            spoiled = values.copy()
+            spoiled[index] = bad
+            assert not doubles_finite(spoiled), (bad, index)

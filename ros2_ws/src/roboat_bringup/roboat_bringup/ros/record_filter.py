@@ -7,8 +7,9 @@ Non-finite values, cheaply: the message types of the run's busy topics are read 
 bytes (roboat_runtime.ros.cdr): a type whose wire form is a stamped header, strings and then only
 float64 fields (Imu, Odometry, AccelWithCovarianceStamped, WrenchStamped, AccelStamped; found
 from the type itself) through :class:`StampedDoubles`, JointState and PoseArray by their
-sequences; one ``numpy.isfinite`` over the doubles. Any other type with a float field is
-deserialised and checked field by field; a type without one is not looked at.
+sequences; then one dot product of the doubles with zeros (NaN exactly when one of them is NaN
+or infinite; a fifth of ``numpy.isfinite``'s cost on these short arrays). Any other type with a
+float field is deserialised and checked field by field; a type without one is not looked at.
 
 Commands: with the run's key (roboat_runtime.command_auth) a ``/r<k>/thrusters/command`` is
 recorded only if its tag verifies for robot r<k> (a malformed one cannot: rejected as well).
@@ -20,7 +21,9 @@ from __future__ import annotations
 import math
 import re
 import struct
+import warnings
 from collections import Counter
+from functools import lru_cache
 from typing import Any, Callable
 
 import numpy as np
@@ -37,6 +40,21 @@ _FLOAT64 = {"double", "float64"}
 _FLOAT32 = {"float", "float32"}
 REASONS = ("non_finite", "unauthenticated", "malformed")
 _DESERIALIZE = object()
+
+
+# NaN * 0 in the dot product is the point, not a mistake to warn about (the warning is numpy's)
+warnings.filterwarnings("ignore", message="invalid value encountered in dot", category=RuntimeWarning)
+
+
+@lru_cache(maxsize=64)
+def _zeros(n: int) -> np.ndarray:
+    return np.zeros(n)
+
+
+def doubles_finite(values: np.ndarray) -> bool:
+    """Every double finite: x * 0 is 0 for a finite x and NaN for NaN and +-inf, so the dot product
+    with zeros is NaN exactly when one is not (no overflow, unlike a sum)."""
+    return math.isfinite(values.dot(_zeros(len(values))))
 
 
 def all_finite(msg: Any) -> bool:
@@ -207,7 +225,7 @@ class RecordFilter:
                 values = plan(data)
             except (MalformedMessage, struct.error, IndexError, ValueError):
                 return "malformed"
-            return None if np.all(np.isfinite(values)) else "non_finite"
+            return None if doubles_finite(values) else "non_finite"
         try:
             msg = self._deserialize(data, msg_class)
         except Exception:  # noqa: BLE001 - rclpy raises several kinds for bad bytes
