@@ -18,6 +18,9 @@ from roboat_runtime.ros.control_messages import ControlMessages
 from roboat_runtime.ros.convert import thrust_command_msg
 
 KEY = bytes(range(32))
+# the recorder's check multiplies NaN by zero on purpose; the module silences numpy's warning for
+# the recorder's process, which pytest's own warning filters replace
+pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered in dot:RuntimeWarning")
 
 
 def fresh(key: bytes | None = KEY) -> RecordFilter:
