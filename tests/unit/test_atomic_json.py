@@ -80,3 +80,8 @@ def test_node_stats_go_through_the_same_writer(tmp_path, monkeypatch):
     path = write_stats("r1.published", {"/r1/wrench": 3})
     assert json.loads(path.read_text()) == {"/r1/wrench": 3}
     assert [p.name for p in (tmp_path / "stats").iterdir()] == ["r1.published.json"]
+
+
+def test_a_value_json_does_not_know_is_written_with_the_default_given(tmp_path):
+    path = write_json_atomic(tmp_path / "manifest.json", {"path": tmp_path}, default=str)
+    assert json.loads(path.read_text()) == {"path": str(tmp_path)}

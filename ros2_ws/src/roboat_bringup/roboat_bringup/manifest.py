@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import json
 import platform
 import subprocess
 import sys
@@ -13,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from roboat_bringup.team_plan import TeamPlan
+from roboat_runtime.run_stats import write_json_atomic
 
 KEY_PACKAGES = ("ros-jazzy-rclpy", "ros-jazzy-common-interfaces", "casadi", "numpy", "scipy", "filterpy", "mcap")
 
@@ -74,5 +74,5 @@ def write_manifest(path: Path, plan: TeamPlan, argv: list[str], domain_id: int, 
         "platform": platform.platform(),
         "packages": package_versions(),
     }
-    path.write_text(json.dumps(data, indent=2, sort_keys=False, default=str))
+    write_json_atomic(path, data, default=str)  # whole or not at all, like the run's other JSON files
     return data

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 # The orchestrator sets this in every child's environment: the run's stats directory.
 STATS_DIR_ENV = "ROBOAT_STATS_DIR"
@@ -16,13 +16,14 @@ def stats_dir() -> Path | None:
     return Path(value) if value else None
 
 
-def write_json_atomic(path: Path, data: Any, indent: int = 2, sort_keys: bool = False) -> Path:
+def write_json_atomic(path: Path, data: Any, indent: int = 2, sort_keys: bool = False,
+                      default: Callable[[Any], Any] | None = None) -> Path:
     """Write ``data`` as JSON to ``path`` so that a reader finds the whole new file or the old one
     (or none), never a truncated one: into a temporary file beside it, flushed to disk, then
     renamed over it. If writing fails (a full disk: OSError ENOSPC) the temporary file is removed
     and the error raised; ``path`` is untouched."""
     path = Path(path)
-    text = json.dumps(data, indent=indent, sort_keys=sort_keys) + "\n"  # before opening: a bad value leaves nothing
+    text = json.dumps(data, indent=indent, sort_keys=sort_keys, default=default) + "\n"  # before opening: a bad value leaves nothing
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "w") as f:
