@@ -42,7 +42,6 @@ from roboat_model.errors import ConfigError
 from roboat_model.layout import robot_namespace
 from roboat_runtime import command_auth
 from roboat_runtime.rejects import RejectCounter
-from roboat_runtime.ros.cdr import MalformedMessage, read_joint_state
 from roboat_runtime.ros.diagnostics import diagnostic_array
 from roboat_runtime.ros.fault_events import fault_status
 from roboat_runtime.ros.node import ContractNode
@@ -55,7 +54,8 @@ from roboat_sim.plant_core import PeriodOutput, PlantCore
 from roboat_sim.ros import plant_msgs as msgs
 from roboat_sim.sensor_models import ImuSample
 from roboat_sim.stepping import Step, SteppingPolicy
-from roboat_sim.thrust_command import BadCommand, parse_thrusts
+from roboat_sim.ros.command_reader import read_command, verify_command
+from roboat_sim.thrust_command import BadCommand
 from roboat_sim.truth_model import describe_truth
 
 START_SERVICE = "/sim/start"
@@ -161,14 +161,13 @@ class PlantNode(ContractNode):
             return
         ns = robot_namespace(robot + 1)
         try:
-            t, frame, names, efforts = read_joint_state(data)
-            thrusts = parse_thrusts(names, efforts)
-        except (MalformedMessage, BadCommand) as err:
+            t, frame, thrusts = read_command(data)
+        except BadCommand as err:
             self._rejected(robot, "malformed", str(err))
             return
         if self._command_key is not None:
             try:
-                command_auth.verify(self._command_key, ns, t, thrusts.tobytes(), frame)
+                verify_command(self._command_key, ns, t, frame, thrusts)
             except command_auth.UnauthenticatedCommand as err:
                 self._rejected(robot, "unauthenticated", f"{err} (not the robot's controller)")
                 return

@@ -29,8 +29,9 @@ from typing import Any, Callable
 import numpy as np
 
 from roboat_runtime import command_auth
-from roboat_runtime.ros.cdr import MalformedMessage, StampedDoubles, read_joint_state
-from roboat_sim.thrust_command import BadCommand, parse_thrusts
+from roboat_runtime.ros.cdr import MalformedMessage, StampedDoubles
+from roboat_sim.ros.command_reader import read_command, verify_command
+from roboat_sim.thrust_command import BadCommand
 
 _CDR_LE = b"\x00\x01"
 _ENCAPSULATION = 4
@@ -206,11 +207,10 @@ class RecordFilter:
         match = _COMMAND.match(topic)
         if self.key is None or match is None:
             return None
-        try:
-            t, frame, names, efforts = read_joint_state(data)
-            thrusts = parse_thrusts(names, efforts)
-            command_auth.verify(self.key, match.group(1), t, thrusts.tobytes(), frame)
-        except (MalformedMessage, BadCommand, command_auth.UnauthenticatedCommand):
+        try:  # the plant's own reading and check (roboat_sim.thrust_command)
+            t, frame, thrusts = read_command(data)
+            verify_command(self.key, match.group(1), t, frame, thrusts)
+        except (BadCommand, command_auth.UnauthenticatedCommand):
             return "unauthenticated"
         return None
 
