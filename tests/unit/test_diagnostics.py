@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 
-from roboat_runtime.diagnostics import ERROR, OK, STALE, WARN, Level, Status, value_text
+from roboat_runtime.diagnostics import ERROR, OK, STALE, WARN, Level, Status, publish_phase_s, value_text
 from roboat_runtime.ros.diagnostics import diagnostic_array
 
 
@@ -57,3 +57,15 @@ def test_the_converter_names_each_status_after_its_node_and_concern():
     assert [(kv.key, kv.value) for kv in nmpc.values] == [("solve_ms", "2.5"), ("safe_holds", "1")]
     assert robot.name == "/r1/leader: r2 commands" and robot.level == DiagnosticStatus.OK
     assert robot.hardware_id == "r2", "a status naming its own hardware keeps it"
+
+
+def test_a_large_teams_nodes_publish_their_diagnostics_spread_over_the_period():
+    # the canal's 65 robots: an ekf each, the leader and 64 followers; lockstep steps 0.1 s, so a
+    # node's report goes out in the step its phase falls in
+    names = [f"/r{k}/ekf" for k in range(1, 66)] + ["/r1/leader"] + [f"/r{k}/follower" for k in range(2, 66)]
+    phases = [publish_phase_s(name, 1.0) for name in names]
+    assert all(0.0 <= p < 1.0 for p in phases)
+    assert phases == [publish_phase_s(name, 1.0) for name in names]  # the same from run to run
+    per_step = np.bincount([int(p / 0.1) for p in phases], minlength=10)
+    assert per_step.max() <= 25, per_step  # all 131 at once is what lost reports
+    assert publish_phase_s("/r1/ekf", 2.0) == pytest.approx(2.0 * publish_phase_s("/r1/ekf", 1.0))

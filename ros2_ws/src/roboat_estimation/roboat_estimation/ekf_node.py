@@ -56,7 +56,7 @@ class EkfNode(ContractNode):
             max(self.config.sync_grace_s / 4.0, 0.005), self._on_grace_timer,
             clock=Clock(clock_type=ClockType.STEADY_TIME), autostart=False,
         )
-        self.create_timer(1.0 / self.config.diagnostics_rate_hz, self._on_diagnostics)
+        self.create_diagnostics_timer(1.0 / self.config.diagnostics_rate_hz, self._on_diagnostics)
 
     def _on_sensor(self, sensor: str, reader: StampedDoubles, convert: Any, data: bytes) -> None:
         try:

@@ -60,7 +60,7 @@ class FollowerNode(ContractNode):
             self.contract_subscription("oracle_wrench", lambda msg: self._offer("oracle", wrench_value(msg)))
             self.create_timer(0.05, self._expire, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_timer(self.config.period_s, self._watchdog)
-        self.create_timer(1.0, self._publish_diagnostics)
+        self.create_diagnostics_timer(1.0, self._publish_diagnostics)
         self._announce()
 
     # -- callbacks ------------------------------------------------------------------------------

@@ -60,7 +60,7 @@ class LeaderNode(ContractNode):
         else:
             self.contract_subscription("reference", self.on_reference)
         self.contract_subscription("ekf_odom", self.on_estimate, raw=True)
-        self.create_timer(1.0 / self.cfg.diagnostics_rate_hz, self.publish_diagnostics)
+        self.create_diagnostics_timer(1.0 / self.cfg.diagnostics_rate_hz, self.publish_diagnostics)
         self.get_logger().info(
             f"leader: N = {self.cfg.robots}, {self.core.team.kind} team model, solver {self.cfg.solver}, "
             f"H = {self.cfg.horizon_steps} x {self.cfg.period_s:g} s, reference from {self.cfg.reference_source}"

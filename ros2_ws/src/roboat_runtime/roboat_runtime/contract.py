@@ -165,7 +165,7 @@ TOPICS: tuple[TopicSpec, ...] = (
     ),
     TopicSpec(
         "diagnostics", "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "global", "diagnostics", "",
-        "1 Hz per node", "key/value strings (units in the keys)",
+        "1 Hz per node, each at its own phase in the second", "key/value strings (units in the keys)",
         "every node", ("recorder", "orchestrator"),
         "Health, rates, rejected-message counts, solve times.",
     ),

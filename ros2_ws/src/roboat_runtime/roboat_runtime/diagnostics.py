@@ -9,6 +9,7 @@ so that every node writes numbers, flags and arrays the same way (units go in th
 from __future__ import annotations
 
 import math
+import zlib
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Mapping
@@ -77,3 +78,11 @@ def value_text(value: object) -> str:
     if value is None:
         return ""
     return str(value)
+
+
+def publish_phase_s(node_name: str, period_s: float) -> float:
+    """Where in its period a node publishes its diagnostics, from its name (stable from run to
+    run): a team's nodes spread their reports over the period instead of all sending one at the
+    same instant, a burst of one message per node (131 at N = 65) that a recorder already behind
+    on a loaded machine loses part of."""
+    return (zlib.crc32(node_name.encode()) % 1000) / 1000.0 * period_s

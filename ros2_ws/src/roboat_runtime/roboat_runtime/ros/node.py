@@ -13,6 +13,7 @@ from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 
 from roboat_runtime.contract import topic
+from roboat_runtime.diagnostics import publish_phase_s
 from roboat_runtime.paramspec import ParamSpec
 from roboat_runtime.ros.command_fault_hook import with_command_faults
 from roboat_runtime.ros.params import declare_parameters
@@ -136,6 +137,21 @@ class ContractNode(Node):
             message_class(spec.msg_type), self._topic_name(key, robot_index), callback,
             qos_profile(spec.qos, reliability), raw=raw,
         )
+
+    def create_diagnostics_timer(self, period_s: float, callback: Callable[[], None], **kwargs: Any) -> None:
+        """Call ``callback`` every ``period_s``, first at this node's phase in the period
+        (roboat_runtime.diagnostics.publish_phase_s), then every period after it."""
+        phase_s = publish_phase_s(self.get_fully_qualified_name(), period_s)
+        if phase_s <= 0.0:
+            self.create_timer(period_s, callback, **kwargs)
+            return
+
+        def first() -> None:
+            start.cancel()
+            self.create_timer(period_s, callback, **kwargs)
+            callback()
+
+        start = self.create_timer(phase_s, first, **kwargs)
 
     def on_shutdown(self) -> None:
         """Called once by the runner before the node is destroyed (flush files, final stats)."""
