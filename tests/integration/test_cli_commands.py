@@ -47,6 +47,17 @@ def test_report_regenerates_a_recorded_runs_metrics_and_figures(parallel3_run, t
         p.name for p in (parallel3_run.run_dir / "report").glob("*.png"))
 
 
+def test_info_summarises_the_default_runs_bag_and_refuses_a_directory_without_one(parallel3_run, tmp_path):
+    proc = roboat_command("info", str(parallel3_run.run_dir), timeout_s=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    m = parallel3_run.metrics
+    assert f"Messages:          {m['messages_recorded']}" in proc.stdout
+    assert "Topic: /r2/thrusters/command" in proc.stdout and "ROS Distro:        jazzy" in proc.stdout
+    assert "metadata.yaml:     agrees with the .mcap" in proc.stdout
+    bad = roboat_command("info", str(tmp_path), timeout_s=60)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "no .mcap" in bad.stderr
+
+
 def test_bench_writes_json_for_the_part_asked(tmp_path):
     out = tmp_path / "bench.json"
     proc = roboat_command("bench", "--only", "plant", "--quick", "--out", str(out), timeout_s=120)

@@ -4,6 +4,7 @@ base, and the plant counts the deadlines the team kept."""
 from __future__ import annotations
 
 import numpy as np
+from mcap.reader import make_reader
 
 from teamkit import assert_clean_exit, run_team
 from roboat_bringup.run_data import read_run
@@ -38,3 +39,10 @@ def test_a_realtime_run_is_measured_on_its_own_clock_and_counts_its_deadlines(tm
     error = np.hypot(data.truth_eta[inside, 0] - x_ref[inside], data.truth_eta[inside, 1] - y_ref[inside])
     assert abs(float(np.sqrt(np.mean(error**2))) - m["position_rms_m"]) < 0.02
     assert m["position_rms_m"] < 0.5  # the team tracked: not a comparison of unrelated clocks
+    # the bag's publish time is the sender's source timestamp, its log time the reception: on one
+    # machine the reception follows within a transport's latency (read with the mcap library)
+    with open(next((run.run_dir / "bag").glob("*.mcap")), "rb") as fh:
+        latency_s = np.array([(msg.log_time - msg.publish_time) * 1e-9
+                              for _s, _c, msg in make_reader(fh).iter_messages(topics=["/r2/thrusters/command"])])
+    assert len(latency_s) >= 0.8 * periods and (latency_s >= 0).all()
+    assert (latency_s > 0).mean() > 0.9 and np.median(latency_s) < 0.05

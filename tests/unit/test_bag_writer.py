@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from mcap.reader import make_reader
 from rclpy.serialization import serialize_message  # serialisation only: no node, no DDS
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
@@ -45,6 +46,26 @@ def test_bag_opens_with_rosbags_and_holds_every_message(tmp_path):
         assert forces == [float(k) for k in range(50)]
         chatter = next(c for c in reader.connections if c.topic == "/chatter")
         assert chatter.ext.offered_qos_profiles[0].reliability.name == "RELIABLE"
+        # an infinite duration the way Jazzy writes it (RMW_DURATION_INFINITE), not Foxy's
+        deadline = chatter.ext.offered_qos_profiles[0].deadline
+        assert (deadline.sec, deadline.nsec) == (9223372036, 854775807)
+
+
+def test_the_mcap_holds_rosbag2s_own_record_and_the_publish_times(tmp_path):
+    bag = BagWriter(tmp_path / "bag", flush_period_s=0.0)
+    bag.add_topic("/chatter", "std_msgs/msg/String", QOS)
+    for k in range(3):
+        bag.write("/chatter", serialize_message(String(data=f"m{k}")), 2_000 + k, publish_time_ns=1_000 + k)
+    bag.close()
+    with open(tmp_path / "bag" / bag.file_name, "rb") as fh:  # the mcap library, not our reader
+        reader = make_reader(fh)
+        times = [(m.log_time, m.publish_time) for _s, _c, m in reader.iter_messages()]
+        records = {r.name: r.metadata for r in reader.iter_metadata()}
+    assert times == [(2_000 + k, 1_000 + k) for k in range(3)]
+    assert records["rosbag2"]["ROS_DISTRO"] == "jazzy"
+    inside = yaml.safe_load(records["rosbag2"]["serialized_metadata"])
+    assert inside == yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())
+    assert inside["rosbag2_bagfile_information"]["message_count"] == 3
 
 
 def test_schema_text_inlines_every_nested_definition():
@@ -66,6 +87,10 @@ def test_a_killed_recorder_leaves_a_bag_that_repairs(tmp_path):
     recovered = repair_bag(tmp_path / "bag")
     assert recovered == {"/chatter": 40, "/r1/wrench": 40}
     assert is_complete(mcap_path)
+    with open(mcap_path, "rb") as fh:
+        record = {r.name: r.metadata for r in make_reader(fh).iter_metadata()}["rosbag2"]
+    assert yaml.safe_load(record["serialized_metadata"])["rosbag2_bagfile_information"]["custom_data"] == {
+        "repaired": "true"}
     with AnyReader([tmp_path / "bag"]) as reader:
         assert sum(1 for _ in reader.messages()) == 80
     assert repair_bag(tmp_path / "bag") == {}  # a complete bag is left alone

@@ -20,6 +20,11 @@
     # default is empty.
     # topics: []
 
+    # [TEAM] the team's control rate: in simulated time a header stamp up to one period ahead of the
+    # bag's clock when the message was sent is its publish time
+    # [Hz] Range [0.1, 1000].
+    control_rate_hz: 10.0
+
     # also record every other topic that appears (like ros2 bag record -a)
     record_all: true
 

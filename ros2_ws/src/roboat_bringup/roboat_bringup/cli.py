@@ -50,6 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("scenarios", help="list the scenarios")
     rep = sub.add_parser("report", help="regenerate a recorded run's metrics.json and figures")
     rep.add_argument("dir", type=Path)
+    info = sub.add_parser("info", help="what a recorded bag holds (as ros2 bag info prints it)")
+    info.add_argument("dir", type=Path, metavar="DIR", help="a run directory, its bag/ or the .mcap")
     cmp_ = sub.add_parser("compare", help="recorded runs side by side: what differs, and their key metrics")
     cmp_.add_argument("dirs", type=Path, nargs="+", metavar="DIR", help="run directories; the first is the baseline")
     cmp_.add_argument("--keys", help="comma-separated metrics.json keys (default: the tracking, consensus and "
@@ -87,6 +89,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"roboat report: {args.dir} is not a run directory (no manifest.json)", file=sys.stderr)
             return 2
         print(json.dumps(make_report(args.dir), indent=2))
+        return 0
+    if args.command == "info":
+        from roboat_bringup.bag_info import format_info, read_info
+        from roboat_model.errors import ConfigError
+
+        try:
+            print(format_info(read_info(args.dir)))
+        except ConfigError as err:
+            print(f"roboat info: {err}", file=sys.stderr)
+            return 2
         return 0
     if args.command == "compare":
         from roboat_bringup.compare import DEFAULT_KEYS, compare_table, load_run

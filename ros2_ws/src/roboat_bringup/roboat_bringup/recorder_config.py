@@ -13,6 +13,9 @@ PARAM_SPECS = [
               role="derived"),
     ParamSpec("topics", [], "topics to subscribe before they appear, as 'name|pkg/msg/Type'", item=str,
               role="derived"),
+    ParamSpec("control_rate_hz", 10.0, "the team's control rate: in simulated time a header stamp up to one "
+              "period ahead of the bag's clock when the message was sent is its publish time", "Hz",
+              min=0.1, max=1000.0, role="team"),
     ParamSpec("record_all", True, "also record every other topic that appears (like ros2 bag record -a)"),
     ParamSpec("exclude", ["/parameter_events"], "topic names (exact) or prefixes ending in '/' never recorded "
               "(parameters are in the run manifest)", item=str),
@@ -28,6 +31,7 @@ PARAM_SPECS = [
 class RecorderConfig:
     output_dir: str
     topics: tuple[tuple[str, str], ...]
+    control_rate_hz: float
     record_all: bool
     exclude: tuple[str, ...]
     discovery_period_s: float
@@ -48,6 +52,6 @@ def recorder_config(values: dict[str, Any]) -> RecorderConfig:
             raise ConfigError("recorder.topics", f"expected '/name|pkg/msg/Type', got {entry!r}")
         topics.append((name, msg_type))
     return RecorderConfig(
-        values["output_dir"], tuple(topics), values["record_all"], tuple(values["exclude"]),
+        values["output_dir"], tuple(topics), values["control_rate_hz"], values["record_all"], tuple(values["exclude"]),
         values["discovery_period_s"], values["flush_period_s"], values["queue_depth"],
     )

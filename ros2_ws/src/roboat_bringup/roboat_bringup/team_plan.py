@@ -282,7 +282,7 @@ def derived_params(plan_facts: dict[str, Any], own: dict[str, dict[str, Any]], r
             **{FOLLOWERS_PREFIX + key: variant[key] for key in VARIANT_KEYS},
         },
         "follower": own["follower"] | _team_facts_of("follower", team),
-        "recorder": own["recorder"] | {
+        "recorder": own["recorder"] | _team_facts_of("recorder", team) | {
             "output_dir": str(run_dir / "bag"),
             "topics": [f"{name}|{t}" for name, t in
                        recorded_topics(lay.robots, lockstep, o.plant == "sim", bool(o.faults)).items()],

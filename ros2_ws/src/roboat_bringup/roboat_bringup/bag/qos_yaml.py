@@ -11,8 +11,9 @@ HISTORY = {0: "system_default", 1: "keep_last", 2: "keep_all", 3: "unknown"}
 RELIABILITY = {0: "system_default", 1: "reliable", 2: "best_effort", 3: "unknown", 4: "best_available"}
 DURABILITY = {0: "system_default", 1: "transient_local", 2: "volatile", 3: "unknown", 4: "best_available"}
 LIVELINESS = {0: "system_default", 1: "automatic", 3: "manual_by_topic", 4: "unknown", 5: "best_available"}
-# rmw's "infinite" duration, as rosbag2 records it
-INFINITE = {"sec": 2147483647, "nsec": 4294967295}
+# rmw's "infinite" duration as Jazzy's rosbag2 records it: RMW_DURATION_INFINITE (rmw/time.h),
+# not Foxy's Fast DDS value {2147483647, 4294967295}, which rosbag2 reads only as a legacy alias
+INFINITE = {"sec": 9223372036, "nsec": 854775807}
 
 
 def duration(sec: int, nsec: int, infinite: bool) -> dict[str, int]:

@@ -14,7 +14,7 @@ from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
-from roboat_bringup.bag.writer import LIBRARY, TopicRecord, write_metadata
+from roboat_bringup.bag.writer import LIBRARY, TopicRecord, bag_info, rosbag2_record, write_metadata
 
 def is_complete(path: Path) -> bool:
     """An MCAP that ends with its footer and closing magic."""
@@ -75,9 +75,12 @@ def repair_bag(directory: Path) -> dict[str, int]:
             topics[msg.channel_id].count += 1
             first = msg.log_time if first is None else min(first, msg.log_time)
             last = msg.log_time if last is None else max(last, msg.log_time)
+        custom = dict(old_meta.get("custom_data") or {})
+        custom["repaired"] = "true"
+        distro = old_meta.get("ros_distro", "jazzy")
+        writer.add_metadata("rosbag2", rosbag2_record(bag_info(source.name, list(topics.values()), first, last, custom,
+                                                               distro), distro))
         writer.finish()
     fixed.replace(source)
-    custom = dict(old_meta.get("custom_data") or {})
-    custom["repaired"] = "true"
-    write_metadata(directory, source.name, list(topics.values()), first, last, custom, old_meta.get("ros_distro", "jazzy"))
+    write_metadata(directory, source.name, list(topics.values()), first, last, custom, distro)
     return {t.name: t.count for t in topics.values()}

@@ -100,10 +100,17 @@ class BagWriter:
     def close(self) -> None:
         if self.closed:
             return
+        # rosbag2's own record in the file (rosbag2_storage_mcap writes "rosbag2" with the distro; the
+        # whole metadata.yaml rides along, so the .mcap alone says what the bag directory says)
+        self._writer.add_metadata("rosbag2", rosbag2_record(self.info(), self.ros_distro))
         self._writer.finish()
         self._stream.close()
         self.closed = True
         self.write_metadata()
+
+    def info(self) -> dict[str, Any]:
+        return bag_info(self.file_name, list(self.topics.values()), self.first_ns, self.last_ns, self.custom_data,
+                        self.ros_distro)
 
     def write_metadata(self) -> None:
         write_metadata(
@@ -112,10 +119,28 @@ class BagWriter:
         )
 
 
+def rosbag2_record(info: dict[str, Any], ros_distro: str) -> dict[str, str]:
+    """The MCAP metadata record "rosbag2": the distro, as rosbag2_storage_mcap writes it, and the
+    bag's ``metadata.yaml`` content."""
+    return {"ROS_DISTRO": ros_distro,
+            "serialized_metadata": yaml.safe_dump(info, default_flow_style=False, sort_keys=False)}
+
+
 def write_metadata(
     directory: Path, file_name: str, topics: list[TopicRecord], first_ns: int | None, last_ns: int | None,
     custom_data: dict[str, str], ros_distro: str = "jazzy",
 ) -> None:
+    info = bag_info(file_name, topics, first_ns, last_ns, custom_data, ros_distro)
+    tmp = directory / "metadata.yaml.tmp"
+    tmp.write_text(yaml.safe_dump(info, default_flow_style=False, sort_keys=False))
+    tmp.replace(directory / "metadata.yaml")
+
+
+def bag_info(
+    file_name: str, topics: list[TopicRecord], first_ns: int | None, last_ns: int | None,
+    custom_data: dict[str, str], ros_distro: str = "jazzy",
+) -> dict[str, Any]:
+    """The content of ``metadata.yaml`` (rosbag2 version 9)."""
     start = first_ns or 0
     duration = max(0, (last_ns or start) - start)
     count = sum(t.count for t in topics)
@@ -154,6 +179,4 @@ def write_metadata(
             "ros_distro": ros_distro,
         }
     }
-    tmp = directory / "metadata.yaml.tmp"
-    tmp.write_text(yaml.safe_dump(info, default_flow_style=False, sort_keys=False))
-    tmp.replace(directory / "metadata.yaml")
+    return info
