@@ -85,14 +85,6 @@ def test_only_our_stop_ending_a_process_after_a_clean_exit_0_clean_up_is_a_warni
     assert exit_problem(crashed, -signal.SIGTERM, 0)[0] == "failure"  # somebody else's signal
 
 
-def test_the_start_up_says_how_much_of_the_graph_is_ready_and_what_it_waits_for():
-    from roboat_bringup.orchestrator import waiting_line
-
-    line = waiting_line("the graph", ["/r12/imu: 0/1 publishers", "/r13/imu: 0/1 publishers"], 130)
-    assert line == "roboat run: waiting for the graph: 128/130 ready; e.g. /r12/imu: 0/1 publishers and 1 more"
-    assert waiting_line("the graph", ["/clock: 0/1 publishers"], 5).endswith("4/5 ready; e.g. /clock: 0/1 publishers")
-
-
 def test_a_process_start_is_read_on_the_monotonic_clock():
     import subprocess
 

@@ -32,10 +32,11 @@ from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
                                     describe_stop, python_argv, stop_all, teardown_grace_s)
 from roboat_bringup.preflight import DiskReserve, check_domain_id, check_out_dir, create_out_dir, low_space_reason
-from roboat_bringup.progress import Progress
+from roboat_bringup.progress import Progress, gap_text
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
-from roboat_bringup.team import graph_expectations, own_topics, process_group, process_specs, unmatched_publishers
+from roboat_bringup.team import (graph_expectations, node_names, own_topics, process_group, process_specs,
+                                 unmatched_publishers)
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime import command_auth
 from roboat_runtime.domain import DomainLease, lease_domain
@@ -81,15 +82,8 @@ class Summary:
         return not self.failures
 
 
-WAIT_REPORT_S = 5.0  # how often the wait for the graph says what it still waits for
 DISK_CHECK_S = 1.0  # how often a running team checks the free space of its run directory
-
-
-def waiting_line(phase: str, missing: list[str], total: int) -> str:
-    """One progress line of the start-up: how much of ``phase`` is ready, and the first gap."""
-    ready = max(0, total - len(missing))
-    more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
-    return f"roboat run: waiting for {phase}: {ready}/{total} ready; e.g. {missing[0]}{more}"
+GRAPH_PHASE = "the graph: topics with their publishers and subscribers"
 
 
 def exit_problem(process: ManagedProcess, code: int, cleanup_code: int | None,
@@ -134,9 +128,11 @@ class Team:
         self.run_dir = Path(run_dir or options.out or default_run_dir(options)).resolve()
         # the nodes' output, prefixed [process]; identical start-up lines of a node type folded
         self.echo = NodeEcho(echo) if echo is not None else None
-        self.status = status  # the orchestrator's own progress lines (the start-up's wait)
-        self.argv = argv or []
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
+        # the orchestrator's own progress lines on ``status``: the phases, then the running line
+        self.progress = Progress(self.plan.duration_s, stream=status) if status is not None else None
+        self.node_names: list[str] = []  # every node of the team, by its full name (the start-up's count)
+        self.argv = argv or []
         self.faults = FaultDriver(plan_faults(options.faults, options.respawn, self.plan.layout.robots,  # --fault
                                               self.plan.duration_s, self.plan.robot_groups, self.plan.with_plant,
                                               self.plan.lockstep),
@@ -213,6 +209,7 @@ class Team:
         self.owns_run_dir = True
         self.reserve = DiskReserve(self.run_dir)  # freed when the run stops: room to close the bag and report
         specs = process_specs(self.plan, self.run_dir / "params")
+        self.node_names = node_names(specs)
         try:
             write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
         except OSError as err:  # a disk that filled since the check, a directory made read-only
@@ -270,8 +267,9 @@ class Team:
         try:
             self._wait_for(f"graph not ready after {timeout_s:.0f} s", end,
                            lambda: self.monitor.missing(expectations),
-                           "the graph: topics with their publishers and subscribers", len(expectations))
+                           GRAPH_PHASE, len(expectations))
             if self.options.record:
+                self._phase("waiting for the recorder", "its subscriptions to match every publisher")
                 ok, message = self.monitor.recorder_ready(max(1.0, end - time.monotonic()))
                 if not ok:
                     raise self._abort(f"the recorder did not match every publisher: {message}")
@@ -284,11 +282,30 @@ class Team:
             if self.echo is not None:
                 self.echo.end_startup()  # the start-up lines, one per node type and message
 
+    def _phase(self, name: str, detail: str = "") -> None:
+        if self.progress is not None:
+            self.progress.phase(name, detail)
+
+    def _nodes_missing(self) -> list[str]:
+        """The team's nodes the graph does not list yet."""
+        up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
+        return [n for n in self.node_names if n not in up]
+
+    def _report_wait(self, phase: str, missing: list[str], total: int) -> None:
+        """The start-up's phase: the nodes coming up, then ``phase`` (what is ready, the first gap)."""
+        if self.progress is None or not phase:
+            return
+        nodes = self._nodes_missing() if phase == GRAPH_PHASE else []
+        if nodes:
+            self._phase("starting nodes", gap_text(nodes, len(self.node_names), "up"))
+        else:
+            self._phase(f"waiting for {'the graph' if phase == GRAPH_PHASE else phase}",
+                        gap_text(missing, total, "topics ready" if phase == GRAPH_PHASE else "ready"))
+
     def _wait_for(self, what: str, end: float, gaps: Callable[[], list[str]], phase: str = "",
                   total: int = 0) -> None:
-        """Until ``gaps()`` is empty; every WAIT_REPORT_S says on ``status`` what is still missing."""
+        """Until ``gaps()`` is empty, saying on the progress stream what is still missing."""
         missing: list[str] = []
-        next_report = time.monotonic() + WAIT_REPORT_S
         while time.monotonic() < end:
             self._check_children()
             missing = gaps()
@@ -296,9 +313,7 @@ class Team:
                 return
             if self._stop.is_set():
                 raise self._abort(f"interrupted by {self.stop_requested} while waiting for {phase or what}")
-            if self.status is not None and phase and time.monotonic() >= next_report:
-                print(waiting_line(phase, missing, total), file=self.status, flush=True)
-                next_report += WAIT_REPORT_S
+            self._report_wait(phase, missing, total)
             time.sleep(0.2)
         raise self._abort(f"{what}: {len(missing)} missing, e.g. {missing[:3]}")
 
@@ -306,6 +321,7 @@ class Team:
         if not self.plan.with_plant:
             self.plant_started_wall = time.monotonic()
             return
+        self._phase("starting the plant", "/sim/start")
         ok, message = self.monitor.start_plant(timeout_s)
         if not ok:
             raise self._abort(f"the plant did not start: {message}")
@@ -342,9 +358,10 @@ class Team:
                 disk = low_space_reason(self.run_dir)
                 if disk is not None:
                     raise self._abort(f"{disk} ({self._sim_time_text()})")
+            done = sim_t is not None and sim_t >= self.plan.duration_s - 1e-6
             if progress is not None:
-                progress.update(sim_t, watchdog.last_error_m)
-            if sim_t is not None and sim_t >= self.plan.duration_s - 1e-6:
+                progress.update(sim_t, watchdog.last_error_m, force=done)  # the last line: the end, its rtf
+            if done:
                 self.ended_wall = time.monotonic()
                 return True
             if self._stop.is_set() or (end is not None and time.monotonic() > end):
@@ -408,6 +425,7 @@ class Team:
             self.echo.end_startup()  # a team stopped before it was ready: its held lines too
         if self.ended_wall is None:
             self.ended_wall = time.monotonic()
+        self._phase("finalising the bag", "stopping the team; the recorder writes what is queued and closes the bag")
         codes = self.stop()
         by_name = {p.name: p for p in self.processes}
         for name, code in codes.items():
@@ -443,6 +461,7 @@ class Team:
         try:
             from roboat_bringup.report import make_report  # the bag reader: only when it reports
 
+            self._phase("report", "metrics.json" + ("" if self.interrupted else " and the figures"))
             metrics = make_report(self.run_dir, figures_too=not self.interrupted)
             if self.interrupted:  # stopped by the user: the figures would double the stop's time
                 self.warnings.append(f"[report] interrupted: no figures drawn; ./scripts/roboat report {self.run_dir} "
@@ -497,7 +516,8 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
 
     for sig in previous:
         signal.signal(sig, on_signal)
-    progress = Progress(team.plan.duration_s, stream=echo)
+    progress = team.progress
+    assert progress is not None  # status=echo
     try:
         reference = f" (reference {options.trajectory_file})" if options.trajectory_file else ""
         print(f"roboat run: {team.plan.scenario.name}{reference}, {team.plan.layout.robots} robots "

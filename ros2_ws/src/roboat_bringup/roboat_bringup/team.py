@@ -48,6 +48,18 @@ def process_specs(plan: TeamPlan, params_dir: Path) -> list[ProcessSpec]:
     return specs
 
 
+def node_names(specs: list[ProcessSpec]) -> list[str]:
+    """The full ROS names of the specs' nodes ('/r1/ekf', '/sim/plant', '/recorder'): every node
+    class names its node after its type, in the spec's namespace."""
+    names = []
+    for spec in specs:
+        for node in spec.nodes:
+            kind, _, rest = node.partition("@")
+            namespace = rest.partition("=")[0].strip("/")
+            names.append(f"/{namespace}/{kind}" if namespace else f"/{kind}")
+    return names
+
+
 def graph_expectations(plan: TeamPlan) -> dict[str, tuple[int, int]]:
     """topic -> (minimum publishers, minimum subscribers) once every process is up."""
     rec = 1 if plan.options.record else 0
