@@ -60,3 +60,58 @@ def test_default_keys_an_older_run_lacks_show_a_dash_but_asked_for_keys_are_refu
     assert cells["follower_thrust_fraction"] == "—" and cells["position_rms_m"] == "0.05"
     with pytest.raises(ConfigError, match="no run has bogus"):
         compare_table([("old", manifest(), old)], ("position_rms_m", "bogus"))
+
+
+def write_group(root, name, values, follower=None):
+    """A repeat directory as run --repeat leaves it: summary.json and each seed's manifest."""
+    from roboat_bringup.repeat import SeedRun, aggregate, write_summary
+
+    group = root / name
+    seeds = list(range(1, len(values) + 1))
+    for seed in seeds:
+        (group / f"seed-{seed}").mkdir(parents=True)
+        (group / f"seed-{seed}" / "manifest.json").write_text(json.dumps(manifest(**(follower or {})) | {"seed": seed}))
+    write_summary(group, aggregate([SeedRun(s, 0, {"position_rms_m": v, "rtf": 5.0 + s})
+                                    for s, v in zip(seeds, values)], seeds))
+    return group
+
+
+def test_repeat_groups_show_mean_and_sd_and_say_when_a_difference_is_within_the_seeds_spread(tmp_path):
+    import statistics
+
+    from roboat_bringup.compare import entry_label, load_entry
+
+    base = write_group(tmp_path, "paper", [0.050, 0.054, 0.046])
+    close = write_group(tmp_path, "close", [0.052, 0.057, 0.049], {"law": "margin"})  # Δ 0.0027 < 0.004 + 0.004
+    far = write_group(tmp_path, "far", [0.080, 0.082, 0.078], {"law": "fixed_gain"})
+    runs = []
+    for d in (base, close, far):
+        m, metrics = load_entry(d)
+        runs.append((entry_label(d, m), m, metrics))
+    assert runs[0][0] == "paper (seeds [1,2,3])"
+    lines = compare_table(runs, ("position_rms_m",)).splitlines()
+    mean, sd = statistics.fmean([0.050, 0.054, 0.046]), statistics.stdev([0.050, 0.054, 0.046])
+    assert lines[2] == f"| paper (seeds [1,2,3]) | (baseline) | {mean:.3g} ± {sd:.2g} |"
+    assert lines[3].startswith("| close (seeds [1,2,3]) | follower.law=margin | 0.0527 ± 0.004") and lines[3].endswith(
+        " ≈ |")
+    assert lines[4].startswith("| far (seeds [1,2,3]) | follower.law=fixed_gain | 0.08 ± 0.002") and "≈" not in lines[4]
+    assert "sample sd" in lines[-1] and "no more than the two rows' sample sds together" in lines[-1]
+
+
+def test_a_single_run_against_a_group_and_a_group_with_no_good_seed(tmp_path):
+    from roboat_bringup.compare import load_entry
+
+    group = write_group(tmp_path, "paper", [0.050, 0.054, 0.046])
+    single = tmp_path / "single"
+    single.mkdir()
+    (single / "manifest.json").write_text(json.dumps(manifest()))
+    (single / "metrics.json").write_text(json.dumps({"position_rms_m": 0.053}))
+    runs = [("paper", *load_entry(group)), ("single", *load_entry(single))]
+    lines = compare_table(runs, ("position_rms_m",)).splitlines()
+    assert lines[3] == "| single | seed=1 | 0.053 ≈ |"  # within the group's sd (0.004) of its mean
+    two_singles = compare_table([("a", manifest(), {"position_rms_m": 0.05}), ("b", manifest(), {"position_rms_m": 0.0501})],
+                                ("position_rms_m",))
+    assert "≈" not in two_singles and "±" not in two_singles  # no seeds, no spread to judge by
+    (group / "summary.json").write_text(json.dumps({"seeds_ok": [], "metrics": {}}))
+    with pytest.raises(ConfigError, match="no seed of the repeat ran ok"):
+        load_entry(group)

@@ -1,4 +1,4 @@
-"""roboat: run | scenarios | report DIR | compare DIR... | bench  (the replacement for ``ros2 launch``)."""
+"""roboat: run [--repeat K] | scenarios | report DIR | compare DIR... | bench  (the replacement for ``ros2 launch``)."""
 
 from __future__ import annotations
 
@@ -46,12 +46,15 @@ def build_parser() -> argparse.ArgumentParser:
                      "index (1 = r1, the leader), times simulated seconds (docs/usage.md, Faults)")
     run.add_argument("--respawn", action="store_true", help="restart a killed robot's process once it died")
     run.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
+    run.add_argument("--repeat", type=int, metavar="K", help="run seeds SEED .. SEED+K-1 one after another, "
+                     "each in OUT/seed-S/, and write OUT/summary.json and summary.md (mean ± sd of every metric)")
 
     sub.add_parser("scenarios", help="list the scenarios")
     rep = sub.add_parser("report", help="regenerate a recorded run's metrics.json and figures")
     rep.add_argument("dir", type=Path)
     cmp_ = sub.add_parser("compare", help="recorded runs side by side: what differs, and their key metrics")
-    cmp_.add_argument("dirs", type=Path, nargs="+", metavar="DIR", help="run directories; the first is the baseline")
+    cmp_.add_argument("dirs", type=Path, nargs="+", metavar="DIR",
+                      help="run directories or repeat directories (run --repeat: mean ± sd); the first is the baseline")
     cmp_.add_argument("--keys", help="comma-separated metrics.json keys (default: the tracking, consensus and "
                       "recording figures)")
     bench = sub.add_parser("bench", help="run the benchmarks and write JSON")
@@ -73,6 +76,10 @@ def main(argv: list[str] | None = None) -> int:
             "record", "robots_per_process", "module_params_file", "max_position_error_m", "trajectory_file",
             "respawn")}
         options = RunOptions(**fields, sets=tuple(args.sets), faults=tuple(args.faults))
+        if args.repeat is not None and args.repeat != 1:  # --repeat 1: the single run, as without it
+            from roboat_bringup.repeat import run_repeats
+
+            return run_repeats(options, args.repeat, argv, echo=sys.stdout)
         return run(options, argv=["roboat", *argv], echo=sys.stdout, quiet=args.quiet)
     if args.command == "scenarios":
         for s in SCENARIOS.values():
@@ -89,12 +96,15 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(make_report(args.dir), indent=2))
         return 0
     if args.command == "compare":
-        from roboat_bringup.compare import DEFAULT_KEYS, compare_table, load_run
+        from roboat_bringup.compare import DEFAULT_KEYS, compare_table, entry_label, load_entry
         from roboat_model.errors import ConfigError
 
         keys = tuple(k.strip() for k in args.keys.split(",") if k.strip()) if args.keys else DEFAULT_KEYS
         try:
-            runs = [(d.name, *load_run(d)) for d in args.dirs]
+            runs = []
+            for d in args.dirs:
+                manifest, metrics = load_entry(d)
+                runs.append((entry_label(d, manifest), manifest, metrics))
             print(compare_table(runs, keys))
         except ConfigError as err:
             print(f"roboat compare: {err}", file=sys.stderr)

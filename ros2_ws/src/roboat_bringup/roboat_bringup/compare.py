@@ -4,11 +4,18 @@ One row per run: what differs from the first run's configuration (scenario, traj
 noise, mode and every node parameter from ``manifest.json``) and the key figures of its
 ``metrics.json``, as a Markdown table, so that comparing controllers is one command and the table
 says what was changed.
+
+A DIR may be a repeat (``run --repeat K``: ``summary.json`` and ``seed-S/``): its row shows each
+figure as mean ± sd over its seeds (``Spread``), its configuration is its first seed's with
+``seed`` the list of its seeds, and a figure whose difference from the baseline's is no larger
+than the two rows' sds together (the seeds' spread: their ±1 sd bars overlap) is marked ≈, a
+difference these seeds do not show.
 """
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -22,6 +29,44 @@ RUN_FIELDS = ("scenario", "trajectory_file", "seed", "noise", "mode", "plant")
 # set by the orchestrator for every run, so they differ between any two runs and say nothing
 PER_RUN_PARAMETERS = {"output_dir", "reference_file", "topics"}
 _ABSENT = object()
+WITHIN_SPREAD = "≈"
+SPREAD_NOTE = (f"{WITHIN_SPREAD}: differs from the baseline by no more than the two rows' sample sds together "
+               "(the seeds' spread): not a difference these seeds show")
+
+
+@dataclass(frozen=True)
+class Spread:
+    """A figure of a repeat: mean and sample sd over its ``n`` seeds (sd None below 2)."""
+
+    mean: float
+    sd: float | None
+    n: int
+
+
+def is_group(run_dir: Path) -> bool:
+    return (Path(run_dir) / "summary.json").exists()
+
+
+def load_group(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(manifest, metrics) of a repeat directory: its first good seed's manifest with ``seed`` the
+    list of the good seeds, and a Spread for every metric of its summary.json."""
+    run_dir = Path(run_dir)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    seeds = summary.get("seeds_ok") or []
+    if not seeds:
+        raise ConfigError("compare", f"{run_dir}: no seed of the repeat ran ok (summary.json)")
+    path = run_dir / f"seed-{seeds[0]}" / "manifest.json"
+    if not path.exists():
+        raise ConfigError("compare", f"{run_dir} has no seed-{seeds[0]}/manifest.json")
+    manifest = json.loads(path.read_text()) | {"seed": list(seeds)}
+    metrics = {key: Spread(stat["mean"], stat.get("sd"), int(stat.get("n", 0)))
+               for key, stat in (summary.get("metrics") or {}).items() if stat.get("mean") is not None}
+    return manifest, metrics
+
+
+def load_entry(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """A run directory or a repeat directory."""
+    return load_group(run_dir) if is_group(run_dir) else load_run(run_dir)
 
 
 def load_run(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -34,6 +79,14 @@ def load_run(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any]]:
             raise ConfigError("compare", f"{run_dir} has no {name}.json (not a finished, recorded run)")
         files[name] = json.loads(path.read_text())
     return files["manifest"], files["metrics"]
+
+
+def entry_label(run_dir: Path, manifest: dict[str, Any]) -> str:
+    """The directory's name; a repeat's with its seeds."""
+    seeds = manifest.get("seed")
+    if isinstance(seeds, list):
+        return f"{Path(run_dir).name} (seeds {set_value_text(seeds)})"
+    return Path(run_dir).name
 
 
 def configuration(manifest: dict[str, Any]) -> dict[str, Any]:
@@ -53,12 +106,35 @@ def differences(base: dict[str, Any], other: dict[str, Any]) -> str:
     return ", ".join(changed) if changed else "(same configuration)"
 
 
+def _number(value: float, digits: int = 3) -> str:
+    return f"{value:.{digits}g}" if abs(value) < 10**digits else f"{value:.0f}"
+
+
 def _cell(value: Any) -> str:
     if value is None:
         return "—"
+    if isinstance(value, Spread):
+        return _number(value.mean) if value.sd is None else f"{_number(value.mean)} ± {_number(value.sd, 2)}"
     if isinstance(value, float):
-        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+        return _number(value)
     return str(value)
+
+
+def _mean_sd(value: Any) -> tuple[float, float | None] | None:
+    """(mean, sd) of a figure: a single run's number has no sd."""
+    if isinstance(value, Spread):
+        return value.mean, value.sd
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value), None
+    return None
+
+
+def within_spread(base: Any, other: Any) -> bool:
+    """|mean - base mean| <= sd + base sd, when at least one of them has an sd (a repeat)."""
+    a, b = _mean_sd(base), _mean_sd(other)
+    if a is None or b is None or (a[1] is None and b[1] is None):
+        return False
+    return abs(b[0] - a[0]) <= (a[1] or 0.0) + (b[1] or 0.0)
 
 
 def compare_table(runs: Iterable[tuple[str, dict[str, Any], dict[str, Any]]],
@@ -72,9 +148,19 @@ def compare_table(runs: Iterable[tuple[str, dict[str, Any], dict[str, Any]]],
     if unknown:
         raise ConfigError("compare.keys", f"no run has {', '.join(unknown)} in its metrics.json")
     base = configuration(runs[0][1])
+    base_metrics = runs[0][2]
     rows = ["| run | differs from the first | " + " | ".join(keys) + " |",
             "|---|---|" + "---|" * len(keys)]
+    marked = False
     for i, (label, manifest, metrics) in enumerate(runs):
         what = "(baseline)" if i == 0 else differences(base, configuration(manifest))
-        rows.append(f"| {label} | {what} | " + " | ".join(_cell(metrics.get(k)) for k in keys) + " |")
+        cells = []
+        for k in keys:
+            cell = _cell(metrics.get(k))
+            if i > 0 and within_spread(base_metrics.get(k), metrics.get(k)):
+                cell, marked = f"{cell} {WITHIN_SPREAD}", True
+            cells.append(cell)
+        rows.append(f"| {label} | {what} | " + " | ".join(cells) + " |")
+    if any(isinstance(v, Spread) for _, _, metrics in runs for v in metrics.values()):
+        rows += ["", "mean ± sd: a repeat's seeds (sample sd)" + (f"; {SPREAD_NOTE}" if marked else "")]
     return "\n".join(rows)
