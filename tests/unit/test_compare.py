@@ -70,7 +70,9 @@ def write_group(root, name, values, follower=None):
     seeds = list(range(1, len(values) + 1))
     for seed in seeds:
         (group / f"seed-{seed}").mkdir(parents=True)
-        (group / f"seed-{seed}" / "manifest.json").write_text(json.dumps(manifest(**(follower or {})) | {"seed": seed}))
+        seeded = manifest(**(follower or {})) | {"seed": seed}
+        seeded["parameters"]["plant"] = {"seed": seed, "dt_s": 0.1}
+        (group / f"seed-{seed}" / "manifest.json").write_text(json.dumps(seeded))
     write_summary(group, aggregate([SeedRun(s, 0, {"position_rms_m": v, "rtf": 5.0 + s})
                                     for s, v in zip(seeds, values)], seeds))
     return group
@@ -89,12 +91,14 @@ def test_repeat_groups_show_mean_and_sd_and_say_when_a_difference_is_within_the_
         m, metrics = load_entry(d)
         runs.append((entry_label(d, m), m, metrics))
     assert runs[0][0] == "paper (seeds [1,2,3])"
+    assert configuration(runs[0][1])["plant.seed"] == [1, 2, 3] and configuration(runs[0][1])["plant.dt_s"] == 0.1
     lines = compare_table(runs, ("position_rms_m",)).splitlines()
     mean, sd = statistics.fmean([0.050, 0.054, 0.046]), statistics.stdev([0.050, 0.054, 0.046])
     assert lines[2] == f"| paper (seeds [1,2,3]) | (baseline) | {mean:.3g} ± {sd:.2g} |"
     assert lines[3].startswith("| close (seeds [1,2,3]) | follower.law=margin | 0.0527 ± 0.004") and lines[3].endswith(
         " ≈ |")
-    assert lines[4].startswith("| far (seeds [1,2,3]) | follower.law=fixed_gain | 0.08 ± 0.002") and "≈" not in lines[4]
+    assert lines[4].startswith("| far (seeds [1,2,3]) | follower.law=fixed_gain | 0.08 ± 0.002")
+    assert "≈" not in lines[4]
     assert "sample sd" in lines[-1] and "no more than the two rows' sample sds together" in lines[-1]
 
 
@@ -108,9 +112,10 @@ def test_a_single_run_against_a_group_and_a_group_with_no_good_seed(tmp_path):
     (single / "metrics.json").write_text(json.dumps({"position_rms_m": 0.053}))
     runs = [("paper", *load_entry(group)), ("single", *load_entry(single))]
     lines = compare_table(runs, ("position_rms_m",)).splitlines()
-    assert lines[3] == "| single | seed=1 | 0.053 ≈ |"  # within the group's sd (0.004) of its mean
-    two_singles = compare_table([("a", manifest(), {"position_rms_m": 0.05}), ("b", manifest(), {"position_rms_m": 0.0501})],
-                                ("position_rms_m",))
+    # within the group's sd (0.004) of its mean; the plant's parameters: the single run has none
+    assert lines[3] == "| single | plant.dt_s=(absent), plant.seed=(absent), seed=1 | 0.053 ≈ |"
+    two_singles = compare_table([("a", manifest(), {"position_rms_m": 0.05}),
+                                 ("b", manifest(), {"position_rms_m": 0.0501})], ("position_rms_m",))
     assert "≈" not in two_singles and "±" not in two_singles  # no seeds, no spread to judge by
     (group / "summary.json").write_text(json.dumps({"seeds_ok": [], "metrics": {}}))
     with pytest.raises(ConfigError, match="no seed of the repeat ran ok"):

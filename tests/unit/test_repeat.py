@@ -120,3 +120,34 @@ def test_preflight_refuses_before_writing_anything(tmp_path):
     assert json.loads((earlier / "summary.json").read_text()) == {}
     assert preflight(RunOptions(seed=4), 2, tmp_path / "new") == [4, 5]
     assert not (tmp_path / "new").exists()
+
+
+SHORT = ["run", "--scenario", "parallel3", "--duration", "4", "--quiet"]
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--repeat", "0"], "repeat: must be at least 1, got 0"),
+    (["--repeat", "3", "--seed", str(MAX_SEED - 1)], "pass the largest seed"),
+    (["--repeat", "2", "--no-record"], "drop --no-record"),
+    (["--repeat", "2", "--set", "follower.law=fast"], "follower.law"),
+])
+def test_the_command_refuses_a_bad_repeat_in_one_line_exit_2_and_writes_nothing(tmp_path, capsys, args, says):
+    from roboat_bringup.cli import main
+
+    out = tmp_path / "new"
+    assert main([*SHORT, "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err
+    assert says in err and err.count("\n") == 1 and err.startswith("roboat run: configuration error: ")
+    assert not out.exists()
+
+
+def test_the_command_leaves_an_earlier_directory_as_it_was(tmp_path, capsys):
+    from roboat_bringup.cli import main
+
+    earlier = tmp_path / "earlier"
+    (earlier / "seed-1").mkdir(parents=True)
+    (earlier / "summary.json").write_text('{"seeds": [1]}')
+    assert main([*SHORT, "--out", str(earlier), "--repeat", "2"]) == 2
+    assert "out: " in capsys.readouterr().err
+    assert sorted(p.name for p in earlier.iterdir()) == ["seed-1", "summary.json"]
+    assert (earlier / "summary.json").read_text() == '{"seeds": [1]}'

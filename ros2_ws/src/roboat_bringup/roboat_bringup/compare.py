@@ -6,8 +6,8 @@ noise, mode and every node parameter from ``manifest.json``) and the key figures
 says what was changed.
 
 A DIR may be a repeat (``run --repeat K``: ``summary.json`` and ``seed-S/``): its row shows each
-figure as mean ± sd over its seeds (``Spread``), its configuration is its first seed's with
-``seed`` the list of its seeds, and a figure whose difference from the baseline's is no larger
+figure as mean ± sd over its seeds (``Spread``), its configuration is its seeds' (what differs
+between them, ``seed`` and the plant's seed, as the list of their values), and a figure whose difference from the baseline's is no larger
 than the two rows' sds together (the seeds' spread: their ±1 sd bars overlap) is marked ≈, a
 difference these seeds do not show.
 """
@@ -47,18 +47,40 @@ def is_group(run_dir: Path) -> bool:
     return (Path(run_dir) / "summary.json").exists()
 
 
+def group_manifest(manifests: list[dict[str, Any]]) -> dict[str, Any]:
+    """The first seed's manifest, with every run field and parameter that differs between the
+    seeds (``seed``, the plant's ``seed``) as the list of their values."""
+    merged = dict(manifests[0])
+    for key in RUN_FIELDS:
+        values = [m.get(key) for m in manifests]
+        if any(v != values[0] for v in values):
+            merged[key] = values
+    parameters = {}
+    for kind, own in (merged.get("parameters") or {}).items():
+        parameters[kind] = dict(own)
+        for key, value in own.items():
+            values = [(m.get("parameters") or {}).get(kind, {}).get(key) for m in manifests]
+            if any(v != value for v in values):
+                parameters[kind][key] = values
+    merged["parameters"] = parameters
+    return merged
+
+
 def load_group(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any]]:
-    """(manifest, metrics) of a repeat directory: its first good seed's manifest with ``seed`` the
-    list of the good seeds, and a Spread for every metric of its summary.json."""
+    """(manifest, metrics) of a repeat directory: its good seeds' manifests as one
+    (``group_manifest``), and a Spread for every metric of its summary.json."""
     run_dir = Path(run_dir)
     summary = json.loads((run_dir / "summary.json").read_text())
     seeds = summary.get("seeds_ok") or []
     if not seeds:
         raise ConfigError("compare", f"{run_dir}: no seed of the repeat ran ok (summary.json)")
-    path = run_dir / f"seed-{seeds[0]}" / "manifest.json"
-    if not path.exists():
-        raise ConfigError("compare", f"{run_dir} has no seed-{seeds[0]}/manifest.json")
-    manifest = json.loads(path.read_text()) | {"seed": list(seeds)}
+    manifests = []
+    for seed in seeds:
+        path = run_dir / f"seed-{seed}" / "manifest.json"
+        if not path.exists():
+            raise ConfigError("compare", f"{run_dir} has no seed-{seed}/manifest.json")
+        manifests.append(json.loads(path.read_text()))
+    manifest = group_manifest(manifests)
     metrics = {key: Spread(stat["mean"], stat.get("sd"), int(stat.get("n", 0)))
                for key, stat in (summary.get("metrics") or {}).items() if stat.get("mean") is not None}
     return manifest, metrics

@@ -21,7 +21,7 @@ import sys
 import time
 from typing import IO, Callable
 
-RTF_MIN_WALL_S = 1.0  # below this a rate is mostly the jitter of the first samples
+RTF_MIN_WALL_S = 0.5  # below this a rate is mostly the jitter of the first samples (5 periods at 10 Hz)
 LIVE_PERIOD_S = 0.2  # how often a terminal's running line is rewritten
 
 

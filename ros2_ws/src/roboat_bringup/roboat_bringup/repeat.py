@@ -33,6 +33,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import IO, Any, Callable
 
+from roboat_bringup.progress import clock_text
 from roboat_model.errors import ConfigError
 
 SUMMARY_JSON = "summary.json"
@@ -257,11 +258,6 @@ def run_child(command: list[str], env: dict[str, str], preexec: Callable[[], Non
             signal.signal(sig, handler)
 
 
-def eta_text(seconds: float) -> str:
-    seconds = max(0, int(round(seconds)))
-    return f"{seconds // 60}:{seconds % 60:02d}"
-
-
 def run_repeats(options: Any, repeat: int, argv: list[str], echo: IO[str] = sys.stdout) -> int:
     """The loop: 0 if every seed ran ok, 1 if one failed, 130 if interrupted, 2 refused."""
     from roboat_bringup.orchestrator import LOCAL_DDS_ENV, REPO_ROOT, _die_with_parent
@@ -276,12 +272,13 @@ def run_repeats(options: Any, repeat: int, argv: list[str], echo: IO[str] = sys.
         return 2
     env = dict(os.environ) | LOCAL_DDS_ENV  # the children lease their own ROS_DOMAIN_ID
     runs: list[SeedRun] = []
+    summary = aggregate(runs, seeds, ["roboat", *argv])
     started = time.monotonic()
     for i, seed in enumerate(seeds):
         eta = ""
         if runs:
             per_seed = (time.monotonic() - started) / len(runs)
-            eta = f"; the repeat's ETA {eta_text(per_seed * (len(seeds) - i))}"
+            eta = f"; the repeat's ETA {clock_text(per_seed * (len(seeds) - i))}"
         run_dir = out / seed_dir_name(seed)
         print(f"roboat run: repeat {i + 1}/{len(seeds)}: seed {seed} -> {run_dir}{eta}", file=echo, flush=True)
         t0 = time.monotonic()
