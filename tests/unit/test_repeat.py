@@ -151,3 +151,11 @@ def test_the_command_leaves_an_earlier_directory_as_it_was(tmp_path, capsys):
     assert "out: " in capsys.readouterr().err
     assert sorted(p.name for p in earlier.iterdir()) == ["seed-1", "summary.json"]
     assert (earlier / "summary.json").read_text() == '{"seeds": [1]}'
+
+
+def test_a_repeat_with_no_good_seed_has_an_empty_table_and_still_names_its_scenario():
+    summary = aggregate([SeedRun(1, 130, {"scenario": "series3", "position_rms_m": 0.01})], [1, 2], scenario=None)
+    assert summary["scenario"] == "series3" and summary["metrics"] == {}
+    lines = summary_markdown(summary).splitlines()
+    assert lines[0] == "# series3: seeds 1, 2"
+    assert "| metric | mean ± sd | n |" in lines and "|---|---|---|" in lines

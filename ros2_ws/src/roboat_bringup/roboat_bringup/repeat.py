@@ -110,7 +110,8 @@ def statistic(values: list[float]) -> dict[str, float | int | None]:
             "min": min(values, default=None), "max": max(values, default=None)}
 
 
-def aggregate(runs: list[SeedRun], seeds: list[int], argv: list[str] | None = None) -> dict[str, Any]:
+def aggregate(runs: list[SeedRun], seeds: list[int], argv: list[str] | None = None,
+              scenario: str | None = None) -> dict[str, Any]:
     """summary.json's content: the statistics of the seeds that ran ok, and every seed's status
     (``seeds`` all those asked for; one not in ``runs`` has not run yet)."""
     ok = [r for r in runs if r.status == "ok"]
@@ -122,9 +123,8 @@ def aggregate(runs: list[SeedRun], seeds: list[int], argv: list[str] | None = No
         values = [v for v in by_seed.values() if v is not None]
         if values:  # a key no seed has a number for (e.g. a null clearance without walls) says nothing
             table[key] = statistic(values) | {"by_seed": {str(s): v for s, v in by_seed.items()}}
-    first = ok[0].metrics if ok else {}
     return {
-        "scenario": (first or {}).get("scenario"),
+        "scenario": scenario or next((r.metrics.get("scenario") for r in runs if r.metrics), None),
         "argv": list(argv or []),
         "seeds": list(seeds),
         "seeds_ok": [r.seed for r in ok],
@@ -157,13 +157,13 @@ def summary_markdown(summary: dict[str, Any]) -> str:
     lines = [f"# {summary.get('scenario') or 'run'}: seeds {', '.join(map(str, summary['seeds']))}", "",
              f"mean ± sd over the {len(ok)} seeds that ran ok; sd: {summary['sd']}. "
              f"Nested metrics (by phase, by topic): {SUMMARY_JSON}.", "",
-             "| metric | mean ± sd | n | " + " | ".join(f"seed {s}" for s in ok) + " |",
-             "|---|---|---|" + "---|" * len(ok)]
+             "| " + " | ".join(["metric", "mean ± sd", "n", *(f"seed {s}" for s in ok)]) + " |",
+             "|" + "---|" * (3 + len(ok))]
     for key, stat in summary["metrics"].items():
         if "." in key:
             continue
-        cells = [number_text(stat["by_seed"].get(str(s))) for s in ok]
-        lines.append(f"| {key} | {mean_sd_text(stat)} | {stat['n']} | " + " | ".join(cells) + " |")
+        cells = [key, mean_sd_text(stat), str(stat["n"]), *(number_text(stat["by_seed"].get(str(s))) for s in ok)]
+        lines.append("| " + " | ".join(cells) + " |")
     failed = [r for r in summary["runs"] if r["status"] != "ok"]
     if failed:
         lines += ["", "Left out of the statistics:", ""]
@@ -272,7 +272,7 @@ def run_repeats(options: Any, repeat: int, argv: list[str], echo: IO[str] = sys.
         return 2
     env = dict(os.environ) | LOCAL_DDS_ENV  # the children lease their own ROS_DOMAIN_ID
     runs: list[SeedRun] = []
-    summary = aggregate(runs, seeds, ["roboat", *argv])
+    summary = aggregate(runs, seeds, ["roboat", *argv], options.scenario)
     started = time.monotonic()
     for i, seed in enumerate(seeds):
         eta = ""
@@ -285,7 +285,7 @@ def run_repeats(options: Any, repeat: int, argv: list[str], echo: IO[str] = sys.
         code = run_child([sys.executable, "-m", "roboat_bringup.cli", *child_argv(argv, seed, run_dir)], env,
                          _die_with_parent)
         runs.append(SeedRun(seed, code, _read_metrics(run_dir), time.monotonic() - t0))
-        summary = aggregate(runs, seeds, ["roboat", *argv])
+        summary = aggregate(runs, seeds, ["roboat", *argv], options.scenario)
         write_summary(out, summary)
         if code == INTERRUPTED_EXIT:
             break
@@ -302,11 +302,12 @@ SHOWN_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "cons
 def print_repeat_summary(summary: dict[str, Any], out: Path, echo: IO[str]) -> None:
     for r in summary["runs"]:
         if r["status"] != "ok":
-            print(f"roboat run: FAILED seed {r['seed']} {r['status']}: {r['reason']} (left out of the statistics)",
+            what = "FAILED seed" if r["status"] == "failed" else "seed"
+            print(f"roboat run: {what} {r['seed']} {r['status']}: {r['reason']} (left out of the statistics)",
                   file=sys.stderr)
     stats = summary["metrics"]
     shown = ", ".join(f"{k} {mean_sd_text(stats[k])}" for k in SHOWN_KEYS if k in stats)
-    print(f"roboat run: {len(summary['seeds_ok'])}/{len(summary['seeds'])} seeds ok; mean ± sd (sample): {shown}",
-          file=echo)
+    print(f"roboat run: {len(summary['seeds_ok'])}/{len(summary['seeds'])} seeds ok; "
+          + (f"mean ± sd (sample): {shown}" if shown else "no statistics"), file=echo)
     print(f"roboat run: results in {out} ({SUMMARY_MD}, {SUMMARY_JSON}, {seed_dir_name(summary['seeds'][0])}/ ...)",
           file=echo)
