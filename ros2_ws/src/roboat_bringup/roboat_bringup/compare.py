@@ -7,9 +7,9 @@ says what was changed.
 
 A DIR may be a repeat (``run --repeat K``: ``summary.json`` and ``seed-S/``): its row shows each
 figure as mean ± sd over its seeds (``Spread``), its configuration is its seeds' (what differs
-between them, ``seed`` and the plant's seed, as the list of their values), and a figure whose difference from the baseline's is no larger
-than the two rows' sds together (the seeds' spread: their ±1 sd bars overlap) is marked ≈, a
-difference these seeds do not show.
+between them, ``seed`` and the plant's seed, as the list of their values), and a figure whose
+difference from the baseline's is no larger than the two rows' sds together (the seeds' spread:
+their ±1 sd bars overlap) is marked ≈, a difference these seeds do not show.
 """
 
 from __future__ import annotations
@@ -128,17 +128,25 @@ def differences(base: dict[str, Any], other: dict[str, Any]) -> str:
     return ", ".join(changed) if changed else "(same configuration)"
 
 
-def _number(value: float, digits: int = 3) -> str:
+def number_text(value: float | None, digits: int = 3) -> str:
+    """``digits`` significant digits, a large number whole; — for none."""
+    if value is None:
+        return "—"
     return f"{value:.{digits}g}" if abs(value) < 10**digits else f"{value:.0f}"
+
+
+def mean_sd_text(mean: float | None, sd: float | None) -> str:
+    """'0.0508 ± 0.0031' (the sd to 2 significant digits); the mean alone without an sd."""
+    return number_text(mean) if sd is None else f"{number_text(mean)} ± {number_text(sd, 2)}"
 
 
 def _cell(value: Any) -> str:
     if value is None:
         return "—"
     if isinstance(value, Spread):
-        return _number(value.mean) if value.sd is None else f"{_number(value.mean)} ± {_number(value.sd, 2)}"
+        return mean_sd_text(value.mean, value.sd)
     if isinstance(value, float):
-        return _number(value)
+        return number_text(value)
     return str(value)
 
 

@@ -33,6 +33,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import IO, Any, Callable
 
+from roboat_bringup.compare import mean_sd_text, number_text
 from roboat_bringup.progress import clock_text
 from roboat_model.errors import ConfigError
 
@@ -138,18 +139,6 @@ def aggregate(runs: list[SeedRun], seeds: list[int], argv: list[str] | None = No
     }
 
 
-def number_text(value: float | None, digits: int = 3) -> str:
-    if value is None:
-        return "—"
-    return f"{value:.{digits}g}" if abs(value) < 10**digits else f"{value:.0f}"
-
-
-def mean_sd_text(stat: dict[str, Any]) -> str:
-    """'0.0508 ± 0.0031' (sd to 2 significant digits), the mean alone when there is no sd."""
-    mean, sd = stat.get("mean"), stat.get("sd")
-    return number_text(mean) if sd is None else f"{number_text(mean)} ± {number_text(sd, 2)}"
-
-
 def summary_markdown(summary: dict[str, Any]) -> str:
     """The table of mean ± sd of the top-level metrics (the nested ones: summary.json), a column
     per seed; the failed seeds listed under it."""
@@ -162,7 +151,7 @@ def summary_markdown(summary: dict[str, Any]) -> str:
     for key, stat in summary["metrics"].items():
         if "." in key:
             continue
-        cells = [key, mean_sd_text(stat), str(stat["n"]), *(number_text(stat["by_seed"].get(str(s))) for s in ok)]
+        cells = [key, mean_sd_text(stat["mean"], stat["sd"]), str(stat["n"]), *(number_text(stat["by_seed"].get(str(s))) for s in ok)]
         lines.append("| " + " | ".join(cells) + " |")
     failed = [r for r in summary["runs"] if r["status"] != "ok"]
     if failed:
@@ -306,7 +295,7 @@ def print_repeat_summary(summary: dict[str, Any], out: Path, echo: IO[str]) -> N
             print(f"roboat run: {what} {r['seed']} {r['status']}: {r['reason']} (left out of the statistics)",
                   file=sys.stderr)
     stats = summary["metrics"]
-    shown = ", ".join(f"{k} {mean_sd_text(stats[k])}" for k in SHOWN_KEYS if k in stats)
+    shown = ", ".join(f"{k} {mean_sd_text(stats[k]['mean'], stats[k]['sd'])}" for k in SHOWN_KEYS if k in stats)
     print(f"roboat run: {len(summary['seeds_ok'])}/{len(summary['seeds'])} seeds ok; "
           + (f"mean ± sd (sample): {shown}" if shown else "no statistics"), file=echo)
     print(f"roboat run: results in {out} ({SUMMARY_MD}, {SUMMARY_JSON}, {seed_dir_name(summary['seeds'][0])}/ ...)",
