@@ -6,11 +6,10 @@
   is never silent for longer than that.
 * ``update(sim_s, error_m)`` once the run runs: ``t = 23.4 / 65 s (36 %)   rtf 5.2   ETA 0:08
   position error 0.041 m``. The real-time factor is the run time that passed over the wall time
-  that passed *since the run's first sample after ``restart()``*: both clocks over the same span.
-  (Dividing the run time since its own origin by the wall time since ``restart()`` showed ``rtf
-  65095`` in a realtime ``--plant none`` run, whose run time had counted from the first estimate,
-  long before the start.) It shows ``--`` until RTF_MIN_WALL_S of wall time have passed. The ETA is
-  the run time left over that rate.
+  that passed *since the run's first sample after ``restart()``*: both clocks over the same span,
+  because the run time may count from before the start (a realtime ``--plant none`` run's counts
+  from the leader's first estimate, seconds before the team is ready). It shows ``--`` until
+  RTF_MIN_WALL_S of wall time have passed. The ETA is the run time left over that rate.
 
 On a terminal the running line is rewritten in place (``\\r``); in a log, a line every ``period_s``.
 """
