@@ -65,6 +65,8 @@ class RunData:
     # the leader's /r1/thrusters/command: (t, [left, right, anterior, rear] thrusts [N]) per period
     leader_thrust: tuple[np.ndarray, np.ndarray] = field(default_factory=lambda: (np.zeros(0), np.zeros((0, 4))))
     reference_note: str = ""  # which reference the run is scored against, and why
+    # robot -> (t, [u, v, r]) of its own estimate (ekf/odom twist): the velocities the figures draw
+    estimated_nu: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
 
 LEADER_COMMAND = "/r1/thrusters/command"
@@ -110,7 +112,7 @@ def choose_reference(recorded: list[Trajectory], digest: str | None, start_s: fl
 
 def read_run(run_dir: Path) -> RunData:
     bag = Path(run_dir) / "bag"
-    truth, meas, wrench, thrust = Series(), defaultdict(Series), defaultdict(Series), Series()
+    truth, meas, est, wrench, thrust = Series(), defaultdict(Series), defaultdict(Series), defaultdict(Series), Series()
     mod_t: list[float] = []
     mod_eta: list[list[list[float]]] = []
     recorded: list[Trajectory] = []
@@ -122,7 +124,7 @@ def read_run(run_dir: Path) -> RunData:
         for c in reader.connections:
             by_topic[c.topic] += c.msgcount
             m = _ROBOT.match(c.topic)
-            if c.topic in WANTED or (m and m.group(2) in ("wrench", "lidar/odom")):
+            if c.topic in WANTED or (m and m.group(2) in ("wrench", "lidar/odom", "ekf/odom")):
                 conns.append(c)
         for conn, _log_ns, raw in reader.messages(connections=conns):
             msg = reader.deserialize(raw, conn.msgtype)
@@ -152,8 +154,9 @@ def read_run(run_dir: Path) -> RunData:
                     wrench[int(k)].v.append([w.force.x, w.force.y, w.torque.z])
                 else:
                     tw = msg.twist.twist
-                    meas[int(k)].t.append(_t(msg.header.stamp))
-                    meas[int(k)].v.append([tw.linear.x, tw.linear.y, tw.angular.z])
+                    series = meas[int(k)] if what == "lidar/odom" else est[int(k)]
+                    series.t.append(_t(msg.header.stamp))
+                    series.v.append([tw.linear.x, tw.linear.y, tw.angular.z])
     csv_path = Path(run_dir) / "reference.csv"
     csv = load_csv(csv_path) if csv_path.exists() else None
     reference, note = choose_reference(recorded, *leader_reference(diagnostics), csv)
@@ -168,6 +171,7 @@ def read_run(run_dir: Path) -> RunData:
         measured_nu={k: s.arrays() for k, s in sorted(meas.items())},
         reference=reference, message_count=total, messages_by_topic=dict(sorted(by_topic.items())), diagnostics=diagnostics,
         leader_thrust=leader_thrust, reference_note=note,
+        estimated_nu={k: s.arrays() for k, s in sorted(est.items())},
     )
 
 
