@@ -1,4 +1,5 @@
-"""``DIR/metrics.json`` and ``DIR/report/*.png`` of a recorded run (``./scripts/roboat report DIR``).
+"""``DIR/metrics.json`` and ``DIR/report/`` (figures as PNG and SVG, ``run.gif``) of a recorded run
+(``./scripts/roboat report DIR``).
 
 Everything comes from the bag, the manifest and ``run_stats.json`` (what the orchestrator measured
 while it ran), so a report can be regenerated at any time.
@@ -31,6 +32,7 @@ from roboat_bringup.scenarios import get_scenario
 
 TRACKING_KEYS = ("position_rms_m", "max_position_error_m", "heading_rms_deg", "max_heading_error_deg", "speed_rms_m_s",
                  "yaw_rate_rms_deg_s")
+ANIMATION = "run.gif"
 TIMING_FIELDS = ("wall_s", "rtf", "ready_s", "nmpc_solve_ms_median", "nmpc_solve_ms_p99", "peak_rss_mb")
 
 
@@ -120,8 +122,8 @@ def team_share_metrics(manifest: dict[str, Any], data: RunData) -> dict[str, Any
 
 
 def make_report(run_dir: Path, figures_too: bool = True) -> dict[str, Any]:
-    """Write metrics.json and, with ``figures_too``, report/*.png; return the metrics. (An
-    interrupted run skips the figures: drawing them is most of a stop's time on a loaded machine.)"""
+    """Write metrics.json and, with ``figures_too``, report/ (``write_figures``); return the metrics.
+    (An interrupted run skips the figures: drawing them is most of a stop's time on a loaded machine.)"""
     run_dir = Path(run_dir)
     manifest = json.loads((run_dir / "manifest.json").read_text())
     stats = json.loads((run_dir / "run_stats.json").read_text()) if (run_dir / "run_stats.json").exists() else {}
@@ -174,18 +176,33 @@ def make_report(run_dir: Path, figures_too: bool = True) -> dict[str, Any]:
     metrics["peak_rss_mb"] = stats.get("peak_rss_mb")
     metrics["ready_s"] = stats.get("ready_s")  # the start-up: from the command's start to every node ready
     metrics["abort_reason"] = stats.get("abort_reason")  # why the run ended early (a crash, the watchdog, ...)
-    metrics["faults"] = fault_metrics(manifest.get("faults", []), run_dir / "bag")  # run --fault
+    specs = manifest.get("faults", [])  # run --fault; without any, no second pass over the bag
+    metrics["faults"] = fault_metrics(specs, run_dir / "bag") if specs else []
     metrics = rounded(metrics)
     write_json_atomic(run_dir / "metrics.json", metrics)  # whole or not at all (a full disk)
     if not figures_too:
         return metrics
-    from roboat_bringup import figures  # matplotlib: seconds to import, only for the figures
-
-    out = run_dir / "report"
-    out.mkdir(exist_ok=True)
-    figures.trajectory(data, walls, size, out / "trajectory.png")
-    figures.orientation(data, out / "orientation.png")
-    figures.velocities(data, out / "velocities.png")
-    figures.forces(data, out / "forces.png")
-    figures.consensus(data, out / "consensus.png", ideal)
+    write_figures(run_dir / "report", data, manifest, walls, size, ideal, t0 + CONSENSUS_FROM_S)
     return metrics
+
+
+def write_figures(out: Path, data: RunData, manifest: dict[str, Any], walls: list[np.ndarray],
+                  size: tuple[float, float], ideal: Wrenches | None, consensus_from_s: float) -> list[Path]:
+    """The paper's figures (``<name>.png`` and ``.svg``) and the animation ``run.gif`` in ``out``,
+    each titled with the run's scenario, seed and commit; the paths written. ``consensus_from_s``:
+    where metrics.json's consensus medians start."""
+    # matplotlib: seconds to import, only for the figures
+    from roboat_bringup import animation, figures
+    from roboat_bringup.figure_style import RunLabel
+
+    out.mkdir(exist_ok=True)
+    label = RunLabel.from_manifest(manifest)
+    written = [
+        *figures.trajectory(data, walls, size, label, out / "trajectory"),
+        *figures.orientation(data, label, out / "orientation"),
+        *figures.velocities(data, label, out / "velocities"),
+        *figures.forces(data, label, out / "forces"),
+        *figures.consensus(data, label, out / "consensus", ideal, consensus_from_s),
+    ]
+    gif = animation.animate(data, walls, size, label, out / ANIMATION)
+    return written + ([gif] if gif is not None else [])
