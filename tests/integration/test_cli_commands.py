@@ -43,8 +43,8 @@ def test_report_regenerates_a_recorded_runs_metrics_and_figures(parallel3_run, t
     assert proc.returncode == 0, proc.stderr[-2000:]
     regenerated = json.loads((copy / "metrics.json").read_text())
     assert regenerated == parallel3_run.metrics  # from the bag and run_stats.json alone
-    assert sorted(p.name for p in (copy / "report").glob("*.png")) == sorted(
-        p.name for p in (parallel3_run.run_dir / "report").glob("*.png"))
+    assert sorted(p.name for p in (copy / "report").iterdir()) == sorted(
+        p.name for p in (parallel3_run.run_dir / "report").iterdir())  # PNGs, SVGs, the animation
 
 
 def test_bench_writes_json_for_the_part_asked(tmp_path):

@@ -10,13 +10,15 @@ import json
 import math
 
 import pytest
+from PIL import Image
 from rosbags.highlevel import AnyReader
 
 from teamkit import assert_clean_exit, roboat_command
 from roboat_bringup.metrics import PHASES
 from roboat_bringup.scenarios import get_scenario
 from roboat_runtime import contract
-from roboat_bringup.report import TIMING_FIELDS
+from roboat_bringup.animation import MAX_FRAMES
+from roboat_bringup.report import ANIMATION, TIMING_FIELDS
 
 PNGS = ("trajectory.png", "orientation.png", "velocities.png", "forces.png", "consensus.png")
 TIMING = TIMING_FIELDS  # the keys that follow the machine, not the run
@@ -44,6 +46,14 @@ def check_run(run_dir, metrics):
     assert 0.0 < metrics["consensus_force_rel_error_floor"] < metrics["consensus_force_rel_error"]
     for png in PNGS:
         assert (run_dir / "report" / png).stat().st_size > 10_000
+        # the paper's copy: vector, titled with the run (its text kept as text)
+        svg = (run_dir / "report" / png).with_suffix(".svg").read_text()
+        assert f"{metrics['scenario']}, seed {metrics['seed']}, commit " in svg, png
+    # the velocities are the robots' estimates (ekf/odom), over the raw LiDAR odometry
+    velocities = (run_dir / "report" / "velocities.svg").read_text()
+    assert "estimate, leader R1" in velocities and "raw LiDAR odometry" in velocities
+    with Image.open(run_dir / "report" / ANIMATION) as gif:  # the run from above
+        assert gif.format == "GIF" and 10 <= gif.n_frames <= MAX_FRAMES
     with AnyReader([run_dir / "bag"]) as reader:
         assert sum(1 for _ in reader.messages()) == metrics["messages_recorded"]
         assert reader.message_count == metrics["messages_recorded"] == sum(metrics["messages_recorded_by_topic"].values())

@@ -180,7 +180,8 @@ def test_velocities_are_the_estimates_over_the_raw_lidar_values_faint(small):
     raw = [line for line in u_axis.get_lines() if line.get_alpha() == RAW_ALPHA]
     assert len(raw) == 3  # each robot's raw LiDAR odometry, behind
     assert any(np.allclose(line.get_ydata(), data.measured_nu[1][1][:, 0]) for line in raw)
-    assert all(line.get_alpha() in (None, 1.0) for line in u_axis.get_lines() if line.get_label().startswith("estimate"))
+    estimates = [line for line in u_axis.get_lines() if line.get_label().startswith("estimate")]
+    assert estimates and all(line.get_alpha() in (None, 1.0) for line in estimates)
 
 
 def test_the_consensus_axis_shows_its_largest_error_and_the_metrics_median(small, tmp_path, monkeypatch):

@@ -2,13 +2,14 @@
 (the leader's dark), the walls or canal banks, the reference path and where on it the structure
 should be, the centre of mass's track so far.
 
-Its cost is bounded whatever the run's length or team: at most MAX_FRAMES frames of
-FRAME_SIZE_IN at FRAME_DPI; the still parts (axes, walls, reference, legend) are drawn once and
-each frame redraws only the moving artists over them (matplotlib's blitting: a FuncAnimation
-saved through PillowWriter redraws and re-lays out the whole figure, twice, per frame, about 30
-times the cost); all hulls are one PolyCollection whose vertices change per frame. A GIF written
-with Pillow (a dependency of matplotlib; ffmpeg, for an MP4, is not on every machine), each frame
-quantised to GIF_COLOURS colours. Entry point: :func:`animate`.
+Its cost is bounded whatever the run's length or team: at most MAX_FRAMES frames,
+FRAME_WIDTH_IN wide at FRAME_DPI; the still parts (axes, walls, reference, legend) are drawn once
+and each frame redraws only the moving artists over them (matplotlib's blitting: a FuncAnimation
+saved through PillowWriter lays out and draws the whole figure several times per frame, which took
+70 s instead of 2 for parallel3); all hulls are one PolyCollection whose vertices change per frame. A GIF written
+with Pillow (a dependency of matplotlib; ffmpeg, for an MP4, is not on every machine), every frame
+on the GIF_COLOURS-colour palette of the first (eight times quicker than a palette per frame).
+Entry point: :func:`animate`.
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ def animate(data: RunData, walls: list[np.ndarray], module_size: tuple[float, fl
         ax.plot([], [], "s", color=FOLLOWER_FACE, label=f"followers ({n - 1})")
     track, = ax.plot([], [], color=COM_COLOUR, linewidth=1.2, label="centre of mass (so far)")
     target, = ax.plot([], [], "x", color="tab:red", markersize=7, label="reference now")
-    clock = ax.text(0.01, 0.98, "", transform=ax.transAxes, va="top", fontsize=8,
+    clock = ax.text(0.01, 0.98, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace",
                     bbox=dict(facecolor="white", alpha=0.8, edgecolor="none", pad=1.0))
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
@@ -122,6 +123,7 @@ def animate(data: RunData, walls: list[np.ndarray], module_size: tuple[float, fl
     legend_below(fig, ax, ncol=3)
     com = _com_track(data, t[frames])
     speedup = (t[frames[-1]] - t[frames[0]]) / max(len(frames) / FPS, 1e-9)
+    ax.set_title(f"played at x{speedup:.1f}", fontsize=7, loc="right")
 
     dynamic = (structure, track, target, clock)
     for artist in dynamic:
@@ -130,19 +132,22 @@ def animate(data: RunData, walls: list[np.ndarray], module_size: tuple[float, fl
     canvas.draw()
     fig.set_layout_engine("none")  # the layout of the first draw, for every frame
     background = canvas.copy_from_bbox(fig.bbox)
-    images = []
+    images, palette = [], None
     for j in range(len(frames)):
         structure.set_verts(hulls[j])
         if com is not None:
             track.set_data(com[: j + 1, 0], com[: j + 1, 1])
         if ref_xy is not None:
             target.set_data([ref_xy[j, 0]], [ref_xy[j, 1]])
-        clock.set_text(f"t = {t[frames[j]]:6.1f} s   (played x{speedup:.1f})")
+        clock.set_text(f"t = {t[frames[j]]:5.1f} s")  # the only text drawn per frame: glyphs cost
         canvas.restore_region(background)
         for artist in dynamic:
             fig.draw_artist(artist)
-        rgba = Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1)
-        images.append(rgba.convert("RGB").quantize(GIF_COLOURS, method=Image.Quantize.FASTOCTREE))
+        rgb = Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()), "raw", "RGBA", 0,
+                               1).convert("RGB")
+        if palette is None:  # the first frame has every colour (the legend shows the moving ones too)
+            palette = rgb.quantize(GIF_COLOURS, method=Image.Quantize.FASTOCTREE)
+        images.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
     plt.close(fig)
     images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / FPS), loop=0)
     return path

@@ -46,7 +46,8 @@ class RunLabel:
     def from_manifest(cls, manifest: dict[str, Any]) -> "RunLabel":
         git = manifest.get("git") or {}
         sha = str(git.get("sha") or "unknown")[:9]
-        return cls(str(manifest.get("scenario", "?")), manifest.get("seed"), sha + ("+dirty" if git.get("dirty") else ""))
+        dirty = "+dirty" if git.get("dirty") else ""
+        return cls(str(manifest.get("scenario", "?")), manifest.get("seed"), sha + dirty)
 
     @property
     def text(self) -> str:
