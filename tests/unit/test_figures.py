@@ -261,3 +261,16 @@ def test_a_large_team_s_animation_moves_in_bounded_frames_and_a_run_without_trut
                     0, {}, [])
     assert animation.animate(empty, POOL, SIZE, LABEL, tmp_path / "none.gif") is None
     assert not (tmp_path / "none.gif").exists()
+
+
+def test_a_run_without_reference_or_followers_still_gets_every_figure(tmp_path, monkeypatch):
+    full = synthetic_run(1)
+    bare = RunData(full.truth_t, full.truth_eta, full.truth_nu, full.modules_t, full.modules_eta,
+                   {1: full.wrench[1]}, {}, None, 0, {}, [])  # one robot, no reference, no estimates
+    captured = unsaved(monkeypatch)
+    written = write_figures(tmp_path, bare, MANIFEST, [], SIZE, None, 10.0)
+    assert set(captured) == set(FIGURES) and [p.name for p in written] == [ANIMATION]
+    for name, fig in captured.items():
+        assert "parallel3, seed 7" in fig._suptitle.get_text(), name
+    consensus = captured["consensus"].axes[0]
+    assert [t.get_text() for t in consensus.texts] == ["no followers' wrenches recorded"]
