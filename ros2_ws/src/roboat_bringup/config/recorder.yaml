@@ -20,6 +20,10 @@
     # default is empty.
     # topics: []
 
+    # [DERIVED] the run's scene (scene.json: hulls, walls, reference) written into the bag as
+    # /roboat/scene; empty: no scene
+    scene_file: ""
+
     # also record every other topic that appears (like ros2 bag record -a)
     record_all: true
 

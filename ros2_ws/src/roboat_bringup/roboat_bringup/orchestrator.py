@@ -34,6 +34,7 @@ from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, Mana
 from roboat_bringup.preflight import DiskReserve, check_domain_id, check_out_dir, create_out_dir, low_space_reason
 from roboat_bringup.progress import Progress
 from roboat_bringup.resources import RssSampler, process_started_monotonic
+from roboat_bringup.scene_markers import scene_of, write_scene
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
 from roboat_bringup.team import graph_expectations, own_topics, process_group, process_specs, unmatched_publishers
 from roboat_bringup.watchdog import TrackingWatchdog
@@ -173,6 +174,7 @@ class Team:
         for sub in ("params", "logs", "stats"):
             (self.run_dir / sub).mkdir(parents=True, exist_ok=True)
         save_csv(self.plan.scenario.trajectory(), self.run_dir / "reference.csv")
+        write_scene(scene_of(self.plan), self.run_dir / "scene.json")  # the recorder's /roboat/scene
         for kind, values in self.plan.params.items():
             (self.run_dir / "params" / f"{kind}.yaml").write_text(
                 yaml.safe_dump({"/**": {"ros__parameters": values}}, sort_keys=False)

@@ -13,6 +13,8 @@ PARAM_SPECS = [
               role="derived"),
     ParamSpec("topics", [], "topics to subscribe before they appear, as 'name|pkg/msg/Type'", item=str,
               role="derived"),
+    ParamSpec("scene_file", "", "the run's scene (scene.json: hulls, walls, reference) written into the bag as "
+              "/roboat/scene; empty: no scene", role="derived"),
     ParamSpec("record_all", True, "also record every other topic that appears (like ros2 bag record -a)"),
     ParamSpec("exclude", ["/parameter_events"], "topic names (exact) or prefixes ending in '/' never recorded "
               "(parameters are in the run manifest)", item=str),
@@ -28,6 +30,7 @@ PARAM_SPECS = [
 class RecorderConfig:
     output_dir: str
     topics: tuple[tuple[str, str], ...]
+    scene_file: str
     record_all: bool
     exclude: tuple[str, ...]
     discovery_period_s: float
@@ -48,6 +51,6 @@ def recorder_config(values: dict[str, Any]) -> RecorderConfig:
             raise ConfigError("recorder.topics", f"expected '/name|pkg/msg/Type', got {entry!r}")
         topics.append((name, msg_type))
     return RecorderConfig(
-        values["output_dir"], tuple(topics), values["record_all"], tuple(values["exclude"]),
+        values["output_dir"], tuple(topics), values["scene_file"], values["record_all"], tuple(values["exclude"]),
         values["discovery_period_s"], values["flush_period_s"], values["queue_depth"],
     )

@@ -27,6 +27,7 @@ from std_srvs.srv import Trigger
 
 from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag.writer import BagWriter
+from roboat_bringup.derived_topics import derived_topics
 from roboat_bringup.ros.record_filter import RecordFilter
 from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
 from roboat_runtime import command_auth, contract
@@ -51,6 +52,8 @@ class RecorderNode(ContractNode):
         except ValueError as err:
             raise ConfigError("recorder.command_key", str(err)) from None
         self.filter = RecordFilter(key, deserialize_message)
+        # /tf and the scene, derived from what is recorded (roboat_bringup.derived_topics)
+        self.derived = derived_topics([name for name, _ in self.config.topics], self.config.scene_file)
         self._classes: dict[str, Any] = {}
         self._subs: dict[str, Any] = {}
         for name, msg_type in self.config.topics:
@@ -131,6 +134,7 @@ class RecorderNode(ContractNode):
         else:
             now_ns = self.get_clock().now().nanoseconds
         self.bag.write(name, data, now_ns)
+        self.derived.record(self.bag, name, data, now_ns)
 
     def drain_progress(self) -> int:
         """Messages written so far: the runner keeps spinning after a stop while this grows."""
@@ -140,6 +144,7 @@ class RecorderNode(ContractNode):
         self.bag.close()
         write_stats("recorder.received", self.received)
         write_stats("recorder.rejected", self.filter.summary())
+        write_stats("recorder.derived_skipped", dict(self.derived.skipped))
 
 
 def _matches(spec: contract.TopicSpec, name: str) -> bool:

@@ -64,7 +64,7 @@ SET_INSTEAD = {
     "mode": "--mode", "noise_preset": "--noise", "seed": "--seed", "initial_pose": "--trajectory (its first pose)",
     "duration_s": "--duration", "autostart": "the orchestrator (it starts the plant)",
     "start_min_subscribers": "--no-record", "leader_offset_x_m": "--layout", "leader_offset_y_m": "--layout",
-    "reference_file": "--trajectory", "reference_start_s": "--mode", "output_dir": "--out",
+    "reference_file": "--trajectory", "reference_start_s": "--mode", "output_dir": "--out", "scene_file": "the scenario (the orchestrator writes it)",
     "topics": "the topic contract", "fault_thrusters": "--fault thruster:ROBOT:NAME@T",
     "fault_dropouts": "--fault dropout:ROBOT:imu|odom@T1-T2",
 }
@@ -283,7 +283,7 @@ def derived_params(plan_facts: dict[str, Any], own: dict[str, dict[str, Any]], r
         },
         "follower": own["follower"] | _team_facts_of("follower", team),
         "recorder": own["recorder"] | {
-            "output_dir": str(run_dir / "bag"),
+            "output_dir": str(run_dir / "bag"), "scene_file": str(run_dir / "scene.json"),
             "topics": [f"{name}|{t}" for name, t in
                        recorded_topics(lay.robots, lockstep, o.plant == "sim", bool(o.faults)).items()],
         },

@@ -12,6 +12,7 @@ Scopes:
   sim       simulation only: ground truth for recording and evaluation; no robot subscribes
   baseline  experiment baselines outside the communication-free system (off by default)
   fault     the record of injected faults (``run --fault``; only in runs that inject some)
+  bag       written into the bag by the recorder, not published (no node subscribes or waits for it)
 
 Frames (REP-103/REP-105): ``map`` is the world frame (ENU, z up; the LiDAR-NDT map), each
 module's body frame is ``r<k>/base_link`` (x forward, y left, z up), the structure's centre of
@@ -219,6 +220,15 @@ TOPICS: tuple[TopicSpec, ...] = (
         "the rogue publisher (rogue)", ("recorder",),
         "The record of the faults a run injected (roboat_bringup.faults), as the injector saw each happen.",
     ),
+    TopicSpec(
+        "scene", "/roboat/scene", "visualization_msgs/msg/MarkerArray", "bag", "latched", "map, r<k>/base_link",
+        "once, at the bag's first log time",
+        "ns hulls: a CUBE per module in r<k>/base_link, scale = length_a_m x width_b_m x height_m [m] "
+        "(frame_locked); ns labels: the robot's name above it; ns walls: a LINE_STRIP per pool wall or canal "
+        "bank in map [m]; ns reference: the reference path of the centre of mass, a LINE_STRIP in map [m]",
+        "recorder (roboat_bringup.scene_markers, from the run's scene.json)", ("Foxglove / RViz, from the bag",),
+        "What a viewer draws of the run: the modules' hulls, the walls and the reference path (docs/outputs.md).",
+    ),
 )
 
 SERVICES = (
@@ -240,8 +250,8 @@ def topic_name(key: str, robot_index: int | None = None) -> str:
 
 def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False,
                     faults: bool = False) -> dict[str, str]:
-    """Every topic of a team of ``robots``: absolute name -> type (the fault record only in a run
-    that injects faults)."""
+    """Every topic a team of ``robots`` publishes: absolute name -> type (the fault record only in
+    a run that injects faults; not the ``bag`` scope, which the recorder writes itself)."""
     names: dict[str, str] = {}
     for spec in TOPICS:
         if spec.scope == "sim" and not with_sim:
@@ -249,6 +259,8 @@ def expected_topics(robots: int, with_sim: bool = True, baselines: bool = False,
         if spec.scope == "baseline" and not baselines:
             continue
         if spec.scope == "fault" and not faults:
+            continue
+        if spec.scope == "bag":  # the recorder writes it: nobody publishes it
             continue
         names |= {name: spec.msg_type for name in spec.names(robots)}
     return names

@@ -2,7 +2,9 @@
 
 The text is the type's own ``.msg`` followed, for every nested type (depth first, each once), by a
 line of 80 ``=``, ``MSG: pkg/Type`` and that type's ``.msg`` - the format Foxglove, rosbags and
-rosbag2 read. Definitions come from ``share/<pkg>/msg/<Type>.msg`` under ``AMENT_PREFIX_PATH``.
+rosbag2 read. Definitions come from ``share/<pkg>/msg/<Type>.msg`` under ``AMENT_PREFIX_PATH``;
+a type no installed package defines (``tf2_msgs``, which has no wheel, for the bag's ``/tf``)
+from rosbags' ROS 2 Jazzy type store, whose text of it has the fields without the comments.
 """
 
 from __future__ import annotations
@@ -36,7 +38,21 @@ def msg_text(msg_type: str) -> str:
         path = share / pkg / "msg" / f"{name}.msg"
         if path.exists():
             return path.read_text()
+    text = _typestore_text(f"{pkg}/msg/{name}")
+    if text is not None:
+        return text
     raise MessageDefinitionError(f"no definition of {msg_type} under AMENT_PREFIX_PATH")
+
+
+def _typestore_text(msg_type: str) -> str | None:
+    """The type's own ``.msg`` fields as rosbags' Jazzy type store knows them, or None."""
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    if msg_type not in store.fielddefs:
+        return None
+    full, _digest = store.generate_msgdef(msg_type, ros_version=2)
+    return full.split(_SEPARATOR, 1)[0].rstrip("\n") + "\n"
 
 
 def _split(msg_type: str) -> tuple[str, str]:

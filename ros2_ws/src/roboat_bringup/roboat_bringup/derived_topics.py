@@ -1,0 +1,155 @@
+"""What the recorder adds to the bag from what it records: ``/tf`` and the scene (pure).
+
+:class:`DerivedTopics` sees every message the recorder writes (after its record filter, so only
+well-formed, finite ones) and answers with the records to write beside it, at the same log time:
+
+* ``/roboat/scene`` (visualization_msgs/msg/MarkerArray, roboat_bringup.scene_markers), once,
+  with the first message: the log time of the run's first record;
+* ``/tf``: one TFMessage per ``/sim/modules/poses`` message, holding every robot's true
+  transform and the structure's and estimates' transforms that arrived since the previous one
+  (each with its own stamp). One record per truth period, not one per robot: at canal65's 65
+  robots and 10 Hz that is 10 records a second, not 660. In a run without the plant's truth
+  (``--plant none``) the estimates are the only poses of the bodies: ``map -> r<k>/base_link`` is
+  then robot r<k>'s estimate too, and a record is written once every robot's estimate came in (or
+  one came twice).
+
+No ``/tf_static``: every frame a message of the run uses moves (``r<k>/base_link``, the
+estimates, ``structure``) except ``map``, the root; the pool's and the canal's walls are drawn in
+``map`` (docs/outputs.md).
+
+A message that gives no transform (bytes the fast reader refuses, a quaternion that is not a
+rotation) is skipped and counted per topic in :attr:`DerivedTopics.skipped`; nothing else is lost.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from functools import lru_cache
+from typing import Any, Iterable, Protocol
+
+from roboat_bringup import bag_tf
+from roboat_bringup.bag import qos_yaml
+from roboat_bringup.bag_tf import BadTransform, Transform
+from roboat_runtime import contract
+
+SCENE_TOPIC = contract.topic_name("scene")
+TRUTH_TOPIC = contract.topic_name("truth_modules")
+STRUCTURE_TOPIC = contract.topic_name("truth_structure")
+
+# rmw enum values: keep_last 1, reliable 1, transient_local 1, volatile 2
+# /tf as tf2_ros' TransformBroadcaster offers it (reliable, volatile, depth 100)
+_TF_QOS = qos_yaml.qos_dict(history=1, depth=100, reliability=1, durability=2)
+
+
+def _contract_qos(key: str) -> dict[str, Any]:
+    spec = contract.QOS[contract.topic(key).qos]
+    return qos_yaml.qos_dict(history=1, depth=spec.depth, reliability=1 if spec.reliability == "reliable" else 2,
+                             durability=1 if spec.durability == "transient_local" else 2)
+
+
+class Bag(Protocol):
+    topics: dict[str, Any]
+
+    def add_topic(self, name: str, msg_type: str, offered_qos: list[dict[str, Any]], type_hash: str = "") -> Any: ...
+
+    def write(self, name: str, data: bytes, log_time_ns: int) -> None: ...
+
+
+@lru_cache(maxsize=None)
+def type_hash(msg_type: str) -> str:
+    """The RIHS01 type hash a Jazzy publisher of ``msg_type`` would report."""
+    return bag_tf.typestore().hash_rihs01(msg_type)
+
+
+class DerivedTopics:
+    def __init__(self, recorded: Iterable[str], scene_cdr: bytes | None = None) -> None:
+        """``recorded``: the names of the topics the run records (which robots, whether the plant's
+        truth is there); ``scene_cdr``: the MarkerArray to write first, or None."""
+        names = set(recorded)
+        robots = contract_robots(names)
+        self._estimates = {contract.topic_name("ekf_odom", k): k for k in range(1, robots + 1)}
+        self.truth = TRUTH_TOPIC in names
+        self._truth_frames = [contract.base_frame(k) for k in range(1, robots + 1)]
+        # frames a no-truth record waits for: each robot's base_link and its estimate
+        self._batch = 2 * len(self._estimates)
+        # a truth stream that stopped (the plant ended or died) must not hold the estimates forever
+        self._max_pending = 10 * (len(self._estimates) + 1)
+        self._pending: list[Transform] = []
+        self._pending_children: set[str] = set()
+        self._scene = scene_cdr
+        self.skipped: Counter[str] = Counter()
+        self.topics = {bag_tf.TF_TOPIC: (bag_tf.TF_TYPE, _TF_QOS)}
+        if scene_cdr is not None:
+            self.topics[SCENE_TOPIC] = (contract.topic("scene").msg_type, _contract_qos("scene"))
+
+    def on_message(self, name: str, data: bytes) -> list[tuple[str, str, bytes]]:
+        """The (topic, type, CDR bytes) records to write with the message ``data`` of ``name``."""
+        out: list[tuple[str, str, bytes]] = []
+        if self._scene is not None:
+            out.append((SCENE_TOPIC, self.topics[SCENE_TOPIC][0], self._scene))
+            self._scene = None
+        try:
+            transforms = self._transforms(name, data)
+        except BadTransform:
+            self.skipped[name] += 1
+            return out
+        if transforms:
+            out.append((bag_tf.TF_TOPIC, bag_tf.TF_TYPE, bag_tf.encode_tf_message(transforms)))
+        return out
+
+    def record(self, bag: Bag, name: str, data: bytes, log_time_ns: int) -> None:
+        """Write what ``on_message`` derives from ``data`` into ``bag`` at ``log_time_ns``."""
+        for topic, msg_type, payload in self.on_message(name, data):
+            if topic not in bag.topics:
+                bag.add_topic(topic, msg_type, [self.topics[topic][1]], type_hash(msg_type))
+            bag.write(topic, payload, log_time_ns)
+
+    # -- batching ---------------------------------------------------------------------------
+    def _transforms(self, name: str, data: bytes) -> list[Transform]:
+        """The transforms to write now (empty: keep them for the next record)."""
+        if name == TRUTH_TOPIC:
+            truth, bad = bag_tf.truth_transforms(data, self._truth_frames)
+            if bad:
+                self.skipped[name] += 1
+            return truth + self._take_pending()
+        if name == STRUCTURE_TOPIC:
+            return self._add(bag_tf.odometry_transform(data, contract.STRUCTURE_FRAME))
+        robot = self._estimates.get(name)
+        if robot is None:
+            return []
+        estimate = bag_tf.odometry_transform(data, bag_tf.estimate_frame(robot))
+        if self.truth:
+            return self._add(estimate)
+        body = estimate._replace(child=contract.base_frame(robot))
+        if body.child in self._pending_children:  # a new period began before the last was complete
+            ready = self._take_pending()
+            self._add(estimate, body)
+            return ready
+        self._add(estimate, body)
+        return self._take_pending() if len(self._pending) >= self._batch else []
+
+    def _add(self, *transforms: Transform) -> list[Transform]:
+        self._pending.extend(transforms)
+        self._pending_children.update(t.child for t in transforms)
+        return self._take_pending() if len(self._pending) >= self._max_pending else []
+
+    def _take_pending(self) -> list[Transform]:
+        ready, self._pending = self._pending, []
+        self._pending_children = set()
+        return ready
+
+
+def contract_robots(names: set[str]) -> int:
+    """The team size the recorded names show: the highest k with a ``/r<k>/ekf/odom``."""
+    k = 0
+    while contract.topic_name("ekf_odom", k + 1) in names:
+        k += 1
+    return k
+
+
+def derived_topics(recorded: Iterable[str], scene_file: str) -> DerivedTopics:
+    """The recorder's DerivedTopics: ``scene_file`` (roboat_bringup.scene_markers; empty = no
+    scene) read and serialised once, a ConfigError naming the field if it cannot be read."""
+    from roboat_bringup.scene_markers import load_scene, marker_array_cdr
+
+    return DerivedTopics(recorded, marker_array_cdr(load_scene(scene_file)) if scene_file else None)

@@ -1,0 +1,157 @@
+"""The bag's /tf: truth and estimate bytes in, TFMessage bytes out, read back with rosbags.
+
+Inputs are serialised by rosbags (little- and big-endian), so the fast reader is checked against
+an independent writer; outputs are read by rosbags' deserialiser and from a bag by its AnyReader."""
+
+import math
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
+from roboat_bringup import bag_tf
+from roboat_bringup.bag.writer import BagWriter
+from roboat_bringup.derived_topics import SCENE_TOPIC, DerivedTopics, type_hash
+from roboat_runtime import contract
+
+TS = get_typestore(Stores.ROS2_JAZZY)
+T = TS.types
+ROBOTS = 3
+
+
+def _time(ns):
+    return T["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _pose(x, y, psi):
+    return T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x, y, 0.0),
+                                       orientation=T["geometry_msgs/msg/Quaternion"](0.0, 0.0, math.sin(psi / 2),
+                                                                                    math.cos(psi / 2)))
+
+
+def pose_array(stamp_ns, poses, little_endian=True, frame="map"):
+    msg = T["geometry_msgs/msg/PoseArray"](header=T["std_msgs/msg/Header"](stamp=_time(stamp_ns), frame_id=frame),
+                                           poses=[_pose(*p) for p in poses])
+    return bytes(TS.serialize_cdr(msg, "geometry_msgs/msg/PoseArray", little_endian=little_endian))
+
+
+def odometry(stamp_ns, pose, child="r1/base_link", little_endian=True, frame="map"):
+    cov = np.arange(36, dtype=np.float64)
+    msg = T["nav_msgs/msg/Odometry"](
+        header=T["std_msgs/msg/Header"](stamp=_time(stamp_ns), frame_id=frame), child_frame_id=child,
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(*pose), covariance=cov),
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](
+            twist=T["geometry_msgs/msg/Twist"](linear=T["geometry_msgs/msg/Vector3"](0.4, 0.1, 0.0),
+                                               angular=T["geometry_msgs/msg/Vector3"](0.0, 0.0, 0.05)),
+            covariance=cov))
+    return bytes(TS.serialize_cdr(msg, "nav_msgs/msg/Odometry", little_endian=little_endian))
+
+
+def decode_tf(data):
+    return TS.deserialize_cdr(data, bag_tf.TF_TYPE).transforms
+
+
+def _as_tuple(ts):
+    tr, q = ts.transform.translation, ts.transform.rotation
+    return (ts.header.stamp.sec * 1_000_000_000 + ts.header.stamp.nanosec, ts.header.frame_id, ts.child_frame_id,
+            (tr.x, tr.y, tr.z, q.x, q.y, q.z, q.w))
+
+
+@pytest.fixture
+def poses(rng):
+    return [(float(x), float(y), float(p)) for x, y, p in rng.uniform([-5, -5, -3], [5, 5, 3], size=(ROBOTS, 3))]
+
+
+@pytest.mark.parametrize("little_endian", [True, False])
+def test_pose_array_and_odometry_are_read_as_rosbags_wrote_them(poses, little_endian):
+    stamp_ns, frame, read = bag_tf.read_pose_array(pose_array(20_600_000_001, poses, little_endian, "map"))
+    assert (stamp_ns, frame) == (20_600_000_001, "map") and read.shape == (ROBOTS, 7)
+    for (x, y, psi), row in zip(poses, read):
+        assert row.tolist() == [x, y, 0.0, 0.0, 0.0, math.sin(psi / 2), math.cos(psi / 2)]
+    stamp_ns, frame, child, pose = bag_tf.read_odometry_pose(odometry(5, poses[1], "r2/base_link", little_endian))
+    assert (stamp_ns, frame, child) == (5, "map", "r2/base_link")
+    assert pose.tolist() == [poses[1][0], poses[1][1], 0.0, 0.0, 0.0, math.sin(poses[1][2] / 2),
+                             math.cos(poses[1][2] / 2)]
+
+
+def test_encoded_tf_message_decodes_with_rosbags_to_the_same_transforms(rng):
+    # odd-length frame names shift the alignment of every field after them
+    transforms = [bag_tf.Transform(int(s), p, c, tuple(rng.normal(size=7)))
+                  for s, p, c in ((0, "map", "r1/base_link"), (-1, "m", "structure"),
+                                  (2**31 * 1_000_000_000 - 1, "map", "r12/ekf/base_link"))]
+    decoded = decode_tf(bag_tf.encode_tf_message(transforms))
+    assert [_as_tuple(t) for t in decoded] == [tuple(t) for t in transforms]
+    assert decode_tf(bag_tf.encode_tf_message([])) == []
+
+
+def test_truth_gives_each_robot_its_base_link_and_refuses_what_is_not_a_rotation(poses):
+    frames = [contract.base_frame(k) for k in range(1, ROBOTS + 1)]
+    out, bad = bag_tf.truth_transforms(pose_array(7, poses), frames)
+    assert bad == 0 and [t.child for t in out] == ["r1/base_link", "r2/base_link", "r3/base_link"]
+    assert [t.pose[:2] for t in out] == [p[:2] for p in poses] and {t.parent for t in out} == {"map"}
+    raw = bytearray(pose_array(7, poses))
+    raw[-32:] = np.zeros(4).tobytes()  # the last pose's quaternion: zero, no rotation
+    out, bad = bag_tf.truth_transforms(bytes(raw), frames)
+    assert bad == 1 and [t.child for t in out] == ["r1/base_link", "r2/base_link"]
+    with pytest.raises(bag_tf.BadTransform):
+        bag_tf.read_pose_array(pose_array(7, poses)[:60])  # truncated
+    with pytest.raises(bag_tf.BadTransform):
+        bag_tf.odometry_transform(odometry(7, poses[0], frame=""), "r1/ekf/base_link")  # attached to nothing
+
+
+def test_a_truth_period_is_one_record_with_every_frame(poses):
+    topics = list(contract.expected_topics(ROBOTS))
+    derived = DerivedTopics(topics, scene_cdr=b"scene")
+    first = derived.on_message("/rosout", b"any")
+    assert first == [(SCENE_TOPIC, "visualization_msgs/msg/MarkerArray", b"scene")]  # once, with the first message
+    assert derived.on_message("/sim/structure/odom", odometry(100, (1.0, 2.0, 0.3), "structure")) == []
+    for k in range(1, ROBOTS + 1):
+        assert derived.on_message(f"/r{k}/ekf/odom", odometry(90, poses[k - 1])) == []
+    assert derived.on_message("/r1/imu", b"not a pose") == []
+    [(topic, msg_type, data)] = derived.on_message("/sim/modules/poses", pose_array(100, poses))
+    assert (topic, msg_type) == ("/tf", "tf2_msgs/msg/TFMessage")
+    got = {t.child_frame_id: _as_tuple(t) for t in decode_tf(data)}
+    assert set(got) == {"structure"} | {f"r{k}/base_link" for k in (1, 2, 3)} | {f"r{k}/ekf/base_link" for k in (1, 2, 3)}
+    assert got["r2/ekf/base_link"][0] == 90 and got["r2/ekf/base_link"][3][:2] == poses[1][:2]
+    assert got["structure"][3][:2] == (1.0, 2.0)
+    # what was written went out with it: the next record is the next period's truth alone
+    [(_, _, data)] = derived.on_message("/sim/modules/poses", pose_array(200, poses))
+    assert len(decode_tf(data)) == ROBOTS
+    assert derived.on_message("/r2/ekf/odom", b"\x00\x01\x00\x00short") == [] and derived.skipped == {"/r2/ekf/odom": 1}
+
+
+def test_without_the_plants_truth_the_estimates_place_the_bodies(poses):
+    topics = list(contract.expected_topics(ROBOTS, with_sim=False))
+    derived = DerivedTopics(topics)
+    assert not derived.truth
+    assert derived.on_message("/r1/ekf/odom", odometry(100, poses[0])) == []
+    assert derived.on_message("/r2/ekf/odom", odometry(100, poses[1])) == []
+    [(_, _, data)] = derived.on_message("/r3/ekf/odom", odometry(100, poses[2]))  # every robot's: one record
+    got = {t.child_frame_id: _as_tuple(t) for t in decode_tf(data)}
+    assert set(got) == {f"r{k}/{f}" for k in (1, 2, 3) for f in ("base_link", "ekf/base_link")}
+    assert got["r3/base_link"][3] == got["r3/ekf/base_link"][3]
+    # a robot that stopped does not hold the others' back: a repeated frame closes the record
+    assert derived.on_message("/r1/ekf/odom", odometry(200, poses[0])) == []
+    assert derived.on_message("/r2/ekf/odom", odometry(200, poses[1])) == []
+    [(_, _, data)] = derived.on_message("/r1/ekf/odom", odometry(300, poses[0]))
+    assert sorted(t.child_frame_id for t in decode_tf(data)) == ["r1/base_link", "r1/ekf/base_link",
+                                                                 "r2/base_link", "r2/ekf/base_link"]
+
+
+def test_the_records_land_in_a_bag_rosbags_reads(tmp_path, poses):
+    bag = BagWriter(tmp_path / "bag", flush_period_s=0.0)
+    derived = DerivedTopics(list(contract.expected_topics(ROBOTS)))
+    for period in range(5):
+        stamp = 1_000_000_000 + period * 100_000_000
+        derived.record(bag, "/r1/ekf/odom", odometry(stamp, poses[0]), stamp)
+        derived.record(bag, "/sim/modules/poses", pose_array(stamp, poses), stamp)
+    bag.close()
+    with AnyReader([tmp_path / "bag"]) as reader:
+        [conn] = [c for c in reader.connections if c.topic == "/tf"]
+        assert conn.msgtype == "tf2_msgs/msg/TFMessage" and conn.msgcount == 5
+        assert conn.ext.offered_qos_profiles[0].durability.name == "VOLATILE"
+        counts = [len(reader.deserialize(raw, conn.msgtype).transforms) for _c, _t, raw in reader.messages([conn])]
+    assert counts == [ROBOTS + 1] * 5
+    assert type_hash("tf2_msgs/msg/TFMessage").startswith("RIHS01_")
+    assert "type_description_hash: RIHS01_" in (tmp_path / "bag" / "metadata.yaml").read_text()
