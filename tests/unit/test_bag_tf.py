@@ -66,12 +66,12 @@ def poses(rng):
 @pytest.mark.parametrize("little_endian", [True, False])
 def test_pose_array_and_odometry_are_read_as_rosbags_wrote_them(poses, little_endian):
     stamp_ns, frame, read = bag_tf.read_pose_array(pose_array(20_600_000_001, poses, little_endian, "map"))
-    assert (stamp_ns, frame) == (20_600_000_001, "map") and read.shape == (ROBOTS, 7)
+    assert (stamp_ns, frame) == (20_600_000_001, "map") and len(read) == ROBOTS
     for (x, y, psi), row in zip(poses, read):
-        assert row.tolist() == [x, y, 0.0, 0.0, 0.0, math.sin(psi / 2), math.cos(psi / 2)]
+        assert list(row) == [x, y, 0.0, 0.0, 0.0, math.sin(psi / 2), math.cos(psi / 2)]
     stamp_ns, frame, child, pose = bag_tf.read_odometry_pose(odometry(5, poses[1], "r2/base_link", little_endian))
     assert (stamp_ns, frame, child) == (5, "map", "r2/base_link")
-    assert pose.tolist() == [poses[1][0], poses[1][1], 0.0, 0.0, 0.0, math.sin(poses[1][2] / 2),
+    assert list(pose) == [poses[1][0], poses[1][1], 0.0, 0.0, 0.0, math.sin(poses[1][2] / 2),
                              math.cos(poses[1][2] / 2)]
 
 

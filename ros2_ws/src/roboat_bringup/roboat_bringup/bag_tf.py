@@ -26,8 +26,6 @@ import struct
 from functools import lru_cache
 from typing import Any, NamedTuple, Sequence
 
-import numpy as np
-
 from roboat_model.layout import robot_namespace
 
 TF_TOPIC = "/tf"
@@ -50,11 +48,14 @@ class BadTransform(ValueError):
     """Bytes that give no transform: not a well-formed message, or not a rotation."""
 
 
+Pose7 = tuple[float, ...]  # x y z [m], qx qy qz qw: a Pose's wire order, and a Transform's
+
+
 class Transform(NamedTuple):
     stamp_ns: int
     parent: str  # header.frame_id
     child: str  # child_frame_id
-    pose: tuple[float, ...]  # x y z [m], qx qy qz qw
+    pose: Pose7
 
 
 def estimate_frame(robot_index: int) -> str:
@@ -82,12 +83,11 @@ def _header(data: bytes) -> tuple[int, str, int]:
     return sec * NS_PER_S + nanosec, frame, pos
 
 
-def read_pose_array(data: bytes) -> tuple[int, str, np.ndarray]:
-    """(stamp [ns], header.frame_id, poses N x 7) of a ``geometry_msgs/msg/PoseArray``."""
+def read_pose_array(data: bytes) -> tuple[int, str, list[Pose7]]:
+    """(stamp [ns], header.frame_id, the poses) of a ``geometry_msgs/msg/PoseArray``."""
     if bytes(data[:2]) != _CDR_LE:
         msg = _deserialize(bytes(data), POSE_ARRAY_TYPE)
-        poses = np.array([_pose_values(p) for p in msg.poses], dtype=float).reshape(-1, 7)
-        return _stamp_ns(msg.header.stamp), msg.header.frame_id, poses
+        return _stamp_ns(msg.header.stamp), msg.header.frame_id, [_pose_values(p) for p in msg.poses]
     try:
         stamp_ns, frame, pos = _header(data)
         pos = _aligned(pos, 4)
@@ -95,26 +95,24 @@ def read_pose_array(data: bytes) -> tuple[int, str, np.ndarray]:
         pos = _aligned(pos + 4, 8)
         if pos + count * _POSE.size > len(data):
             raise BadTransform(f"PoseArray of {count} poses in {len(data)} bytes")
-        poses = np.frombuffer(data, dtype="<f8", count=7 * count, offset=pos).reshape(count, 7)
+        poses = list(_POSE.iter_unpack(data[pos:pos + count * _POSE.size]))
     except (struct.error, UnicodeDecodeError, ValueError) as err:
         raise BadTransform(f"malformed PoseArray: {err}") from None
     return stamp_ns, frame, poses
 
 
-def read_odometry_pose(data: bytes) -> tuple[int, str, str, np.ndarray]:
-    """(stamp [ns], header.frame_id, child_frame_id, pose.pose as 7 values) of a
-    ``nav_msgs/msg/Odometry``."""
+def read_odometry_pose(data: bytes) -> tuple[int, str, str, Pose7]:
+    """(stamp [ns], header.frame_id, child_frame_id, pose.pose) of a ``nav_msgs/msg/Odometry``."""
     if bytes(data[:2]) != _CDR_LE:
         msg = _deserialize(bytes(data), ODOMETRY_TYPE)
-        return (_stamp_ns(msg.header.stamp), msg.header.frame_id, msg.child_frame_id,
-                np.array(_pose_values(msg.pose.pose), dtype=float))
+        return _stamp_ns(msg.header.stamp), msg.header.frame_id, msg.child_frame_id, _pose_values(msg.pose.pose)
     try:
         stamp_ns, frame, pos = _header(data)
         child, pos = _string(data, pos)
         pos = _aligned(pos, 8)
         if pos + _POSE.size > len(data):
             raise BadTransform(f"Odometry of {len(data)} bytes has no pose")
-        pose = np.frombuffer(data, dtype="<f8", count=7, offset=pos)
+        pose = _POSE.unpack_from(data, pos)
     except (struct.error, UnicodeDecodeError, ValueError) as err:
         raise BadTransform(f"malformed Odometry: {err}") from None
     return stamp_ns, frame, child, pose
@@ -124,9 +122,9 @@ def _stamp_ns(stamp: Any) -> int:
     return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
 
 
-def _pose_values(pose: Any) -> list[float]:
+def _pose_values(pose: Any) -> Pose7:
     p, q = pose.position, pose.orientation
-    return [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+    return tuple(float(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
 
 
 @lru_cache(maxsize=1)
@@ -145,17 +143,18 @@ def _deserialize(data: bytes, msg_type: str) -> Any:
 
 
 # -- transforms ------------------------------------------------------------------------------
-def checked(stamp_ns: int, parent: str, child: str, pose: Sequence[float]) -> Transform:
-    """The transform ``parent -> child``, refused if it has no parent frame or no rotation."""
-    values = tuple(float(v) for v in pose)
+def checked(stamp_ns: int, parent: str, child: str, pose: Pose7) -> Transform:
+    """The transform ``parent -> child``, refused if it has no parent frame, a position that is not
+    finite or no rotation (a NaN fails both comparisons)."""
+    x, y, z, qx, qy, qz, qw = pose
     if not parent:
         raise BadTransform(f"{child}: no header.frame_id to attach it to")
-    if not all(math.isfinite(v) for v in values):
-        raise BadTransform(f"{child}: non-finite pose")
-    norm = math.sqrt(sum(v * v for v in values[3:]))
-    if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
-        raise BadTransform(f"{child}: quaternion of norm {norm:.6g} is not a rotation")
-    return Transform(int(stamp_ns), parent, child, values)
+    if not math.isfinite(x + y + z):
+        raise BadTransform(f"{child}: non-finite position")
+    norm2 = qx * qx + qy * qy + qz * qz + qw * qw
+    if not abs(norm2 - 1.0) <= 2 * QUATERNION_NORM_TOLERANCE:  # |q|^2 - 1 = 2 (|q| - 1) near 1
+        raise BadTransform(f"{child}: quaternion of norm {math.sqrt(norm2):.6g} is not a rotation")
+    return Transform(stamp_ns, parent, child, pose)
 
 
 def truth_transforms(data: bytes, frames: Sequence[str]) -> tuple[list[Transform], int]:

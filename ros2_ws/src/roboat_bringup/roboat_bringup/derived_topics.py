@@ -69,6 +69,7 @@ class DerivedTopics:
         robots = contract_robots(names)
         self._estimates = {contract.topic_name("ekf_odom", k): k for k in range(1, robots + 1)}
         self.truth = TRUTH_TOPIC in names
+        self._sources = {TRUTH_TOPIC, STRUCTURE_TOPIC} | set(self._estimates)
         self._truth_frames = [contract.base_frame(k) for k in range(1, robots + 1)]
         # frames a no-truth record waits for: each robot's base_link and its estimate
         self._batch = 2 * len(self._estimates)
@@ -84,6 +85,8 @@ class DerivedTopics:
 
     def on_message(self, name: str, data: bytes) -> list[tuple[str, str, bytes]]:
         """The (topic, type, CDR bytes) records to write with the message ``data`` of ``name``."""
+        if name not in self._sources and self._scene is None:  # most messages: nothing to derive
+            return []
         out: list[tuple[str, str, bytes]] = []
         if self._scene is not None:
             out.append((SCENE_TOPIC, self.topics[SCENE_TOPIC][0], self._scene))
