@@ -10,6 +10,7 @@ import json
 import math
 
 import pytest
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
 from teamkit import assert_clean_exit, roboat_command
@@ -69,6 +70,72 @@ def test_parallel3_tracks_cooperates_and_records_everything(parallel3_run):
     m = parallel3_run.metrics
     # the followers push with the leader: they bring most of the force (3 robots: share -> 1)
     assert m["follower_force_share"] > 0.7
+
+
+def _frames(msg, found):
+    """Every frame a message names: header.frame_id and child_frame_id, nested ones too (a Path's
+    poses, a MarkerArray's markers)."""
+    if isinstance(msg, (list, tuple)):
+        for item in msg:
+            _frames(item, found)
+        return found
+    if not hasattr(msg, "__msgtype__"):
+        return found
+    for name, value in vars(msg).items():
+        if name in ("frame_id", "child_frame_id") and value:
+            found.add(value.split("#", 1)[0])  # a command's frame carries its tag after '#'
+        elif hasattr(value, "__msgtype__") or (isinstance(value, list) and value and hasattr(value[0], "__msgtype__")):
+            _frames(value, found)
+    return found
+
+
+def test_the_default_bag_places_every_frame_and_draws_every_hull(parallel3_run, module):
+    """A bag a 3D viewer shows (issue 22): /tf has a transform from map to every frame any message
+    names, and /roboat/scene a hull per module; read with rosbags and the mcap reader."""
+    bag = parallel3_run.run_dir / "bag"
+    robots = 3
+    used: set[str] = set()
+    parents: dict[str, set[str]] = {}
+    truth, truth_records = [], []
+    with AnyReader([bag]) as reader:
+        for conn, _t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/tf":
+                for t in msg.transforms:
+                    parents.setdefault(t.child_frame_id, set()).add(t.header.frame_id)
+                children = {t.child_frame_id: t for t in msg.transforms}
+                if "r1/base_link" in children:
+                    truth_records.append(children)
+            elif conn.topic == "/roboat/scene":
+                scene = msg.markers
+            elif conn.topic == "/sim/modules/poses":
+                truth.append(msg)
+            _frames(msg, used)
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert {f"r{k}/{f}" for k in range(1, robots + 1) for f in ("base_link", "ekf/base_link")} | {"structure"} <= set(parents)
+    assert all(p == {"map"} for p in parents.values())  # one tree, rooted at map
+    missing = used - set(parents) - {"map"}
+    assert not missing, f"frames without a transform: {sorted(missing)}"
+    # one record per truth period, with every robot
+    assert len(truth_records) == counts["/sim/modules/poses"] == len(truth)
+    assert all(set(r) == {f"r{k}/base_link" for k in range(1, robots + 1)} for r in truth_records)
+    p = truth[0].poses[1].position  # poses[k-1] is r<k>
+    r2 = truth_records[0]["r2/base_link"].transform.translation
+    assert (r2.x, r2.y) == (p.x, p.y)
+    hulls = [m for m in scene if m.ns == "hulls"]
+    assert sorted(m.header.frame_id for m in hulls) == [f"r{k}/base_link" for k in range(1, robots + 1)]
+    assert all(m.type == 1 and (m.scale.x, m.scale.y, m.scale.z) == (module.length_a_m, module.width_b_m,
+                                                                        module.height_m) for m in hulls)
+    assert {m.ns for m in scene} >= {"walls", "reference"} and counts["/roboat/scene"] == 1
+    with open(next(bag.glob("*.mcap")), "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        schemas = {ch.topic: summary.schemas[ch.schema_id] for ch in summary.channels.values()}
+        first_log_ns = min(m.log_time for _s, _c, m in reader.iter_messages())
+        [(_, _, scene_record)] = list(reader.iter_messages(topics=["/roboat/scene"]))
+    assert schemas["/tf"].name == "tf2_msgs/msg/TFMessage" and schemas["/tf"].encoding == "ros2msg"
+    assert schemas["/tf"].data.decode().startswith("geometry_msgs/TransformStamped[] transforms\n")
+    assert scene_record.log_time == first_log_ns  # the scene is there from the bag's first instant
 
 
 def test_series3_through_the_command_line(tmp_path):

@@ -100,24 +100,29 @@ def test_truth_gives_each_robot_its_base_link_and_refuses_what_is_not_a_rotation
         bag_tf.odometry_transform(odometry(7, poses[0], frame=""), "r1/ekf/base_link")  # attached to nothing
 
 
-def test_a_truth_period_is_one_record_with_every_frame(poses):
+def _children(records):
+    [(topic, msg_type, data)] = records
+    assert (topic, msg_type) == ("/tf", "tf2_msgs/msg/TFMessage")
+    return {t.child_frame_id: _as_tuple(t) for t in decode_tf(data)}
+
+
+def test_a_truth_period_is_one_record_of_every_robot_and_the_estimates_one_more(poses):
     topics = list(contract.expected_topics(ROBOTS))
     derived = DerivedTopics(topics, scene_cdr=b"scene")
     first = derived.on_message("/rosout", b"any")
     assert first == [(SCENE_TOPIC, "visualization_msgs/msg/MarkerArray", b"scene")]  # once, with the first message
-    assert derived.on_message("/sim/structure/odom", odometry(100, (1.0, 2.0, 0.3), "structure")) == []
-    for k in range(1, ROBOTS + 1):
-        assert derived.on_message(f"/r{k}/ekf/odom", odometry(90, poses[k - 1])) == []
     assert derived.on_message("/r1/imu", b"not a pose") == []
-    [(topic, msg_type, data)] = derived.on_message("/sim/modules/poses", pose_array(100, poses))
-    assert (topic, msg_type) == ("/tf", "tf2_msgs/msg/TFMessage")
-    got = {t.child_frame_id: _as_tuple(t) for t in decode_tf(data)}
-    assert set(got) == {"structure"} | {f"r{k}/base_link" for k in (1, 2, 3)} | {f"r{k}/ekf/base_link" for k in (1, 2, 3)}
+    truth = _children(derived.on_message("/sim/modules/poses", pose_array(100, poses)))
+    assert list(truth) == ["r1/base_link", "r2/base_link", "r3/base_link"]
+    assert [v[3][:2] for v in truth.values()] == [p[:2] for p in poses] and {v[0] for v in truth.values()} == {100}
+    structure = _children(derived.on_message("/sim/structure/odom", odometry(100, (1.0, 2.0, 0.3), "structure")))
+    assert structure["structure"][1:3] == ("map", "structure") and structure["structure"][3][:2] == (1.0, 2.0)
+    # the estimates of a period: one record once every robot's came in, whatever their order
+    assert derived.on_message("/r3/ekf/odom", odometry(90, poses[2])) == []
+    assert derived.on_message("/r1/ekf/odom", odometry(90, poses[0])) == []
+    got = _children(derived.on_message("/r2/ekf/odom", odometry(90, poses[1])))
+    assert set(got) == {f"r{k}/ekf/base_link" for k in (1, 2, 3)}
     assert got["r2/ekf/base_link"][0] == 90 and got["r2/ekf/base_link"][3][:2] == poses[1][:2]
-    assert got["structure"][3][:2] == (1.0, 2.0)
-    # what was written went out with it: the next record is the next period's truth alone
-    [(_, _, data)] = derived.on_message("/sim/modules/poses", pose_array(200, poses))
-    assert len(decode_tf(data)) == ROBOTS
     assert derived.on_message("/r2/ekf/odom", b"\x00\x01\x00\x00short") == [] and derived.skipped == {"/r2/ekf/odom": 1}
 
 
@@ -127,15 +132,13 @@ def test_without_the_plants_truth_the_estimates_place_the_bodies(poses):
     assert not derived.truth
     assert derived.on_message("/r1/ekf/odom", odometry(100, poses[0])) == []
     assert derived.on_message("/r2/ekf/odom", odometry(100, poses[1])) == []
-    [(_, _, data)] = derived.on_message("/r3/ekf/odom", odometry(100, poses[2]))  # every robot's: one record
-    got = {t.child_frame_id: _as_tuple(t) for t in decode_tf(data)}
+    got = _children(derived.on_message("/r3/ekf/odom", odometry(100, poses[2])))  # every robot's: one record
     assert set(got) == {f"r{k}/{f}" for k in (1, 2, 3) for f in ("base_link", "ekf/base_link")}
     assert got["r3/base_link"][3] == got["r3/ekf/base_link"][3]
     # a robot that stopped does not hold the others' back: a repeated frame closes the record
     assert derived.on_message("/r1/ekf/odom", odometry(200, poses[0])) == []
     assert derived.on_message("/r2/ekf/odom", odometry(200, poses[1])) == []
-    [(_, _, data)] = derived.on_message("/r1/ekf/odom", odometry(300, poses[0]))
-    assert sorted(t.child_frame_id for t in decode_tf(data)) == ["r1/base_link", "r1/ekf/base_link",
+    assert sorted(_children(derived.on_message("/r1/ekf/odom", odometry(300, poses[0])))) == ["r1/base_link", "r1/ekf/base_link",
                                                                  "r2/base_link", "r2/ekf/base_link"]
 
 
@@ -149,9 +152,10 @@ def test_the_records_land_in_a_bag_rosbags_reads(tmp_path, poses):
     bag.close()
     with AnyReader([tmp_path / "bag"]) as reader:
         [conn] = [c for c in reader.connections if c.topic == "/tf"]
-        assert conn.msgtype == "tf2_msgs/msg/TFMessage" and conn.msgcount == 5
+        assert conn.msgtype == "tf2_msgs/msg/TFMessage"
         assert conn.ext.offered_qos_profiles[0].durability.name == "VOLATILE"
         counts = [len(reader.deserialize(raw, conn.msgtype).transforms) for _c, _t, raw in reader.messages([conn])]
-    assert counts == [ROBOTS + 1] * 5
+    # r1's estimate alone of three: each period's closes when the next one's comes (4 of them)
+    assert counts == [ROBOTS] + [1, ROBOTS] * 4
     assert type_hash("tf2_msgs/msg/TFMessage").startswith("RIHS01_")
     assert "type_description_hash: RIHS01_" in (tmp_path / "bag" / "metadata.yaml").read_text()

@@ -5,13 +5,15 @@ well-formed, finite ones) and answers with the records to write beside it, at th
 
 * ``/roboat/scene`` (visualization_msgs/msg/MarkerArray, roboat_bringup.scene_markers), once,
   with the first message: the log time of the run's first record;
-* ``/tf``: one TFMessage per ``/sim/modules/poses`` message, holding every robot's true
-  transform and the structure's and estimates' transforms that arrived since the previous one
-  (each with its own stamp). One record per truth period, not one per robot: at canal65's 65
-  robots and 10 Hz that is 10 records a second, not 660. In a run without the plant's truth
+* ``/tf``: one TFMessage per ``/sim/modules/poses`` message with every robot's true transform
+  (one record per truth period, not one per robot: at canal65's 65 robots and 10 Hz that is 10
+  records a second, not 650); one per ``/sim/structure/odom`` message; and one per period of the
+  estimates, written once every robot's ``ekf/odom`` came in, or one came again before (a robot
+  that stopped holds nobody back; in real time each estimate has its own stamp). Each source is
+  a record of its own, so the truth's records do not depend on the order in which the plant's
+  and the robots' messages reach the recorder. In a run without the plant's truth
   (``--plant none``) the estimates are the only poses of the bodies: ``map -> r<k>/base_link`` is
-  then robot r<k>'s estimate too, and a record is written once every robot's estimate came in (or
-  one came twice).
+  then robot r<k>'s estimate too.
 
 No ``/tf_static``: every frame a message of the run uses moves (``r<k>/base_link``, the
 estimates, ``structure``) except ``map``, the root; the pool's and the canal's walls are drawn in
@@ -71,12 +73,9 @@ class DerivedTopics:
         self.truth = TRUTH_TOPIC in names
         self._sources = {TRUTH_TOPIC, STRUCTURE_TOPIC} | set(self._estimates)
         self._truth_frames = [contract.base_frame(k) for k in range(1, robots + 1)]
-        # frames a no-truth record waits for: each robot's base_link and its estimate
-        self._batch = 2 * len(self._estimates)
-        # a truth stream that stopped (the plant ended or died) must not hold the estimates forever
-        self._max_pending = 10 * (len(self._estimates) + 1)
-        self._pending: list[Transform] = []
-        self._pending_children: set[str] = set()
+        self._batch = len(self._estimates)  # estimates a complete period has
+        self._pending: list[Transform] = []  # the estimates of the period under way
+        self._pending_robots: set[int] = set()
         self._scene = scene_cdr
         self.skipped: Counter[str] = Counter()
         self.topics = {bag_tf.TF_TOPIC: (bag_tf.TF_TYPE, _TF_QOS)}
@@ -109,36 +108,33 @@ class DerivedTopics:
 
     # -- batching ---------------------------------------------------------------------------
     def _transforms(self, name: str, data: bytes) -> list[Transform]:
-        """The transforms to write now (empty: keep them for the next record)."""
+        """The transforms to write now (empty: none, or an estimate kept for its period's record)."""
         if name == TRUTH_TOPIC:
             truth, bad = bag_tf.truth_transforms(data, self._truth_frames)
             if bad:
                 self.skipped[name] += 1
-            return truth + self._take_pending()
+            return truth
         if name == STRUCTURE_TOPIC:
-            return self._add(bag_tf.odometry_transform(data, contract.STRUCTURE_FRAME))
+            return [bag_tf.odometry_transform(data, contract.STRUCTURE_FRAME)]
         robot = self._estimates.get(name)
         if robot is None:
             return []
         estimate = bag_tf.odometry_transform(data, bag_tf.estimate_frame(robot))
-        if self.truth:
-            return self._add(estimate)
-        body = estimate._replace(child=contract.base_frame(robot))
-        if body.child in self._pending_children:  # a new period began before the last was complete
+        new = [estimate] if self.truth else [estimate, estimate._replace(child=contract.base_frame(robot))]
+        if robot in self._pending_robots:  # a new period began before the last was complete
             ready = self._take_pending()
-            self._add(estimate, body)
+            self._keep(robot, new)
             return ready
-        self._add(estimate, body)
-        return self._take_pending() if len(self._pending) >= self._batch else []
+        self._keep(robot, new)
+        return self._take_pending() if len(self._pending_robots) >= self._batch else []
 
-    def _add(self, *transforms: Transform) -> list[Transform]:
+    def _keep(self, robot: int, transforms: list[Transform]) -> None:
         self._pending.extend(transforms)
-        self._pending_children.update(t.child for t in transforms)
-        return self._take_pending() if len(self._pending) >= self._max_pending else []
+        self._pending_robots.add(robot)
 
     def _take_pending(self) -> list[Transform]:
         ready, self._pending = self._pending, []
-        self._pending_children = set()
+        self._pending_robots = set()
         return ready
 
 
