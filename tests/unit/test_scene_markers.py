@@ -85,3 +85,47 @@ def test_a_scene_without_walls_or_path_still_draws_every_hull():
     assert scene == Scene(2, (1.0, 0.5, 0.2), (), ())
     markers = deserialize_message(marker_array_cdr(scene), MarkerArray).markers
     assert sorted({m.ns for m in markers}) == ["hulls", "labels"]
+
+
+def _field_type(store, msg_type, fields):
+    """The type at the end of a field path (``a.b[0].c``) of ``msg_type``, per rosbags' definitions."""
+    node = (2, msg_type)  # Nodetype.NAME
+    for part in fields:
+        name, index = part.partition("[")[::2]
+        if node[0] != 2:
+            raise KeyError(f"{part}: not a message")
+        node = dict(store.fielddefs[node[1]][1])[name]
+        if index:
+            assert node[0] in (3, 4), f"{part}: not an array"  # ARRAY, SEQUENCE
+            node = node[1][0]
+    return node
+
+
+def test_the_foxglove_layout_names_recorded_topics_and_their_fields(repo):
+    from rosbags.typesys import Stores, get_typestore
+
+    from roboat_bringup.derived_topics import DerivedTopics
+    from roboat_runtime import contract
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    layout = json.loads((repo / "docs/foxglove/roboat.json").read_text())
+    recorded = contract.expected_topics(3)
+    recorded |= {t: v[0] for t, v in DerivedTopics(recorded, b"").topics.items()}
+    panels = layout["configById"]
+    assert {p.split("!")[0] for p in panels} >= {"3D", "Plot", "DiagnosticSummary", "DiagnosticStatusPanel"}
+    for topic in panels["3D!scene"]["topics"]:
+        assert topic in recorded, topic
+    assert panels["3D!scene"]["followTf"] == "map" and "/roboat/scene" in panels["3D!scene"]["topics"]
+    paths = [p["value"] for key, panel in panels.items() if key.startswith("Plot!") for p in panel["paths"]]
+    assert len(paths) >= 8
+    for value in paths:
+        topic = max((t for t in recorded if value.startswith(t + ".")), key=len)
+        node = _field_type(store, recorded[topic], value[len(topic) + 1:].split("."))
+        assert node == (1, ("float64", 0)), value  # a plottable number
+    for key in ("DiagnosticSummary!nodes", "DiagnosticStatusPanel!status"):
+        assert panels[key]["topicToRender"] == "/diagnostics"
+
+    def ids(node):
+        return [node] if isinstance(node, str) else ids(node["first"]) + ids(node["second"])
+
+    assert sorted(ids(layout["layout"])) == sorted(panels)  # every panel placed, once
