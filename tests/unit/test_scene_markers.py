@@ -129,3 +129,32 @@ def test_the_foxglove_layout_names_recorded_topics_and_their_fields(repo):
         return [node] if isinstance(node, str) else ids(node["first"]) + ids(node["second"])
 
     assert sorted(ids(layout["layout"])) == sorted(panels)  # every panel placed, once
+
+
+def test_the_still_of_a_bag_places_the_hulls_by_their_transforms(tmp_path, parallel3):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_bag_tf import odometry, pose_array
+
+    from roboat_bringup.bag.writer import BagWriter
+    from roboat_bringup.derived_topics import DerivedTopics
+    from roboat_bringup.scene_render import read_bag, render
+    from roboat_runtime import contract
+
+    bag = BagWriter(tmp_path / "run" / "bag", flush_period_s=0.0)
+    derived = DerivedTopics(contract.expected_topics(3), marker_array_cdr(scene_of(parallel3)))
+    poses = [(2.0, 1.2 + 0.45 * k, 0.5) for k in range(3)]
+    for period in range(3):
+        stamp = period * 100_000_000
+        derived.record(bag, "/sim/modules/poses", pose_array(stamp, [(x + 0.1 * period, y, p) for x, y, p in poses]),
+                       stamp)
+        derived.record(bag, "/sim/structure/odom", odometry(stamp, (2.1, 1.65, 0.5), "structure"), stamp)
+    bag.close()
+    frames, markers, _path, at_s = read_bag(tmp_path / "run" / "bag", 0.15)  # the second period's
+    assert at_s == pytest.approx(0.15) and len([m for m in markers if m.ns == "hulls"]) == 3
+    rot, p = frames["r2/base_link"]
+    assert p == pytest.approx([2.1, 1.65, 0.0]) and rot[:2, 0] == pytest.approx([math.cos(0.5), math.sin(0.5)])
+    out = render(tmp_path / "run", tmp_path / "still.png", 0.15)
+    assert out.stat().st_size > 10_000
