@@ -70,6 +70,11 @@ def test_a_rogue_publisher_changes_nothing_and_leaves_no_trace_in_the_record(run
     r2_commands = 0
     with AnyReader([run_dir / "bag"]) as reader:
         for conn, _t, raw in reader.messages():
+            if conn.msgtype == "tf2_msgs/msg/TFMessage":  # the recorder's /tf: no rclpy class (no wheel)
+                tf = reader.deserialize(raw, conn.msgtype).transforms
+                assert np.all(np.isfinite([[t.transform.translation.x, t.transform.translation.y, t.transform.rotation.z,
+                                            t.transform.rotation.w] for t in tf])), conn.topic
+                continue
             msg = deserialize_message(raw, message_class(conn.msgtype))
             assert all_finite(msg), conn.topic
             if conn.topic == "/r2/thrusters/command":
