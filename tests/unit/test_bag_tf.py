@@ -159,3 +159,18 @@ def test_the_records_land_in_a_bag_rosbags_reads(tmp_path, poses):
     assert counts == [ROBOTS] + [1, ROBOTS] * 4
     assert type_hash("tf2_msgs/msg/TFMessage").startswith("RIHS01_")
     assert "type_description_hash: RIHS01_" in (tmp_path / "bag" / "metadata.yaml").read_text()
+
+
+def test_the_tf_schema_comes_from_the_type_store_and_parses():
+    from rosbags.typesys import get_types_from_msg
+
+    from roboat_bringup.bag.msgdefs import schema_text
+
+    text = schema_text("tf2_msgs/msg/TFMessage")  # no package installs tf2_msgs/msg/TFMessage.msg
+    assert text.startswith("geometry_msgs/TransformStamped[] transforms\n")
+    for nested in ("geometry_msgs/TransformStamped", "std_msgs/Header", "builtin_interfaces/Time",
+                   "geometry_msgs/Transform", "geometry_msgs/Vector3", "geometry_msgs/Quaternion"):
+        assert text.count(f"MSG: {nested}\n") == 1, nested
+    main = text.split("=" * 80)[0]
+    types = get_types_from_msg(main, "tf2_msgs/msg/TFMessage")
+    assert types["tf2_msgs/msg/TFMessage"] == TS.fielddefs["tf2_msgs/msg/TFMessage"]
