@@ -13,9 +13,11 @@ PARAM_SPECS = [
               role="derived"),
     ParamSpec("topics", [], "topics to subscribe before they appear, as 'name|pkg/msg/Type'", item=str,
               role="derived"),
-    ParamSpec("control_rate_hz", 10.0, "the team's control rate: in simulated time a header stamp up to one "
-              "period ahead of the bag's clock when the message was sent is its publish time", "Hz",
+    ParamSpec("control_rate_hz", 10.0, "the team's control rate: in simulated time a header stamp up to two "
+              "periods ahead of the bag's clock when the message was sent is its publish time", "Hz",
               min=0.1, max=1000.0, role="team"),
+    ParamSpec("scene_file", "", "the run's scene (scene.json: hulls, walls, reference) written into the bag as "
+              "/roboat/scene; empty: no scene", role="derived"),
     ParamSpec("record_all", True, "also record every other topic that appears (like ros2 bag record -a)"),
     ParamSpec("exclude", ["/parameter_events"], "topic names (exact) or prefixes ending in '/' never recorded "
               "(parameters are in the run manifest)", item=str),
@@ -32,6 +34,7 @@ class RecorderConfig:
     output_dir: str
     topics: tuple[tuple[str, str], ...]
     control_rate_hz: float
+    scene_file: str
     record_all: bool
     exclude: tuple[str, ...]
     discovery_period_s: float
@@ -52,6 +55,7 @@ def recorder_config(values: dict[str, Any]) -> RecorderConfig:
             raise ConfigError("recorder.topics", f"expected '/name|pkg/msg/Type', got {entry!r}")
         topics.append((name, msg_type))
     return RecorderConfig(
-        values["output_dir"], tuple(topics), values["control_rate_hz"], values["record_all"], tuple(values["exclude"]),
+        values["output_dir"], tuple(topics), values["control_rate_hz"], values["scene_file"], values["record_all"],
+        tuple(values["exclude"]),
         values["discovery_period_s"], values["flush_period_s"], values["queue_depth"],
     )

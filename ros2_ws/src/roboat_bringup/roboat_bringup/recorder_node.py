@@ -34,6 +34,7 @@ from roboat_bringup.bag import qos_yaml
 from roboat_bringup.bag_clock import BagClock, leading_stamp_ns
 from roboat_bringup.bag.writer import BagWriter
 from roboat_bringup.ros.message_info import take_pending, with_message_info
+from roboat_bringup.derived_topics import derived_topics
 from roboat_bringup.ros.record_filter import RecordFilter
 from roboat_bringup.recorder_config import PARAM_SPECS, recorder_config
 from roboat_runtime import command_auth, contract
@@ -60,10 +61,13 @@ class RecorderNode(ContractNode):
         except ValueError as err:
             raise ConfigError("recorder.command_key", str(err)) from None
         self.filter = RecordFilter(key, deserialize_message)
+        # /tf and the scene, derived from what is recorded (roboat_bringup.derived_topics)
+        self.derived = derived_topics([name for name, _ in self.config.topics], self.config.scene_file)
         self._classes: dict[str, Any] = {}
         self._subs: dict[str, Any] = {}
         self._types: dict[str, str] = {}
         self._stamped: dict[str, bool] = {}
+        self._unrecordable: set[str] = set()  # discovered topics whose type has no Python class here
         for name, msg_type in self.config.topics:
             self._subscribe(name, msg_type, self._contract_qos(name))
         # simulated time: the bag's clock is the /clock this recorder takes (recorded, so subscribed);
@@ -131,7 +135,13 @@ class RecorderNode(ContractNode):
             if name in self._subs or self.config.excluded(name) or len(types) != 1:
                 continue
             infos = self.get_publishers_info_by_topic(name)
-            if not infos:
+            if not infos or name in self._unrecordable:
+                continue
+            try:
+                message_class(types[0])
+            except (ImportError, AttributeError, ValueError):  # e.g. a driver's /tf: no tf2_msgs wheel
+                self._unrecordable.add(name)
+                self.get_logger().warning(f"recorder: not recording {name}: no Python type {types[0]} here")
                 continue
             self._subscribe(name, types[0], _adapted_qos(infos, self.config.queue_depth))
 
@@ -182,6 +192,7 @@ class RecorderNode(ContractNode):
         else:  # a middleware that gives no timestamps: now, on the node's clock
             log_ns = publish_ns = self.get_clock().now().nanoseconds
         self.bag.write(name, data, log_ns, publish_ns)
+        self.derived.record(self.bag, name, data, log_ns)
 
     def drain_progress(self) -> int:
         """Messages written so far: the runner keeps spinning after a stop while this grows."""
@@ -194,6 +205,7 @@ class RecorderNode(ContractNode):
         write_stats("recorder.received", self.received)
         write_stats("recorder.lost", self.lost)
         write_stats("recorder.rejected", self.filter.summary())
+        write_stats("recorder.derived_skipped", dict(self.derived.skipped))
 
 
 def starts_with_stamp(msg_class: type) -> bool:
