@@ -12,7 +12,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from roboat_bringup import bag_tf
 from roboat_bringup.bag.writer import BagWriter
-from roboat_bringup.derived_topics import SCENE_TOPIC, DerivedTopics, type_hash
+from roboat_bringup.derived_topics import OPEN_PERIODS, SCENE_TOPIC, DerivedTopics, type_hash
 from roboat_runtime import contract
 
 TS = get_typestore(Stores.ROS2_JAZZY)
@@ -135,11 +135,35 @@ def test_without_the_plants_truth_the_estimates_place_the_bodies(poses):
     got = _children(derived.on_message("/r3/ekf/odom", odometry(100, poses[2])))  # every robot's: one record
     assert set(got) == {f"r{k}/{f}" for k in (1, 2, 3) for f in ("base_link", "ekf/base_link")}
     assert got["r3/base_link"][3] == got["r3/ekf/base_link"][3]
-    # a robot that stopped does not hold the others' back: a repeated frame closes the record
-    assert derived.on_message("/r1/ekf/odom", odometry(200, poses[0])) == []
-    assert derived.on_message("/r2/ekf/odom", odometry(200, poses[1])) == []
-    assert sorted(_children(derived.on_message("/r1/ekf/odom", odometry(300, poses[0])))) == ["r1/base_link", "r1/ekf/base_link",
-                                                                 "r2/base_link", "r2/ekf/base_link"]
+    # a robot that stopped does not hold the others' back for ever: a period closes incomplete once
+    # OPEN_PERIODS later ones are open, and what is still open is written at the end
+    for period in range(OPEN_PERIODS):
+        stamp = 200 + period
+        assert derived.on_message("/r1/ekf/odom", odometry(stamp, poses[0])) == []
+        assert derived.on_message("/r2/ekf/odom", odometry(stamp, poses[1])) == []
+    closed = derived.on_message("/r1/ekf/odom", odometry(200 + OPEN_PERIODS, poses[0]))
+    assert sorted(_children(closed)) == ["r1/base_link", "r1/ekf/base_link", "r2/base_link", "r2/ekf/base_link"]
+
+
+def test_a_period_is_one_record_whatever_order_the_estimates_come_in(poses, tmp_path):
+    topics = list(contract.expected_topics(ROBOTS))
+    records = []
+    in_order = [(1, 100), (2, 100), (3, 100), (1, 200), (2, 200), (3, 200)]
+    r1_ahead = [(1, 100), (1, 200), (2, 100), (3, 100), (2, 200), (3, 200)]  # r1's second before r2's first
+    for order in (in_order, r1_ahead):
+        derived = DerivedTopics(topics)
+        out = []
+        for robot, stamp in order:
+            out += derived.on_message(f"/r{robot}/ekf/odom", odometry(stamp, poses[robot - 1]))
+        records.append(sorted(sorted(_children([r]).items()) for r in out))
+    assert records[0] == records[1] and len(records[0]) == 2
+    bag = BagWriter(tmp_path / "bag", flush_period_s=0.0)
+    derived = DerivedTopics(topics)
+    derived.on_message("/r1/ekf/odom", odometry(300, poses[0]))
+    derived.finish(bag, 300)  # the last period, incomplete, is written at the end
+    bag.close()
+    with AnyReader([tmp_path / "bag"]) as reader:
+        assert [c.topic for c in reader.connections] == ["/tf"] and reader.message_count == 1
 
 
 def test_the_records_land_in_a_bag_rosbags_reads(tmp_path, poses):
@@ -155,8 +179,8 @@ def test_the_records_land_in_a_bag_rosbags_reads(tmp_path, poses):
         assert conn.msgtype == "tf2_msgs/msg/TFMessage"
         assert conn.ext.offered_qos_profiles[0].durability.name == "VOLATILE"
         counts = [len(reader.deserialize(raw, conn.msgtype).transforms) for _c, _t, raw in reader.messages([conn])]
-    # r1's estimate alone of three: each period's closes when the next one's comes (4 of them)
-    assert counts == [ROBOTS] + [1, ROBOTS] * 4
+    # r1's estimate alone of three: its periods stay open (written at the end), the truth's are written
+    assert counts == [ROBOTS] * 5
     assert type_hash("tf2_msgs/msg/TFMessage").startswith("RIHS01_")
     assert "type_description_hash: RIHS01_" in (tmp_path / "bag" / "metadata.yaml").read_text()
 

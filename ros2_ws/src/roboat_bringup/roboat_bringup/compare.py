@@ -27,7 +27,7 @@ DEFAULT_KEYS = ("position_rms_m", "heading_rms_deg", "max_position_error_m", "co
                 "follower_thrust_fraction", "leader_force_sd_n", "min_wall_clearance_m", "messages_dropped", "rtf")
 RUN_FIELDS = ("scenario", "trajectory_file", "seed", "noise", "mode", "plant")
 # set by the orchestrator for every run, so they differ between any two runs and say nothing
-PER_RUN_PARAMETERS = {"output_dir", "reference_file", "topics"}
+PER_RUN_PARAMETERS = {"output_dir", "reference_file", "scene_file", "topics"}
 _ABSENT = object()
 WITHIN_SPREAD = "≈"
 SPREAD_NOTE = (f"{WITHIN_SPREAD}: differs from the baseline by no more than the two rows' sample sds together "

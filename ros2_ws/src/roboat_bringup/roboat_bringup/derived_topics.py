@@ -37,6 +37,9 @@ from roboat_runtime import contract
 SCENE_TOPIC = contract.topic_name("scene")
 TRUTH_TOPIC = contract.topic_name("truth_modules")
 STRUCTURE_TOPIC = contract.topic_name("truth_structure")
+# periods of estimates held open for a robot's late estimate: a recorder behind on some topics
+# takes one robot's several periods before another's first; beyond this a robot has stopped
+OPEN_PERIODS = 50
 
 # rmw enum values: keep_last 1, reliable 1, transient_local 1, volatile 2
 # /tf as tf2_ros' TransformBroadcaster offers it (reliable, volatile, depth 100)
@@ -74,8 +77,11 @@ class DerivedTopics:
         self._sources = {TRUTH_TOPIC, STRUCTURE_TOPIC} | set(self._estimates)
         self._truth_frames = [contract.base_frame(k) for k in range(1, robots + 1)]
         self._batch = len(self._estimates)  # estimates a complete period has
-        self._pending: list[Transform] = []  # the estimates of the period under way
-        self._pending_robots: set[int] = set()
+        # the estimates of the periods under way, by stamp: a period is one record, written once
+        # every robot's estimate of it came in, whatever order the recorder took them in (so a
+        # lockstep run's /tf is the same every time)
+        self._open: dict[int, tuple[list[Transform], set[int]]] = {}
+        self._emitted_ns: int | None = None
         self._scene = scene_cdr
         self.skipped: Counter[str] = Counter()
         self.topics = {bag_tf.TF_TOPIC: (bag_tf.TF_TYPE, _TF_QOS)}
@@ -121,21 +127,34 @@ class DerivedTopics:
             return []
         estimate = bag_tf.odometry_transform(data, bag_tf.estimate_frame(robot))
         new = [estimate] if self.truth else [estimate, estimate._replace(child=contract.base_frame(robot))]
-        if robot in self._pending_robots:  # a new period began before the last was complete
-            ready = self._take_pending()
-            self._keep(robot, new)
-            return ready
-        self._keep(robot, new)
-        return self._take_pending() if len(self._pending_robots) >= self._batch else []
+        stamp = estimate.stamp_ns
+        if self._emitted_ns is not None and stamp <= self._emitted_ns:
+            return new  # a straggler of a period already written: a record of its own
+        transforms, robots = self._open.setdefault(stamp, ([], set()))
+        transforms.extend(new)
+        robots.add(robot)
+        if len(robots) >= self._batch:  # complete: it, and every older period still open, in order
+            return self._close(lambda s: s <= stamp)
+        if len(self._open) > OPEN_PERIODS:  # a robot that stopped: its periods close incomplete
+            oldest = min(self._open)
+            return self._close(lambda s: s == oldest)
+        return []
 
-    def _keep(self, robot: int, transforms: list[Transform]) -> None:
-        self._pending.extend(transforms)
-        self._pending_robots.add(robot)
-
-    def _take_pending(self) -> list[Transform]:
-        ready, self._pending = self._pending, []
-        self._pending_robots = set()
+    def _close(self, which) -> list[Transform]:  # noqa: ANN001 - a predicate on stamps
+        ready: list[Transform] = []
+        for s in sorted(k for k in self._open if which(k)):
+            ready.extend(self._open.pop(s)[0])
+            self._emitted_ns = s
         return ready
+
+    def finish(self, bag: Bag, log_time_ns: int) -> None:
+        """Write the periods still open (the last, or those of a robot that stopped) at the end."""
+        ready = self._close(lambda _s: True)
+        if ready:
+            if bag_tf.TF_TOPIC not in bag.topics:
+                bag.add_topic(bag_tf.TF_TOPIC, bag_tf.TF_TYPE, [self.topics[bag_tf.TF_TOPIC][1]],
+                              type_hash(bag_tf.TF_TYPE))
+            bag.write(bag_tf.TF_TOPIC, bag_tf.encode_tf_message(ready), log_time_ns)
 
 
 def contract_robots(names: set[str]) -> int:

@@ -201,6 +201,7 @@ class RecorderNode(ContractNode):
     def on_shutdown(self) -> None:
         for name in list(self._subs):  # what arrived but was never announced
             self._take_all(name)
+        self.derived.finish(self.bag, self.bag.last_ns or 0)
         self.bag.close()
         write_stats("recorder.received", self.received)
         write_stats("recorder.lost", self.lost)
