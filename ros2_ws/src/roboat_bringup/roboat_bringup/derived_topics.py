@@ -25,7 +25,7 @@ rotation) is skipped and counted per topic in :attr:`DerivedTopics.skipped`; not
 
 from __future__ import annotations
 
-from collections import Counter
+from collections import Counter, deque
 from functools import lru_cache
 from typing import Any, Iterable, Protocol
 
@@ -81,7 +81,7 @@ class DerivedTopics:
         # every robot's estimate of it came in, whatever order the recorder took them in (so a
         # lockstep run's /tf is the same every time)
         self._open: dict[int, tuple[list[Transform], set[int]]] = {}
-        self._emitted_ns: int | None = None
+        self._written: deque[int] = deque(maxlen=4 * OPEN_PERIODS)  # stamps of the periods written last
         self._scene = scene_cdr
         self.skipped: Counter[str] = Counter()
         self.topics = {bag_tf.TF_TOPIC: (bag_tf.TF_TYPE, _TF_QOS)}
@@ -128,13 +128,13 @@ class DerivedTopics:
         estimate = bag_tf.odometry_transform(data, bag_tf.estimate_frame(robot))
         new = [estimate] if self.truth else [estimate, estimate._replace(child=contract.base_frame(robot))]
         stamp = estimate.stamp_ns
-        if self._emitted_ns is not None and stamp <= self._emitted_ns:
+        if stamp not in self._open and (stamp in self._written or (self._written and stamp < min(self._written))):
             return new  # a straggler of a period already written: a record of its own
         transforms, robots = self._open.setdefault(stamp, ([], set()))
         transforms.extend(new)
         robots.add(robot)
-        if len(robots) >= self._batch:  # complete: it, and every older period still open, in order
-            return self._close(lambda s: s <= stamp)
+        if len(robots) >= self._batch:  # complete
+            return self._close(lambda s: s == stamp)
         if len(self._open) > OPEN_PERIODS:  # a robot that stopped: its periods close incomplete
             oldest = min(self._open)
             return self._close(lambda s: s == oldest)
@@ -144,7 +144,7 @@ class DerivedTopics:
         ready: list[Transform] = []
         for s in sorted(k for k in self._open if which(k)):
             ready.extend(self._open.pop(s)[0])
-            self._emitted_ns = s
+            self._written.append(s)
         return ready
 
     def finish(self, bag: Bag, log_time_ns: int) -> None:
