@@ -12,7 +12,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from roboat_bringup import bag_tf
 from roboat_bringup.bag.writer import BagWriter
-from roboat_bringup.derived_topics import OPEN_PERIODS, SCENE_TOPIC, DerivedTopics, type_hash
+from roboat_bringup.derived_topics import OPEN_WALL_S, SCENE_TOPIC, DerivedTopics, type_hash
 from roboat_runtime import contract
 
 TS = get_typestore(Stores.ROS2_JAZZY)
@@ -135,13 +135,12 @@ def test_without_the_plants_truth_the_estimates_place_the_bodies(poses):
     got = _children(derived.on_message("/r3/ekf/odom", odometry(100, poses[2])))  # every robot's: one record
     assert set(got) == {f"r{k}/{f}" for k in (1, 2, 3) for f in ("base_link", "ekf/base_link")}
     assert got["r3/base_link"][3] == got["r3/ekf/base_link"][3]
-    # a robot that stopped does not hold the others' back for ever: a period closes incomplete once
-    # OPEN_PERIODS later ones are open, and what is still open is written at the end
-    for period in range(OPEN_PERIODS):
-        stamp = 200 + period
-        assert derived.on_message("/r1/ekf/odom", odometry(stamp, poses[0])) == []
-        assert derived.on_message("/r2/ekf/odom", odometry(stamp, poses[1])) == []
-    closed = derived.on_message("/r1/ekf/odom", odometry(200 + OPEN_PERIODS, poses[0]))
+    # a robot that stopped does not hold the others' back for ever: a period closes incomplete
+    # OPEN_WALL_S after it opened, and what is still open is written at the end
+    assert derived.on_message("/r1/ekf/odom", odometry(200, poses[0]), wall_s=10.0) == []
+    assert derived.on_message("/r2/ekf/odom", odometry(200, poses[1]), wall_s=10.1) == []
+    assert derived.on_message("/r1/ekf/odom", odometry(300, poses[0]), wall_s=10.0 + OPEN_WALL_S) == []
+    closed = derived.on_message("/r2/ekf/odom", odometry(300, poses[1]), wall_s=10.01 + OPEN_WALL_S)
     assert sorted(_children(closed)) == ["r1/base_link", "r1/ekf/base_link", "r2/base_link", "r2/ekf/base_link"]
 
 

@@ -37,9 +37,11 @@ from roboat_runtime import contract
 SCENE_TOPIC = contract.topic_name("scene")
 TRUTH_TOPIC = contract.topic_name("truth_modules")
 STRUCTURE_TOPIC = contract.topic_name("truth_structure")
-# periods of estimates held open for a robot's late estimate: a recorder behind on some topics
-# takes one robot's several periods before another's first; beyond this a robot has stopped
-OPEN_PERIODS = 50
+# how long a period of estimates waits for a robot's late estimate: a recorder behind on some
+# topics takes one robot's several periods before another's first (50 at a time measured on a
+# loaded machine); beyond this (wall clock, or periods) the robot has stopped
+OPEN_WALL_S = 2.0
+OPEN_PERIODS = 1000
 
 # rmw enum values: keep_last 1, reliable 1, transient_local 1, volatile 2
 # /tf as tf2_ros' TransformBroadcaster offers it (reliable, volatile, depth 100)
@@ -80,7 +82,7 @@ class DerivedTopics:
         # the estimates of the periods under way, by stamp: a period is one record, written once
         # every robot's estimate of it came in, whatever order the recorder took them in (so a
         # lockstep run's /tf is the same every time)
-        self._open: dict[int, tuple[list[Transform], set[int]]] = {}
+        self._open: dict[int, tuple[list[Transform], set[int], float]] = {}  # + when it opened [s]
         self._written: deque[int] = deque(maxlen=4 * OPEN_PERIODS)  # stamps of the periods written last
         self._scene = scene_cdr
         self.skipped: Counter[str] = Counter()
@@ -88,7 +90,7 @@ class DerivedTopics:
         if scene_cdr is not None:
             self.topics[SCENE_TOPIC] = (contract.topic("scene").msg_type, _contract_qos("scene"))
 
-    def on_message(self, name: str, data: bytes) -> list[tuple[str, str, bytes]]:
+    def on_message(self, name: str, data: bytes, wall_s: float = 0.0) -> list[tuple[str, str, bytes]]:
         """The (topic, type, CDR bytes) records to write with the message ``data`` of ``name``."""
         if name not in self._sources and self._scene is None:  # most messages: nothing to derive
             return []
@@ -97,7 +99,7 @@ class DerivedTopics:
             out.append((SCENE_TOPIC, self.topics[SCENE_TOPIC][0], self._scene))
             self._scene = None
         try:
-            transforms = self._transforms(name, data)
+            transforms = self._transforms(name, data, wall_s)
         except BadTransform:
             self.skipped[name] += 1
             return out
@@ -105,15 +107,15 @@ class DerivedTopics:
             out.append((bag_tf.TF_TOPIC, bag_tf.TF_TYPE, bag_tf.encode_tf_message(transforms)))
         return out
 
-    def record(self, bag: Bag, name: str, data: bytes, log_time_ns: int) -> None:
+    def record(self, bag: Bag, name: str, data: bytes, log_time_ns: int, wall_s: float = 0.0) -> None:
         """Write what ``on_message`` derives from ``data`` into ``bag`` at ``log_time_ns``."""
-        for topic, msg_type, payload in self.on_message(name, data):
+        for topic, msg_type, payload in self.on_message(name, data, wall_s):
             if topic not in bag.topics:
                 bag.add_topic(topic, msg_type, [self.topics[topic][1]], type_hash(msg_type))
             bag.write(topic, payload, log_time_ns)
 
     # -- batching ---------------------------------------------------------------------------
-    def _transforms(self, name: str, data: bytes) -> list[Transform]:
+    def _transforms(self, name: str, data: bytes, wall_s: float) -> list[Transform]:
         """The transforms to write now (empty: none, or an estimate kept for its period's record)."""
         if name == TRUTH_TOPIC:
             truth, bad = bag_tf.truth_transforms(data, self._truth_frames)
@@ -130,13 +132,15 @@ class DerivedTopics:
         stamp = estimate.stamp_ns
         if stamp not in self._open and (stamp in self._written or (self._written and stamp < min(self._written))):
             return new  # a straggler of a period already written: a record of its own
-        transforms, robots = self._open.setdefault(stamp, ([], set()))
+        transforms, robots, _opened_s = self._open.setdefault(stamp, ([], set(), wall_s))
         transforms.extend(new)
         robots.add(robot)
         if len(robots) >= self._batch:  # complete
             return self._close(lambda s: s == stamp)
-        if len(self._open) > OPEN_PERIODS:  # a robot that stopped: its periods close incomplete
-            oldest = min(self._open)
+        # a robot that stopped: its periods close incomplete, OPEN_WALL_S after they opened (the
+        # recorder takes a lagging robot's estimates well within it), or beyond OPEN_PERIODS
+        oldest = min(self._open)
+        if wall_s - self._open[oldest][2] > OPEN_WALL_S or len(self._open) > OPEN_PERIODS:
             return self._close(lambda s: s == oldest)
         return []
 

@@ -192,7 +192,7 @@ class RecorderNode(ContractNode):
         else:  # a middleware that gives no timestamps: now, on the node's clock
             log_ns = publish_ns = self.get_clock().now().nanoseconds
         self.bag.write(name, data, log_ns, publish_ns)
-        self.derived.record(self.bag, name, data, log_ns)
+        self.derived.record(self.bag, name, data, log_ns, time.monotonic())
 
     def drain_progress(self) -> int:
         """Messages written so far: the runner keeps spinning after a stop while this grows."""
