@@ -1,6 +1,8 @@
 """A stand-in for real boats' drivers: serves the hardware contract of every robot from a plain
 rigid-body simulation, in real time, with no noise. It is deliberately not roboat_sim: the test
-with ``--plant none`` shows that any plant serving the contract can replace the simulator.
+with ``--plant none`` shows that any plant serving the contract can replace the simulator. Like the
+plant it publishes nothing before the orchestrator calls ``/sim/start`` (docs/drivers.md), and
+refuses the call while one of its writers has matched fewer subscriptions than the graph shows.
 
     python tests/integration/fake_boats.py --layout parallel3 --count-file out.json
 """
@@ -18,6 +20,7 @@ import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
 
 from roboat_runtime import contract
 from roboat_model.integrators import rk4_step
@@ -49,7 +52,17 @@ class FakeBoats(Node):
         for k in range(n):
             self.create_subscription(JointState, contract.topic_name("thrust_command", k + 1),
                                      lambda m, k=k: self._on_command(k, m), qos_profile("command"))
+        self.started = False
+        self.create_service(Trigger, "/sim/start", self._on_start)
         self.create_timer(self.dt, self._step)
+
+    def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        unmatched = [p.topic_name for p in self.imu + self.odom
+                     if p.get_subscription_count() < max(1, self.count_subscribers(p.topic_name))]
+        response.success = not self.started and not unmatched
+        response.message = "already started" if self.started else f"waiting for {unmatched}" if unmatched else "started"
+        self.started = self.started or response.success
+        return response
 
     def _on_command(self, k: int, msg: JointState) -> None:
         order = {name: i for i, name in enumerate(msg.name)}
@@ -58,6 +71,8 @@ class FakeBoats(Node):
             self.commands[k] += 1
 
     def _step(self) -> None:
+        if not self.started:
+            return
         tau = structure_wrench(self.offsets, self.thrust @ self.B.T)
         self.q = rk4_step(lambda _t, q: state_derivative(self.model, q, tau), 0.0, self.q, self.dt)
         acc = nu_dot(self.model, self.q[3:], tau)

@@ -1,5 +1,7 @@
 """``--plant none``: the team runs against another plant that serves roboat_sim's contract (here a
-small stand-in for real boats' drivers), in real time."""
+small stand-in for real boats' drivers), in real time. The orchestrator starts the drivers with
+``/sim/start`` once the team and the recorder are ready (docs/drivers.md), so the bag misses
+nothing of the start and the run's wall time is the run's."""
 
 from __future__ import annotations
 
@@ -43,3 +45,9 @@ def test_the_team_drives_boats_that_serve_the_contract(run_dir, tmp_path):
     assert abs(x) + abs(y) > 0.05
     bag_topics = (run_dir / "bag" / "metadata.yaml").read_text()
     assert "/r2/imu" in bag_topics and "/sim/structure/odom" not in bag_topics
+    stats = json.loads((run_dir / "run_stats.json").read_text())
+    # the team started with the drivers, after the recorder matched: nothing it sent was lost
+    assert stats["messages_dropped"] == 0, stats["drops_by_topic"]
+    # wall_s counts from the start: 8 s of wall-clock stamps took at least 8 s (it was 0.8 s when
+    # the team ran on the drivers' samples before the orchestrator's start)
+    assert stats["wall_s"] >= 8.0, stats["wall_s"]

@@ -63,6 +63,20 @@ def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path) -> dict[str
 LOCAL_DDS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": ""}
 
 
+def run_command_key(with_plant: bool, env: dict[str, str] | None = None) -> bytes:
+    """The run's command key (docs/security.md): a new one for every simulated run; with --plant
+    none the one in ``ROBOAT_COMMAND_KEY`` if set, so drivers started beside the run can verify
+    the tags (docs/drivers.md), else a new one. A malformed key is refused (ConfigError)."""
+    if not with_plant:
+        try:
+            key = command_auth.key_from_env(os.environ if env is None else env)
+        except ValueError as err:
+            raise ConfigError("command_key", str(err)) from None
+        if key is not None:
+            return key
+    return command_auth.new_key()
+
+
 class TeamError(RuntimeError):
     """The team could not start or a process failed; ``str()`` says which and why."""
 
@@ -143,7 +157,7 @@ class Team:
                                   self.run_dir)
         self.processes: list[ManagedProcess] = []
         # the run's command key (docs/security.md): in the children's environment only, never on disk
-        self._command_key = command_auth.new_key().hex()
+        self._command_key = run_command_key(self.plan.with_plant).hex()
         self.lease: DomainLease | None = None
         self.monitor: Any = None
         self.sim_s_seen: float | None = None  # the monitor's last /clock, kept when it closes
@@ -303,13 +317,20 @@ class Team:
         raise self._abort(f"{what}: {len(missing)} missing, e.g. {missing[:3]}")
 
     def start_plant(self, timeout_s: float = 30.0) -> None:
-        if not self.plan.with_plant:
-            self.plant_started_wall = time.monotonic()
-            return
+        """Call ``/sim/start`` until it succeeds: the plant's, or with --plant none the drivers'
+        (docs/drivers.md). Either publishes nothing before it, so the run starts only once the graph,
+        the recorder and the DDS matches are ready (``wait_ready``): nothing is lost at the start,
+        and the run's wall time and the reference's t = 0 (realtime: the leader's first estimate)
+        count from here."""
+        early = None if self.plan.with_plant else self.monitor.latest()[0]
         ok, message = self.monitor.start_plant(timeout_s)
         if not ok:
-            raise self._abort(f"the plant did not start: {message}")
+            who = "the plant" if self.plan.with_plant else "the drivers (--plant none: a driver serves /sim/start)"
+            raise self._abort(f"{who} did not start: {message}")
         self.plant_started_wall = time.monotonic()
+        if early is not None:
+            self.warnings.append("[drivers] the team ran before /sim/start (a driver published its sensors early): "
+                                 "its first messages may be missing from the bag (docs/drivers.md)")
 
     # -- follow -------------------------------------------------------------------------------
     def request_stop(self, why: str = "a stop request") -> None:
