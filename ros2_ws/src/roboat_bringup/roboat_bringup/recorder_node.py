@@ -174,7 +174,7 @@ def _adapted_qos(infos: list[Any], depth: int) -> QoSProfile:
 
 
 def main() -> None:
-    main_single(RecorderNode, "recorder", executor="events")
+    main_single(RecorderNode, "recorder", executor="events", specs=PARAM_SPECS)
 
 
 if __name__ == "__main__":

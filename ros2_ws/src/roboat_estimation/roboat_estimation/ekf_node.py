@@ -92,4 +92,8 @@ class EkfNode(ContractNode):
 
 
 def main() -> None:
-    main_single(EkfNode, "ekf")
+    main_single(EkfNode, "ekf", specs=PARAM_SPECS)
+
+
+if __name__ == "__main__":
+    main()

@@ -147,4 +147,8 @@ class FollowerNode(ContractNode):
 
 
 def main() -> None:
-    main_single(FollowerNode, "follower")
+    main_single(FollowerNode, "follower", specs=PARAM_SPECS)
+
+
+if __name__ == "__main__":
+    main()

@@ -130,4 +130,8 @@ class LeaderNode(ContractNode):
 
 
 def main() -> None:
-    main_single(LeaderNode, "leader")
+    main_single(LeaderNode, "leader", specs=PARAM_SPECS)
+
+
+if __name__ == "__main__":
+    main()

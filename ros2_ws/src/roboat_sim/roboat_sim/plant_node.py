@@ -288,4 +288,8 @@ class PlantNode(ContractNode):
 
 
 def main() -> None:
-    main_single(PlantNode, "plant")
+    main_single(PlantNode, "plant", specs=PARAM_SPECS)
+
+
+if __name__ == "__main__":
+    main()

@@ -31,6 +31,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from roboat_model.errors import ConfigError
+from roboat_runtime.paramspec import ParamSpec
 from roboat_runtime.run_stats import write_cleanup_marker, write_stats
 
 EXECUTORS = ("single", "events")
@@ -172,5 +173,30 @@ def write_publish_counts(nodes: Sequence[Node], process_name: str) -> None:
     write_stats(f"{process_name}.published", totals)
 
 
-def main_single(builder: NodeBuilder, process_name: str, executor: str = "single") -> None:
+def main_single(builder: NodeBuilder, process_name: str, executor: str = "single",
+                specs: Sequence[ParamSpec] = ()) -> None:
+    """A node module's ``main`` (``python -m PKG.NODE [--ros-args ...]`` or its console script):
+    ``-h`` / ``--help`` before ``--ros-args`` prints the usage and the node's parameters; else the
+    node runs until SIGINT or SIGTERM."""
+    if wants_help(sys.argv[1:]):
+        print(usage_text(builder, specs))
+        sys.exit(0)
     sys.exit(run_nodes([builder], process_name, executor=executor))
+
+
+def wants_help(argv: Sequence[str]) -> bool:
+    """``-h`` or ``--help`` among the arguments before ``--ros-args`` (after it they are ROS's)."""
+    own = list(argv)[: list(argv).index("--ros-args")] if "--ros-args" in argv else list(argv)
+    return "-h" in own or "--help" in own
+
+
+def usage_text(builder: NodeBuilder, specs: Sequence[ParamSpec]) -> str:
+    module = getattr(builder, "__module__", "")
+    doc = (getattr(sys.modules.get(module), "__doc__", None) or "").strip().splitlines()
+    if module == "__main__":  # python -m PKG.NODE: the module's own name is its spec's
+        spec = getattr(sys.modules["__main__"], "__spec__", None)
+        module = spec.name if spec is not None else os.path.basename(sys.argv[0])
+    lines = [f"usage: python -m {module} [--ros-args [-r __ns:=/NAMESPACE] [--params-file FILE] [-p NAME:=VALUE] ...]",
+             "", *doc[:1], "", "Stops on SIGINT or SIGTERM. Parameters (name, default: what):"]
+    lines += [f"  {s.name} = {s.default!r}: {s.describe()}" for s in specs]
+    return "\n".join(lines)
