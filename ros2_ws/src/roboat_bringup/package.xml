@@ -18,7 +18,15 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-psutil</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>python3-mcap</exec_depend>
+  <!-- the mcap writer has no key in rosdistro yet: ros2_ws/rosdep.yaml defines it (pip: mcap) -->
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+
+  <!-- not roboat_testbed, which only ./scripts/roboat bench imports: it exec_depends on this package (a cycle) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -9,9 +9,10 @@
 
   <exec_depend>roboat_model</exec_depend>
   <exec_depend>roboat_runtime</exec_depend>
+  <exec_depend>roboat_follower</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-casadi</exec_depend>
+  <exec_depend>casadi-pip</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -11,6 +11,8 @@ setup(
         ("share/" + package_name, ["package.xml"]),
     ],
     install_requires=["setuptools"],
+    # colcon test runs pytest in this directory: the repository's suite (setup.cfg [tool:pytest])
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     maintainer="Roboat maintainers",
     maintainer_email="roboat-dev@example.org",
