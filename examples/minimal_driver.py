@@ -13,6 +13,8 @@ What a driver does (the contract: docs/interfaces.md), and where it does it here
 * Serve ``/sim/start`` and publish nothing before it: the orchestrator calls it once the team,
   the recorder and every DDS match are ready, so nothing is lost. Refuse it (success false)
   while a sensor writer has matched fewer subscriptions than the graph shows (``_on_start``).
+* Serve ``/sim/stop``: the orchestrator calls it when the run ends, before it stops the team;
+  publish nothing after it, zero the thrusters (``_on_stop``). This driver then exits.
 * Check each command before it moves a thruster: the four names, finite efforts and, with the
   run's key in ``ROBOAT_COMMAND_KEY``, its HMAC tag (``_on_command``, roboat_runtime.command_auth).
   A bad one is dropped and counted, never applied.
@@ -20,9 +22,14 @@ What a driver does (the contract: docs/interfaces.md), and where it does it here
   for ``command_timeout_s`` (the plant's command watchdog, ``_on_tick``).
 * Stamp with the wall clock, in SI units, in the contract's frames: the module's pose in ``map``
   (ENU, yaw counter-clockwise), twist and specific force in ``r<k>/base_link`` (x forward, y port).
+* Serve one run only: refuse ``/sim/start`` when the domain has a simulated plant (``/sim/plant``:
+  not a ``--plant none`` run), and stop once the run's orchestrator has left the graph without
+  calling ``/sim/stop`` (a run that crashed: it released its ROS_DOMAIN_ID, which the next run on
+  the machine may lease).
 
 Only :class:`PlaceholderBoats` stands for hardware: it integrates the rigid structure with
-roboat_model, without noise, so the example runs as it is. Stop with Ctrl-C or SIGTERM.
+roboat_model, without noise, so the example runs as it is. It stops with its run, or on Ctrl-C
+or SIGTERM.
 """
 
 from __future__ import annotations
@@ -59,6 +66,9 @@ UNOBSERVED_VAR = 1e6  # what the contract puts on the axes a planar sensor does 
 IMU_RATE_HZ = 50.0  # the plant's defaults (docs/interfaces.md); the EKF takes any rate
 ODOM_EVERY = 5  # LiDAR odometry at IMU_RATE_HZ / 5 = 10 Hz
 COMMAND_TIMEOUT_S = 0.5  # the plant's command watchdog
+ORCHESTRATOR = ("orchestrator", "/")  # the run's own node (name, namespace)
+SIM_PLANT = ("plant", "/sim")  # the simulator's: its run does not need a driver
+RUN_CHECK_S = 1.0  # how often a started driver checks that its run goes on
 
 
 @dataclass(frozen=True)
@@ -116,12 +126,16 @@ class DriverNode(Node):
             self.create_subscription(JointState, contract.topic_name("thrust_command", k),
                                      lambda msg, i=k - 1: self._on_command(i, msg), qos_profile("command"))
         self.create_service(Trigger, "/sim/start", self._on_start)
+        self.create_service(Trigger, "/sim/stop", self._on_stop)
         self.started = False
         self.ticks = 0
         self.accepted = [0] * n
         self.rejected: dict[str, int] = {}
         self.last_command_s: list[float | None] = [None] * n
+        self.run_over = threading.Event()  # set once the run's orchestrator has left the graph
+        self._orchestrator_missed = 0
         self.create_timer(1.0 / IMU_RATE_HZ, self._on_tick)
+        self.create_timer(RUN_CHECK_S, self._check_run)
 
     # -- start ------------------------------------------------------------------------------------
     def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -131,12 +145,32 @@ class DriverNode(Node):
                      if p.get_subscription_count() < max(1, self.count_subscribers(p.topic_name))]
         if self.started:
             response.success, response.message = False, "already started"
+        elif SIM_PLANT in self.get_node_names_and_namespaces():
+            response.success, response.message = False, "a simulated plant serves this domain: not a --plant none run"
         elif unmatched:
             response.success, response.message = False, f"waiting for subscribers of {', '.join(unmatched[:3])}"
         else:
             self.started, response.success, response.message = True, True, "started"
             self.get_logger().info("driver: started")
         return response
+
+    def _on_stop(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """The run is over: publish nothing more (the team is about to shut down), zero every thruster."""
+        for i in range(self.boats.robots):
+            self.boats.apply(i, np.zeros(len(contract.THRUSTER_NAMES)))
+        self.started = False
+        self.run_over.set()
+        response.success, response.message = True, "stopped"
+        self.get_logger().info("driver: stopped")
+        return response
+
+    def _check_run(self) -> None:
+        """Two checks in a row without the orchestrator in the graph: the run is over."""
+        gone = self.started and ORCHESTRATOR not in self.get_node_names_and_namespaces()
+        self._orchestrator_missed = self._orchestrator_missed + 1 if gone else 0
+        if self._orchestrator_missed >= 2:
+            self.get_logger().info("driver: the run's orchestrator has left the graph: stopping")
+            self.run_over.set()
 
     # -- commands ---------------------------------------------------------------------------------
     def _on_command(self, robot: int, msg: JointState) -> None:
@@ -235,7 +269,10 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
-        while not stop.is_set():
+        while not (stop.is_set() or node.run_over.is_set()):
+            rclpy.spin_once(node, timeout_sec=0.05)
+        end = time.monotonic() + 0.5  # deliver the answer to /sim/stop before leaving
+        while node.run_over.is_set() and time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)
     finally:
         print(f"driver: commands accepted per robot {node.accepted}, rejected {node.rejected}", flush=True)

@@ -1,8 +1,9 @@
 """A stand-in for real boats' drivers: serves the hardware contract of every robot from a plain
 rigid-body simulation, in real time, with no noise. It is deliberately not roboat_sim: the test
 with ``--plant none`` shows that any plant serving the contract can replace the simulator. Like the
-plant it publishes nothing before the orchestrator calls ``/sim/start`` (docs/drivers.md), and
-refuses the call while one of its writers has matched fewer subscriptions than the graph shows.
+plant it publishes nothing before the orchestrator calls ``/sim/start`` (docs/drivers.md), refuses
+the call while one of its writers has matched fewer subscriptions than the graph shows, and
+publishes nothing after ``/sim/stop``.
 
     python tests/integration/fake_boats.py --layout parallel3 --count-file out.json
 """
@@ -54,6 +55,7 @@ class FakeBoats(Node):
                                      lambda m, k=k: self._on_command(k, m), qos_profile("command"))
         self.started = False
         self.create_service(Trigger, "/sim/start", self._on_start)
+        self.create_service(Trigger, "/sim/stop", self._on_stop)
         self.create_timer(self.dt, self._step)
 
     def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -62,6 +64,11 @@ class FakeBoats(Node):
         response.success = not self.started and not unmatched
         response.message = "already started" if self.started else f"waiting for {unmatched}" if unmatched else "started"
         self.started = self.started or response.success
+        return response
+
+    def _on_stop(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self.started = False  # the run is over: nothing more while the team shuts down
+        response.success, response.message = True, "stopped"
         return response
 
     def _on_command(self, k: int, msg: JointState) -> None:

@@ -78,12 +78,18 @@ def test_the_example_driver_runs_a_realtime_team(run_dir, monkeypatch):
         assert team.wait_done(timeout_s=60.0)
     finally:
         summary = team.finish()
-        out = ""
+        out, stopped_by_itself = "", False
         if driver is not None:
-            driver.send_signal(signal.SIGINT)
-            out, _ = driver.communicate(timeout=20)
+            try:  # it stops once the run's orchestrator has left the graph
+                out, _ = driver.communicate(timeout=20)
+                stopped_by_itself = True
+            except subprocess.TimeoutExpired:
+                driver.send_signal(signal.SIGINT)
+                out, _ = driver.communicate(timeout=20)
     assert_clean_exit(summary)
     assert driver.returncode == 0, out
+    assert stopped_by_itself, "the driver outlived its run"
+    assert not [w for w in summary.warnings if w.startswith("[drivers]")], summary.warnings  # /sim/start, /sim/stop
     found = re.search(r"accepted per robot (\[.*?\]), rejected (\{.*?\})", out)
     assert found, out
     accepted, rejected = ast.literal_eval(found.group(1)), ast.literal_eval(found.group(2))

@@ -37,6 +37,7 @@ def test_the_team_drives_boats_that_serve_the_contract(run_dir, tmp_path):
             boats.send_signal(2)
             boats.wait(timeout=20)
     assert_clean_exit(summary)
+    assert not [w for w in summary.warnings if w.startswith("[drivers]")], summary.warnings  # /sim/start, /sim/stop
     seen = json.loads(counts.read_text())
     # every robot commanded the boats at the control rate for the whole run (10 Hz x 8 s)
     assert all(n >= 60 for n in seen["commands"]), seen["commands"]

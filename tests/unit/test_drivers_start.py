@@ -1,6 +1,7 @@
-"""The start of a ``--plant none`` run without a team (no rclpy): the orchestrator starts the
-drivers with /sim/start as it starts its plant, says when they ran before it, names them when
-they do not start; the run's command key is the environment's only with --plant none."""
+"""The start and stop of a ``--plant none`` run without a team (no rclpy): the orchestrator starts
+the drivers with /sim/start as it starts its plant, says when they ran before it, names them when
+they do not start, stops them with /sim/stop before the team; the run's command key is the
+environment's only with --plant none."""
 
 from __future__ import annotations
 
@@ -17,8 +18,9 @@ KEY = bytes(range(32))
 class Monitor:
     """The orchestrator's monitor as start_plant sees it: the time seen so far, the service's answer."""
 
-    def __init__(self, seen_s, answer):
+    def __init__(self, seen_s, answer, stop_answer=(True, "stopped")):
         self.seen_s, self.answer, self.calls = seen_s, answer, 0
+        self.stop_answer, self.stops, self.closed = stop_answer, 0, False
 
     def latest(self):
         return self.seen_s, None
@@ -26,6 +28,13 @@ class Monitor:
     def start_plant(self, timeout_s):
         self.calls += 1
         return self.answer
+
+    def stop_drivers(self, timeout_s):
+        self.stops += 1
+        return self.stop_answer
+
+    def close(self):
+        self.closed = True
 
 
 def team(tmp_path, plant="none"):
@@ -63,3 +72,26 @@ def test_the_command_key_comes_from_the_environment_only_with_plant_none():
     assert len(fresh) == 3 and all(len(k) == command_auth.KEY_BYTES for k in fresh)
     with pytest.raises(ConfigError, match="command_key"):
         run_command_key(with_plant=False, env={command_auth.COMMAND_KEY_ENV: "ab" * 16})
+
+
+def test_the_drivers_are_stopped_with_sim_stop_before_the_team(tmp_path):
+    t = team(tmp_path)
+    monitor = t.monitor = Monitor(None, (True, "started"))
+    t.start_plant()
+    t.stop()
+    assert monitor.stops == 1 and monitor.closed and t.warnings == []
+
+
+def test_drivers_without_sim_stop_are_a_warning(tmp_path):
+    t = team(tmp_path)
+    monitor = t.monitor = Monitor(None, (True, "started"), stop_answer=(False, "service /sim/stop not available"))
+    t.start_plant()
+    t.stop()
+    assert monitor.stops == 1 and any(w.startswith("[drivers] /sim/stop") for w in t.warnings)
+
+
+def test_a_team_that_never_started_the_drivers_does_not_stop_them(tmp_path):
+    t = team(tmp_path)
+    monitor = t.monitor = Monitor(None, (False, "service /sim/start not available"))
+    t.stop()
+    assert monitor.stops == 0

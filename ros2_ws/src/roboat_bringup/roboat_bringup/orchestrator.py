@@ -49,6 +49,7 @@ REPO_ROOT = Path(__file__).resolve().parents[4]
 STOP_ORDER = ("plant", "robots", "recorder")
 # the recorder drains what is still queued before it closes the bag: it gets longer
 RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
+DRIVER_STOP_TIMEOUT_S = 2.0  # --plant none: how long the drivers' /sim/stop may take
 def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path) -> dict[str, str]:
     """The Fast DDS profile for a team's processes (``roboat_bringup.dds_profile``), written into
     the run directory, unless the user set their own profile file."""
@@ -383,6 +384,12 @@ class Team:
         self.warnings += self.faults.stop()  # the rogue publishers first
         if self.reserve is not None:  # the room the recorder's close and the report need, on a full disk too
             self.reserve.release()
+        if not self.plan.with_plant and self.monitor is not None and self.plant_started_wall is not None:
+            # --plant none: the drivers stop publishing first, as the plant is stopped first (a robot
+            # process that still receives sensors while it tears DDS down can hang there)
+            ok, message = self.monitor.stop_drivers(DRIVER_STOP_TIMEOUT_S)
+            if not ok:
+                self.warnings.append(f"[drivers] /sim/stop: {message} (docs/drivers.md)")
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             started = time.monotonic()

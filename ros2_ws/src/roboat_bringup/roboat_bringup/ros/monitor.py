@@ -51,6 +51,7 @@ class RunMonitor:
         self.node.create_subscription(DiagnosticStatus, contract.topic_name("publisher_matches"),
                                       self._on_matches, matches_qos)
         self._start = self.node.create_client(Trigger, "/sim/start")
+        self._stop_drivers = None if follow_truth else self.node.create_client(Trigger, "/sim/stop")
         self._recorder_ready = self.node.create_client(Trigger, "/recorder/ready")
         self._executor = SingleThreadedExecutor(context=self.context)
         self._executor.add_node(self.node)
@@ -115,6 +116,13 @@ class RunMonitor:
     def start_plant(self, timeout_s: float) -> tuple[bool, str]:
         """Call /sim/start until it succeeds (the plant refuses while its publishers are unmatched)."""
         return self._trigger_until(self._start, "/sim/start", timeout_s)
+
+    def stop_drivers(self, timeout_s: float) -> tuple[bool, str]:
+        """--plant none: call the drivers' /sim/stop (docs/drivers.md), so they publish nothing
+        while the team shuts down, as the plant is stopped first."""
+        if self._stop_drivers is None:
+            return False, "a simulated plant: no drivers"
+        return self._trigger_until(self._stop_drivers, "/sim/stop", timeout_s)
 
     def recorder_ready(self, timeout_s: float) -> tuple[bool, str]:
         """Ask the recorder until every one of its subscriptions has matched a publisher."""
