@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from teamkit import assert_clean_exit
+from roboat_runtime import command_auth
 from roboat_bringup.orchestrator import Team
 from roboat_bringup.team_plan import RunOptions
 
@@ -52,3 +53,33 @@ def test_the_team_drives_boats_that_serve_the_contract(run_dir, tmp_path):
     # wall_s counts from the start: 8 s of wall-clock stamps took at least 8 s (it was 0.8 s when
     # the team ran on the drivers' samples before the orchestrator's start)
     assert stats["wall_s"] >= 8.0, stats["wall_s"]
+
+
+def test_a_lockstep_driver_is_started_with_sim_start(run_dir, monkeypatch):
+    """A lockstep driver (here the simulator itself, started by hand from the run's params/plant.yaml,
+    as a user would start their own) publishes /clock and steps when every robot commanded: it too
+    is started with /sim/start once the team is ready, and the run loses nothing."""
+    monkeypatch.setenv(command_auth.COMMAND_KEY_ENV, bytes(range(32)).hex())  # the drivers' key
+    team = Team(RunOptions(scenario="parallel3", plant="none", mode="lockstep", duration_s=3.0), run_dir=run_dir,
+                echo=None)
+    driver = None
+    try:
+        team.start()
+        env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        driver = subprocess.Popen([sys.executable, "-m", "roboat_sim.plant_node", "--ros-args", "-r", "__ns:=/sim",
+                                   "--params-file", str(run_dir / "params" / "plant.yaml"), "-p", "use_sim_time:=true"],
+                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        team.wait_ready(timeout_s=90.0)
+        team.start_plant()
+        assert team.wait_done(timeout_s=120.0)
+    finally:
+        summary = team.finish()
+        out = ""
+        if driver is not None:
+            driver.send_signal(2)
+            out, _ = driver.communicate(timeout=30)
+    assert_clean_exit(summary)
+    assert "plant: started (lockstep)" in out, out
+    stats = json.loads((run_dir / "run_stats.json").read_text())
+    assert stats["messages_dropped"] == 0, stats["drops_by_topic"]
+    assert stats["sim_s_seen"] >= team.plan.duration_s - 1e-6  # the driver's /clock ran the whole run
