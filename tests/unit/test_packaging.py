@@ -28,12 +28,12 @@ PYTHON_KEYS = {
     "numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib", "psutil": "python3-psutil", "pytest": "python3-pytest",
     "casadi": "casadi-pip", "filterpy": "python3-filterpy-pip", "rosbags": "python3-rosbags-pip",
-    "mcap": "python3-mcap-pip",
+    "mcap": "python3-mcap-pip", "PIL": "python3-pil",
 }
 # the keys of PYTHON_KEYS that rosdistro has (the others must be in ros2_ws/rosdep.yaml)
 ROSDISTRO_PYTHON_KEYS = {
     "python3-numpy", "python3-scipy", "python3-yaml", "python3-matplotlib", "python3-psutil", "python3-pytest",
-    "casadi-pip", "python3-filterpy-pip", "python3-rosbags-pip",
+    "casadi-pip", "python3-filterpy-pip", "python3-rosbags-pip", "python3-pil",
 }
 # ROS 2 Jazzy packages (jazzy/distribution.yaml), imported under their own name
 ROS_PACKAGES = {

@@ -16,6 +16,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-psutil</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <!-- the mcap writer has no key in rosdistro yet: ros2_ws/rosdep.yaml defines it (pip: mcap) -->
