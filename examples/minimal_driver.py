@@ -132,6 +132,7 @@ class DriverNode(Node):
         self.accepted = [0] * n
         self.rejected: dict[str, int] = {}
         self.last_command_s: list[float | None] = [None] * n
+        self.last_stamp_ns: list[int | None] = [None] * n
         self.run_over = threading.Event()  # set once the run's orchestrator has left the graph
         self._orchestrator_missed = 0
         self.create_timer(1.0 / IMU_RATE_HZ, self._on_tick)
@@ -174,7 +175,10 @@ class DriverNode(Node):
 
     # -- commands ---------------------------------------------------------------------------------
     def _on_command(self, robot: int, msg: JointState) -> None:
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         reason = self._check(robot, msg)
+        if reason is None and stamp_ns < (self.last_stamp_ns[robot] or 0):
+            reason = "out_of_order"  # older than the robot's last accepted command
         if reason is not None:
             self.rejected[reason] = self.rejected.get(reason, 0) + 1
             if self.rejected[reason] == 1:
@@ -183,6 +187,7 @@ class DriverNode(Node):
         order = {name: i for i, name in enumerate(msg.name)}
         self.boats.apply(robot, np.array([msg.effort[order[n]] for n in contract.THRUSTER_NAMES]))
         self.last_command_s[robot] = time.monotonic()  # it applies on receipt, not at its stamp
+        self.last_stamp_ns[robot] = stamp_ns
         self.accepted[robot] += 1
 
     def _check(self, robot: int, msg: JointState) -> str | None:
