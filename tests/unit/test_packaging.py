@@ -26,7 +26,7 @@ PACKAGES = sorted(p.name for p in SRC.iterdir() if (p / "package.xml").exists())
 # top-level Python module -> its rosdep key (rosdistro's rosdep/python.yaml, or ros2_ws/rosdep.yaml)
 PYTHON_KEYS = {
     "numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
-    "matplotlib": "python3-matplotlib", "psutil": "python3-psutil", "pytest": "python3-pytest",
+    "matplotlib": "python3-matplotlib", "mpl_toolkits": "python3-matplotlib", "psutil": "python3-psutil", "pytest": "python3-pytest",
     "casadi": "casadi-pip", "filterpy": "python3-filterpy-pip", "rosbags": "python3-rosbags-pip",
     "mcap": "python3-mcap-pip", "PIL": "python3-pil",
 }

@@ -26,6 +26,7 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
 
   <!-- not roboat_testbed, which only ./scripts/roboat bench imports: it exec_depends on this package (a cycle) -->
 
