@@ -7,8 +7,9 @@ matches their publishers' offered QoS, as rosbag2 does. Each message's log time 
 received and its publish time when it was sent, from the middleware's timestamps, on the bag's
 clock (roboat_bringup.bag_clock: simulated time when the node uses it; a ``/clock`` going back
 is ignored, so times never decrease). A subscription is emptied whenever the executor announces
-one of its messages (roboat_bringup.ros.message_info.take_pending), and every subscription once
-more at shutdown. At shutdown the bag is closed and what was received per topic is written to
+one of its messages (roboat_bringup.ros.message_info.take_pending), every subscription every
+SWEEP_PERIOD_S, and once more at shutdown. ``~/ready`` answers success once every expected topic
+has matched every publisher the graph shows. At shutdown the bag is closed and what was received per topic is written to
 ``$ROBOAT_STATS_DIR/recorder.received.json`` for the orchestrator's drop check.
 
 The record stays true (roboat_bringup.ros.record_filter): a message with a non-finite value, a
@@ -152,9 +153,9 @@ class RecorderNode(ContractNode):
         self._take_all(name)
 
     def _sweep(self) -> None:
-        """Every subscription emptied, announced or not: on a loaded machine the executor left
-        /diagnostics (131 writers at N = 65) untaken for seconds until its queue overflowed,
-        while its publishers had their samples acknowledged (docs/results.md)."""
+        """Every subscription emptied, announced or not, so that no topic waits for its next
+        announcement (announcements alone let topics fall behind on a loaded machine:
+        roboat_bringup.ros.message_info.take_pending)."""
         for name in list(self._subs):
             self._take_all(name)
 
