@@ -30,8 +30,8 @@ def with_message_info(callback: Callable[[Any, dict[str, Any]], None]) -> Callab
 def take_pending(subscription: Any) -> list[tuple[Any, dict[str, Any]]]:
     """Every message ``subscription`` still holds, with its info, oldest first. The EventsExecutor
     takes as many messages as the middleware announced; on a loaded machine a recorder that relied
-    on that alone fell further and further behind on some topics (its ``/clock`` 5 s behind the
-    others by the end of a 20 s canal65 run, docs/results.md), as if some announcements were lost.
+    on that alone fell further and further behind on some topics (its ``/clock`` up to 9.6 s behind
+    the others in a 20 s canal65 run, docs/results.md), as if some announcements were lost.
     Taking all a subscription holds whenever one is announced keeps every topic current."""
     pending = []
     while True:
