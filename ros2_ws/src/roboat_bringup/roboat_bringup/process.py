@@ -26,8 +26,8 @@ from typing import IO, Callable, Sequence
 from roboat_bringup.echo import NodeEcho
 
 # after SIGINT, after SIGTERM; then SIGKILL. SIGINT's allowance covers a node's exit flush, which
-# waits up to FLUSH_MAX_S (12 s) while a lagging recorder catches up (roboat_runtime.ros.node)
-STOP_TIMEOUTS_S = (15.0, 3.0)
+# waits up to FLUSH_MAX_S (30 s) while a lagging recorder catches up (roboat_runtime.ros.node)
+STOP_TIMEOUTS_S = (33.0, 3.0)
 # after the clean-up marker: the runner's own bound on DDS teardown (TEARDOWN_MAX_S, 2 s) and a
 # margin, and more for each node the process hosts (canal65's processes host 18 nodes each, and
 # SIGTERM in the middle of their teardown has ended two of them with SIGSEGV); a teardown that

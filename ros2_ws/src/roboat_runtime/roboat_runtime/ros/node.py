@@ -21,7 +21,7 @@ from roboat_runtime.ros.qos import message_class, qos_profile
 from roboat_runtime.ros.sim_clock import SimClockGuard
 
 FLUSH_POLL_S = 0.02  # the exit flush's polling interval
-FLUSH_MAX_S = 12.0  # ... and its bound (the orchestrator's SIGINT allowance is longer)
+FLUSH_MAX_S = 30.0  # ... and its bound (the orchestrator's SIGINT allowance is longer)
 
 
 class CountedPublisher:
