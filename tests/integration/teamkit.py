@@ -6,6 +6,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,6 +16,7 @@ import psutil
 
 from roboat_bringup.orchestrator import Summary, Team
 from roboat_bringup.team_plan import RunOptions
+from roboat_runtime import command_auth
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -45,6 +47,16 @@ def run_team(run_dir: Path, probes: dict[str, Callable[[Team], Any]] | None = No
     summary = Team(RunOptions(**options), run_dir=run_dir, echo=None).run_to_end(run_probes, done_timeout_s=600.0)
     metrics = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").exists() else {}
     return FinishedRun(summary, metrics, seen)
+
+
+def start_beside(team: Team, argv: list[str], with_key: bool = True, **popen: Any) -> subprocess.Popen:
+    """A process of its own (a driver, a rogue) on the team's domain, discovery on localhost only,
+    text output piped; ``with_key=False``: without the run's command key, as a stranger would be."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    if not with_key:
+        env.pop(command_auth.COMMAND_KEY_ENV, None)
+    popen.setdefault("stderr", subprocess.STDOUT)
+    return subprocess.Popen([sys.executable, *argv], env=env, stdout=subprocess.PIPE, text=True, **popen)
 
 
 def assert_clean_exit(summary: Summary) -> None:

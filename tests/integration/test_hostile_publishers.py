@@ -7,9 +7,7 @@ command, and the rejections are counted."""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -21,7 +19,7 @@ from roboat_bringup.ros.record_filter import all_finite
 from roboat_bringup.team_plan import RunOptions
 from roboat_runtime import command_auth
 from roboat_runtime.ros.qos import message_class
-from teamkit import assert_clean_exit
+from teamkit import assert_clean_exit, start_beside
 
 DURATION_S = 12.0
 ROGUE = ["--robot", "2", "--from-s", "3", "--to-s", "11", "--reference", "--clock-back"]
@@ -33,10 +31,8 @@ def _run(run_dir, rogue: bool):
     try:
         team.start()
         if rogue:
-            env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-            env.pop(command_auth.COMMAND_KEY_ENV, None)
-            proc = subprocess.Popen([sys.executable, "-m", "roboat_testbed.rogue_node", *ROGUE], env=env,
-                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            proc = start_beside(team, ["-m", "roboat_testbed.rogue_node", *ROGUE], with_key=False,
+                                stderr=subprocess.PIPE)
         team.wait_ready(timeout_s=120.0)
         team.start_plant()
         assert team.wait_done(timeout_s=300.0)

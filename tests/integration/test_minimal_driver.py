@@ -7,17 +7,15 @@ from __future__ import annotations
 import ast
 import importlib.util
 import json
-import os
 import re
 import signal
 import subprocess
-import sys
 from types import SimpleNamespace
 
 import pytest
 from sensor_msgs.msg import JointState
 
-from teamkit import REPO, assert_clean_exit
+from teamkit import REPO, assert_clean_exit, start_beside
 from roboat_bringup.orchestrator import Team
 from roboat_bringup.team_plan import RunOptions
 from roboat_runtime import command_auth, contract
@@ -70,9 +68,7 @@ def test_the_example_driver_runs_a_realtime_team(run_dir, monkeypatch):
     driver = None
     try:
         team.start()
-        env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        driver = subprocess.Popen([sys.executable, str(EXAMPLE), "--scenario", "parallel3"], env=env,
-                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        driver = start_beside(team, [str(EXAMPLE), "--scenario", "parallel3"])
         team.wait_ready(timeout_s=90.0)
         team.start_plant()
         assert team.wait_done(timeout_s=60.0)

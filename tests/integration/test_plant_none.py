@@ -6,12 +6,9 @@ nothing of the start and the run's wall time is the run's."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
-from teamkit import assert_clean_exit
+from teamkit import assert_clean_exit, start_beside
 from roboat_runtime import command_auth
 from roboat_bringup.orchestrator import Team
 from roboat_bringup.team_plan import RunOptions
@@ -26,9 +23,7 @@ def test_the_team_drives_boats_that_serve_the_contract(run_dir, tmp_path):
     boats = None
     try:
         team.start()
-        env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        boats = subprocess.Popen([sys.executable, str(FAKE), "--layout", "parallel3", "--count-file", str(counts)],
-                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        boats = start_beside(team, [str(FAKE), "--layout", "parallel3", "--count-file", str(counts)])
         team.wait_ready(timeout_s=90.0)  # the boats' sensors and command subscriptions are in the graph
         team.start_plant()
         assert team.wait_done(timeout_s=60.0)
@@ -65,10 +60,8 @@ def test_a_lockstep_driver_is_started_with_sim_start(run_dir, monkeypatch):
     driver = None
     try:
         team.start()
-        env = dict(os.environ, ROS_DOMAIN_ID=str(team.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        driver = subprocess.Popen([sys.executable, "-m", "roboat_sim.plant_node", "--ros-args", "-r", "__ns:=/sim",
-                                   "--params-file", str(run_dir / "params" / "plant.yaml"), "-p", "use_sim_time:=true"],
-                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        driver = start_beside(team, ["-m", "roboat_sim.plant_node", "--ros-args", "-r", "__ns:=/sim",
+                                     "--params-file", str(run_dir / "params" / "plant.yaml"), "-p", "use_sim_time:=true"])
         team.wait_ready(timeout_s=90.0)
         team.start_plant()
         assert team.wait_done(timeout_s=120.0)
