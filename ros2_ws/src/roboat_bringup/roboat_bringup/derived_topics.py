@@ -110,9 +110,12 @@ class DerivedTopics:
     def record(self, bag: Bag, name: str, data: bytes, log_time_ns: int, wall_s: float = 0.0) -> None:
         """Write what ``on_message`` derives from ``data`` into ``bag`` at ``log_time_ns``."""
         for topic, msg_type, payload in self.on_message(name, data, wall_s):
-            if topic not in bag.topics:
-                bag.add_topic(topic, msg_type, [self.topics[topic][1]], type_hash(msg_type))
-            bag.write(topic, payload, log_time_ns)
+            self._write(bag, topic, msg_type, payload, log_time_ns)
+
+    def _write(self, bag: Bag, topic: str, msg_type: str, payload: bytes, log_time_ns: int) -> None:
+        if topic not in bag.topics:
+            bag.add_topic(topic, msg_type, [self.topics[topic][1]], type_hash(msg_type))
+        bag.write(topic, payload, log_time_ns)
 
     # -- batching ---------------------------------------------------------------------------
     def _transforms(self, name: str, data: bytes, wall_s: float) -> list[Transform]:
@@ -155,10 +158,7 @@ class DerivedTopics:
         """Write the periods still open (the last, or those of a robot that stopped) at the end."""
         ready = self._close(lambda _s: True)
         if ready:
-            if bag_tf.TF_TOPIC not in bag.topics:
-                bag.add_topic(bag_tf.TF_TOPIC, bag_tf.TF_TYPE, [self.topics[bag_tf.TF_TOPIC][1]],
-                              type_hash(bag_tf.TF_TYPE))
-            bag.write(bag_tf.TF_TOPIC, bag_tf.encode_tf_message(ready), log_time_ns)
+            self._write(bag, bag_tf.TF_TOPIC, bag_tf.TF_TYPE, bag_tf.encode_tf_message(ready), log_time_ns)
 
 
 def contract_robots(names: set[str]) -> int:
