@@ -2,17 +2,19 @@
 window, the warm start."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from roboat_testbed.bench.nmpc import team_config
 from roboat_testbed.leader_loop import SimulatedTeam, run_closed_loop
 from roboat_leader.feedforward import FeedForwardTable, steady_wrench
-from roboat_leader.leader_core import LeaderController
+from roboat_leader.leader_core import MANOEUVRE, LeaderController
 from roboat_leader.leader_config import leader_config
 from roboat_leader.leader_diagnostics import ERROR, OK, WARN, leader_statuses
-from roboat_leader.reference_window import ReferenceWindow
+from roboat_leader.reference_window import LEAD_IN_SETTLE_S, ReferenceWindow
 from roboat_model.allocation import ThrustAllocator
+from roboat_model.identification import TEAM_MANOEUVRE
 from roboat_model.trajectory import Trajectory, TrajectoryBuilder
 from roboat_model.vessel import state_derivative
 
@@ -168,6 +170,50 @@ def test_reference_window_samples_the_horizon_and_wraps_the_heading():
     np.testing.assert_allclose(w.q_ref[0, :2], traj.sample(7.0).eta[:2])
     np.testing.assert_allclose(w.q_ref[-1, :2], traj.sample(11.0).eta[:2])  # 4 s later: at rest
     assert w.f_ref.shape == (40, 4) and not w.ff_unreachable.any()
+
+
+def test_the_lead_in_takes_the_structure_from_where_it_is_to_the_first_pose_before_the_start():
+    traj = TrajectoryBuilder((2.0, 1.0, 0.0)).move(1.0, 0.0, 0.0, 10.0).build()
+    win = ReferenceWindow(traj, start_s=20.0, dt=0.1, steps=30, feedforward=None)
+    here = np.array([2.8, 0.4, 2.0 * math.pi - 0.3])  # 0.3 rad off the first heading, on another branch
+    assert win.lead_in_from(here, 10.6)
+    first = win.at(10.6, psi_now=here[2]).q_ref
+    np.testing.assert_allclose(first[0, :3], here, atol=1e-9)  # it starts where the structure is, at rest
+    np.testing.assert_allclose(first[0, 3:], 0.0, atol=1e-9)
+    assert np.linalg.norm(first[-1, :2] - here[:2]) > 0.01  # and moves towards the first pose
+    arrived = 20.0 - LEAD_IN_SETTLE_S
+    for t in (arrived, arrived + 1.0):  # on the first pose at rest from LEAD_IN_SETTLE_S before the start
+        q = win.at(t, psi_now=here[2]).q_ref
+        np.testing.assert_allclose(q[0, :3], [2.0, 1.0, 2.0 * math.pi], atol=1e-9)
+        np.testing.assert_allclose(q[0, 3:], 0.0, atol=1e-9)
+    across = win.at(19.5, psi_now=2.0 * math.pi).q_ref  # a window across the start joins the mission
+    np.testing.assert_allclose(across[-1, :3], traj.sample(2.5).eta + [0.0, 0.0, 2.0 * math.pi], atol=1e-9)
+    assert np.all(np.abs(np.diff(across[:, 2])) < 1e-9)
+    # every sample between is a smooth move: no step in the reference the NMPC would have to close
+    t = np.arange(10.6, 20.0, 0.1)
+    poses = np.array([win.at(tk, psi_now=here[2]).q_ref[0, :3] for tk in t])
+    assert np.max(np.abs(np.diff(poses, axis=0))) < 0.03
+
+
+def test_no_lead_in_when_the_start_is_too_near():
+    traj = TrajectoryBuilder((0.0, 0.0, 0.0)).move(1.0, 0.0, 0.0, 10.0).build()
+    win = ReferenceWindow(traj, start_s=20.0, dt=0.1, steps=30, feedforward=None)
+    assert not win.lead_in_from(np.array([1.0, 1.0, 0.0]), 20.0 - LEAD_IN_SETTLE_S - 0.5)
+    np.testing.assert_allclose(win.at(18.0, psi_now=0.0).q_ref[0, :3], 0.0)  # the first pose holds
+
+
+def test_after_the_manoeuvre_the_leader_plans_its_way_back_from_where_the_team_is(module):
+    cfg = team_config(3, module)
+    cfg = replace(cfg, followers=replace(cfg.followers, identification="manoeuvre"))
+    ctrl = LeaderController(cfg, module)
+    ctrl.set_reference(TrajectoryBuilder((0.0, 0.0, 0.0)).hold(5.0).build(), TEAM_MANOEUVRE.end_s + 10.0)
+    away = np.array([0.9, -0.4, 0.2])
+    k = int(round(TEAM_MANOEUVRE.end_s / cfg.period_s)) + 1  # the first period after the manoeuvre
+    cmd = ctrl.step(k * cfg.period_ns, away, np.zeros(3), k * cfg.period_s)
+    assert cmd.outcome != MANOEUVRE
+    np.testing.assert_allclose(ctrl.reference.at(k * cfg.period_s, 0.2).q_ref[0, :3], away, atol=1e-9)
+    # the plan's first poses stay near the structure: it tracks the way back, not a 1 m step
+    assert np.linalg.norm(cmd.path[1, :2] - away[:2]) < 0.05
 
 
 def test_controller_heading_stays_continuous_across_pi(module):

@@ -23,7 +23,9 @@ Identification manoeuvre (the followers' variant ``identification`` manoeuvre): 
 start the leader applies the manoeuvre's wrench like every robot (``roboat_model.identification``),
 whatever its estimate says, and its reference starts when the manoeuvre ends (the team plan sets
 ``reference_start_s``). Then it starts as a leader does at the start of a run: no plan, no
-observer history, the followers' modelled wrench at rest (they restart their law from rest).
+observer history, the followers' modelled wrench at rest (they restart their law from rest), and
+it plans its way back to the reference's first pose from wherever the manoeuvre left the team
+(``ReferenceWindow.lead_in_from``).
 
 Team model: what the followers add, derived from their variant (``roboat_leader.team_model``). With
 their consensus lag the NMPC predicts the followers' common wrench d_F too (``roboat_leader.ocp``);
@@ -127,15 +129,18 @@ class LeaderController:
         # the identification manoeuvre the whole team runs first (None: none)
         self.manoeuvre: Manoeuvre | None = TEAM_MANOEUVRE if cfg.followers.identifies else None
         self._in_manoeuvre = self.manoeuvre is not None
+        self._lead_in_due = False  # plan the way back to the reference's first pose at the next estimate
 
     # -- reference -----------------------------------------------------------------------------
     def set_reference(self, traj: Trajectory, start_s: float) -> None:
-        ff = None
-        if self.cfg.thrust_feedforward:
-            ff = FeedForwardTable.build(traj, self.model, self.allocator, self.steady_team_map(), self.cfg.period_s,
-                                        self.feedforward_follower_lag())
+        ff = self.feedforward_table(traj) if self.cfg.thrust_feedforward else None
         self.reference = ReferenceWindow(traj, start_s, self.cfg.period_s, self.cfg.horizon_steps, ff)
         self.nmpc.reset()  # the old plan tracked another reference
+
+    def feedforward_table(self, traj: Trajectory) -> FeedForwardTable:
+        """The thrust feed-forward of ``traj`` for this team, from the followers' modelled wrench now."""
+        return FeedForwardTable.build(traj, self.model, self.allocator, self.steady_team_map(), self.cfg.period_s,
+                                      self.feedforward_follower_lag())
 
     def steady_team_map(self) -> np.ndarray:
         """A: the structure's steady wrench per leader wrench d_1, for the team the NMPC assumes."""
@@ -183,6 +188,9 @@ class LeaderController:
             return self._hold(stamp_ns, NO_REFERENCE)
         q0 = self.structure_state(eta_1, nu_1)
         q0[2] = self._continuous_heading(float(q0[2]))
+        if self._lead_in_due:
+            self._lead_in_due = False
+            self.reference.lead_in_from(q0[:3], t_s, self.feedforward_table)
         self._observe_disturbance(stamp_ns, q0[3:])
         d = self.disturbance_estimate
         window = self.reference.at(t_s, float(q0[2]))
@@ -209,6 +217,7 @@ class LeaderController:
 
     def _end_manoeuvre(self) -> None:
         self._in_manoeuvre = False
+        self._lead_in_due = True
         self.nmpc.reset()
         self._history.clear()
         self._psi_prev = None
