@@ -305,8 +305,8 @@ def validate_node_params(kind: str, values: dict[str, Any]) -> dict[str, Any]:
 
 
 # After the identification manoeuvre the leader brings the team back to the reference's first pose
-# (its reference holds that pose until it starts): the open-loop manoeuvre drifts with any current
-# (1 m in its 10.6 s at 0.1 m/s), and the mission starts from its start pose.
+# on a planned way (roboat_leader.reference_window, the lead-in): the open-loop manoeuvre drifts with
+# any current (1 m in its 10.6 s at 0.1 m/s), and the mission starts from its start pose.
 RETURN_TO_START_S = 10.0
 
 
