@@ -214,6 +214,10 @@ def test_after_the_manoeuvre_the_leader_plans_its_way_back_from_where_the_team_i
     np.testing.assert_allclose(ctrl.reference.at(k * cfg.period_s, 0.2).q_ref[0, :3], away, atol=1e-9)
     # the plan's first poses stay near the structure: it tracks the way back, not a 1 m step
     assert np.linalg.norm(cmd.path[1, :2] - away[:2]) < 0.05
+    # the way back has its feed-forward: mid-way the window asks for the thrust the move needs
+    assert cfg.thrust_feedforward and ctrl.reference.lead_in_feedforward is not None
+    mid = ctrl.reference.lead_in_from_s + 0.25 * (ctrl.reference.start_s - ctrl.reference.lead_in_from_s)
+    assert np.abs(ctrl.reference.at(mid, 0.2).f_ref[0]).max() > 0.05
 
 
 def test_controller_heading_stays_continuous_across_pi(module):
