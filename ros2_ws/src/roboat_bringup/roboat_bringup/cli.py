@@ -25,6 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=1, help="seed of every random generator (default 1)")
     run.add_argument("--mode", choices=MODES, default="lockstep", help="lockstep (reproducible) or realtime")
     run.add_argument("--noise", default="paper", help="plant noise preset: paper, none, custom (default paper)")
+    run.add_argument("--environment", default="none", help="the plant's water and weather: none, calm, harbour, "
+                     "canal (default none; docs/model.md, 'The environment')")
     run.add_argument("--out", type=Path, help="run directory (default runs/<time>-<scenario>-s<seed>)")
     run.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one)")
     run.add_argument("--plant", choices=PLANTS, default="sim", help="'none': real drivers (or any plant) serve the contract")
@@ -74,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         from roboat_bringup.orchestrator import run
 
         fields = {k: getattr(args, k) for k in (
-            "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "out", "domain_id", "plant",
+            "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "environment", "out", "domain_id",
+            "plant",
             "record", "robots_per_process", "module_params_file", "max_position_error_m", "trajectory_file",
             "respawn")}
         options = RunOptions(**fields, sets=tuple(args.sets), faults=tuple(args.faults))

@@ -57,6 +57,7 @@ def write_manifest(path: Path, plan: TeamPlan, argv: list[str], domain_id: int, 
         "seed": o.seed,
         "mode": o.mode,
         "noise": o.noise,
+        "environment": o.environment,  # run --environment (roboat_sim.environment)
         "plant": o.plant,
         "duration_s": plan.duration_s,
         "mission_start_s": plan.mission_start_s,  # the reference's t = 0 (after the identification manoeuvre)

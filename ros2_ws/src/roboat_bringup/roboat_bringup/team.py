@@ -78,7 +78,8 @@ def graph_expectations(plan: TeamPlan) -> dict[str, tuple[int, int]]:
         expect[contract.topic_name("oracle_wrench")] = (1, plan.layout.robots - 1 + rec)
     expect[contract.topic_name("nmpc_path", 1)] = (1, rec)
     if plan.with_plant:
-        for key in ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust"):
+        for key in ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust", "env_wrench",
+                    "env_current", "env_wind"):
             expect[contract.topic_name(key)] = (1, rec)
         if plan.lockstep:
             expect[contract.topic_name("clock")] = (1, 1)

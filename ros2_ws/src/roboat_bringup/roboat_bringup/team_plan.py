@@ -45,6 +45,7 @@ from roboat_model.params import ModuleParams, load_module_params
 from roboat_model.trajectory_io import load_csv
 from roboat_runtime import contract
 from roboat_runtime.paramspec import ParamSpec, resolve
+from roboat_sim.environment import DEFAULT_ENVIRONMENT, channel_from_banks, get_environment
 
 MODES = ("lockstep", "realtime")
 PLANTS = ("sim", "none")
@@ -66,7 +67,8 @@ SET_INSTEAD = {
     "start_min_subscribers": "--no-record", "leader_offset_x_m": "--layout", "leader_offset_y_m": "--layout",
     "reference_file": "--trajectory", "reference_start_s": "--mode", "output_dir": "--out", "scene_file": "the scenario (the orchestrator writes it)",
     "topics": "the topic contract", "fault_thrusters": "--fault thruster:ROBOT:NAME@T",
-    "fault_dropouts": "--fault dropout:ROBOT:imu|odom@T1-T2",
+    "fault_dropouts": "--fault dropout:ROBOT:imu|odom@T1-T2", "environment": "--environment",
+    "channel_centreline_m": "the scenario (its two banks)", "channel_half_width_m": "the scenario (its two banks)",
 }
 
 
@@ -79,6 +81,7 @@ class RunOptions:
     seed: int = 1
     mode: str = "lockstep"
     noise: str = "paper"
+    environment: str = DEFAULT_ENVIRONMENT  # the plant's environment preset (roboat_sim.environment)
     out: Path | None = None
     domain_id: int | None = None
     plant: str = "sim"
@@ -216,6 +219,16 @@ def recorded_topics(robots: int, lockstep: bool, with_plant: bool, faults: bool 
     return names
 
 
+def channel_params(scenario: Scenario) -> dict[str, Any]:
+    """The plant's channel (the environment's current follows it) when the scenario's walls are a
+    canal's two banks; open water otherwise."""
+    channel = channel_from_banks(*scenario.walls) if len(scenario.walls) == 2 else None
+    if channel is None:
+        return {"channel_centreline_m": [], "channel_half_width_m": 0.0}
+    return {"channel_centreline_m": [round(float(v), 4) for v in channel.centreline.reshape(-1)],
+            "channel_half_width_m": round(channel.half_width_m, 4)}
+
+
 def _specs(kind: str) -> dict[str, ParamSpec]:
     return {s.name: s for s in NODE_TYPES[kind].param_specs()}
 
@@ -268,6 +281,7 @@ def derived_params(plan_facts: dict[str, Any], own: dict[str, dict[str, Any]], r
         # the truth plant's own module parameters default to the team's (--module-params)
         "plant": {"module_params_file": o.module_params_file} | own["plant"] | _team_facts_of("plant", team) | {
             "layout": layout_value, "mode": o.mode, "noise_preset": o.noise, "seed": o.seed,
+            "environment": o.environment, **channel_params(plan_facts["scenario"]),
             "initial_pose": plan_facts["scenario"].start_pose, "duration_s": plan_facts["duration_s"],
             "autostart": False, "start_min_subscribers": 2 if o.record else 1,  # the EKF, and the recorder
             **plant_fault_params(o.faults),
@@ -344,6 +358,7 @@ def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
         raise ConfigError("mode", f"must be one of {', '.join(MODES)}, got {options.mode!r}")
     if options.plant not in PLANTS:
         raise ConfigError("plant", f"must be one of {', '.join(PLANTS)}, got {options.plant!r}")
+    get_environment(options.environment)  # an unknown preset: one line listing the presets
     if options.duration_s is not None and not 0 < options.duration_s <= MAX_DURATION_S:
         raise ConfigError("duration", f"must be in (0, {MAX_DURATION_S:g}] s, got {options.duration_s}")
     if not (math.isfinite(options.max_position_error_m) and options.max_position_error_m >= 0):

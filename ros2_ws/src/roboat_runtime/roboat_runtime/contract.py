@@ -205,6 +205,28 @@ TOPICS: tuple[TopicSpec, ...] = (
         "What every thruster really produced (simulation only).",
     ),
     TopicSpec(
+        "env_wrench", "/sim/environment/wrench", "geometry_msgs/msg/WrenchStamped", "sim", "state", "structure",
+        "control_rate_hz", "force.x/y [N], torque.z [N m] in the structure's body axes at its centre of mass "
+        "(Fossen's tau_env): the wind's and the waves' wrench, mean over the period; stamped at the period's start; "
+        "zero with environment none",
+        "plant", ("recorder",),
+        "What the environment (run --environment) applied to the structure besides the thrusters (simulation only).",
+    ),
+    TopicSpec(
+        "env_current", "/sim/environment/current", "geometry_msgs/msg/Vector3Stamped", "sim", "state", "map",
+        "control_rate_hz", "vector.x/y [m/s]: the water's velocity at the centre of mass in map, held over the "
+        "period; stamped at the period's start",
+        "plant", ("recorder",),
+        "The current the plant applied (the environment's, or the constant plant.current_mps; simulation only).",
+    ),
+    TopicSpec(
+        "env_wind", "/sim/environment/wind", "geometry_msgs/msg/Vector3Stamped", "sim", "state", "map",
+        "control_rate_hz", "vector.x/y [m/s]: the wind's velocity (toward) at 10 m in map, gusts included, held "
+        "over the period; stamped at the period's start",
+        "plant", ("recorder",),
+        "The wind the plant applied (simulation only; the hull feels it lower, docs/model.md).",
+    ),
+    TopicSpec(
         "oracle_wrench", "/baseline/leader_wrench", "geometry_msgs/msg/WrenchStamped", "baseline", "state",
         "r1/base_link", "control_rate_hz", "force.x/y [N], torque.z [N m]",
         "leader (baseline 'oracle' only)", ("follower (baseline 'oracle' only)",),

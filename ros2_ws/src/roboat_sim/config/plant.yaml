@@ -36,6 +36,22 @@
     # [m/s]
     current_mps: [0.0, 0.0]
 
+    # [DERIVED] the water and the weather (roboat_sim.environment, docs/model.md, 'The
+    # environment'): none (calm water, the controllers' model), calm, harbour (gusting light breeze,
+    # chop, a weak varying current) or canal (a current along the channel, light wind); any but none
+    # sets the current, so current_mps must then stay [0, 0]
+    # One of: none, calm, harbour, canal.
+    environment: none
+
+    # [DERIVED] the channel's centreline [x0, y0, x1, y1, ...] in map, from a scenario whose walls
+    # are two banks ([] = open water): the environment's current follows it, faster in the middle
+    # [m]
+    channel_centreline_m: []
+
+    # [DERIVED] the channel's half width (with channel_centreline_m)
+    # [m] Range [0, inf].
+    channel_half_width_m: 0.0
+
     # [ADVANCED] manufacturing spread: each module's mass and drag terms times factors drawn from
     # N(1, spread) clipped to [0.5, 1.5], seeded from seed apart from the noise (composite model;
     # the paper's model takes the mean factors)

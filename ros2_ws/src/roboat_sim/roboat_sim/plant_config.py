@@ -12,12 +12,15 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+import numpy as np
+
 from roboat_model.errors import ConfigError
 from roboat_model.layout import Layout, layout_from_text, parse_layout
 from roboat_model.params import ModuleParams
 from roboat_runtime.paramspec import ParamSpec, resolve
 from roboat_model.structure import STRUCTURE_MODELS
 
+from roboat_sim.environment import DEFAULT_ENVIRONMENT, ENVIRONMENTS, Channel, Environment, get_environment
 from roboat_sim.noise import NOISE_PRESETS, NoiseSpec, noise_spec
 from roboat_runtime.command_faults import FaultSpecError
 from roboat_sim.plant_faults import SensorDropout, ThrusterFault, parse_dropout, parse_thruster_fault
@@ -58,6 +61,15 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
               "controllers' model) or the composite rigid body", choices=STRUCTURE_MODELS),
     ParamSpec("current_mps", [0.0, 0.0], "constant water current [v_x, v_y] in map: the hydrodynamic terms act "
               "on the velocity relative to the water, the sensors measure the motion over ground", "m/s"),
+    ParamSpec("environment", DEFAULT_ENVIRONMENT, "the water and the weather (roboat_sim.environment, docs/model.md, "
+              "'The environment'): none (calm water, the controllers' model), calm, harbour (gusting light breeze, "
+              "chop, a weak varying current) or canal (a current along the channel, light wind); any but none sets "
+              "the current, so current_mps must then stay [0, 0]", choices=tuple(ENVIRONMENTS), role="derived"),
+    ParamSpec("channel_centreline_m", [], "the channel's centreline [x0, y0, x1, y1, ...] in map, from a scenario "
+              "whose walls are two banks ([] = open water): the environment's current follows it, faster in the "
+              "middle", "m", item=float, role="derived"),
+    ParamSpec("channel_half_width_m", 0.0, "the channel's half width (with channel_centreline_m)", "m", min=0.0,
+              role="derived"),
     ParamSpec("module_spread", 0.0, "manufacturing spread: each module's mass and drag terms times factors "
               "drawn from N(1, spread) clipped to [0.5, 1.5], seeded from seed apart from the noise (composite "
               "model; the paper's model takes the mean factors)", min=0.0, max=0.5, advanced=True),
@@ -127,6 +139,8 @@ class PlantConfig:
     structure_model: str
     quadratic_drag: QuadraticDrag  # the truth's extra module drag (roboat_sim.truth_model)
     current_mps: tuple[float, float]  # [v_x, v_y] in map
+    environment: Environment  # the preset (roboat_sim.environment); "none" = calm water
+    channel: Channel | None  # the canal the environment's current follows (None = open water)
     module_spread: float  # 0 = identical modules
     mode: str
     control_period_ns: int
@@ -208,6 +222,17 @@ def _custom_noise(values: Mapping[str, Any], preset: str) -> NoiseSpec:
     return noise_spec(preset, custom)
 
 
+def _channel(points: list[float], half_width_m: float) -> Channel | None:
+    if not points:
+        return None
+    if len(points) % 2 or len(points) < 4 or not all(math.isfinite(float(p)) for p in points):
+        raise ConfigError(_field("channel_centreline_m"), f"expected finite [x0, y0, x1, y1, ...] (2 points or "
+                          f"more), got {len(points)} values")
+    if half_width_m <= 0.0:
+        raise ConfigError(_field("channel_half_width_m"), f"must be > 0 with a centreline, got {half_width_m:g}")
+    return Channel(np.array(points, dtype=float).reshape(-1, 2), float(half_width_m))
+
+
 def plant_config(values: Mapping[str, Any]) -> PlantConfig:
     """Validate ``values`` (missing keys take their defaults) into a :class:`PlantConfig`."""
     v = resolve(PARAM_SPECS, values, OWNER)
@@ -243,6 +268,12 @@ def plant_config(values: Mapping[str, Any]) -> PlantConfig:
     if math.hypot(*current) > MAX_CURRENT_MPS:
         raise ConfigError(_field("current_mps"), f"must be at most {MAX_CURRENT_MPS:g} m/s, got {current!r}")
 
+    environment = get_environment(v["environment"], _field("environment"))
+    if environment.current is not None and any(current):
+        raise ConfigError(_field("current_mps"), f"must be [0, 0] with environment {environment.name!r}, which sets "
+                          "the current (a constant current is environment none's)")
+    channel = _channel(v["channel_centreline_m"], v["channel_half_width_m"])
+
     module, quadratic = _load_module(v["module_params_file"])
     layout = _load_layout(v["layout"], rows)
     thruster_faults = tuple(_fault(parse_thruster_fault, "fault_thrusters", f) for f in v["fault_thrusters"])
@@ -256,6 +287,8 @@ def plant_config(values: Mapping[str, Any]) -> PlantConfig:
         structure_model=v["structure_model"],
         quadratic_drag=quadratic,
         current_mps=(float(current[0]), float(current[1])),
+        environment=environment,
+        channel=channel,
         module_spread=v["module_spread"],
         mode=mode,
         control_period_ns=period_ns,

@@ -10,7 +10,9 @@ Notation (Fossen; roboat_model.vessel), SI units, REP-103 axes:
   M_g nu_dot + C_g(nu) nu + D_g nu = tau_g   eq. NRobotDynamics, with the paper's structure model
                                              (default) or the composite rigid body
   Optionally a truth beyond that model (roboat_sim.truth_model): quadratic drag, a water current
-  (the hydrodynamic terms on nu_r = nu - nu_c), a per-module spread of mass and drag.
+  (the hydrodynamic terms on nu_r = nu - nu_c), a per-module spread of mass and drag; and an
+  environment (roboat_sim.environment): tau_g + tau_env(t) with the wind's and the waves' wrench,
+  and its current in nu_c, both evaluated at the period's start (the waves' phase moving on within it).
 
 One control period [t_k, t_k + T] with the commands f_cmd held:
 
@@ -27,8 +29,9 @@ One control period [t_k, t_k + T] with the commands f_cmd held:
 Randomness: one ``np.random.default_rng(seed)``; per period the draws are, in this order, the
 actuation noise (N x 3), then each sample's noise in time order (IMU before odometry at equal
 times). No wall-clock time enters, so equal seeds and commands give bit-identical runs. The module
-spread draws once, at construction, from its own ``default_rng([seed, 1])``, so it leaves the
-noise unchanged.
+spread draws once, at construction, from its own ``default_rng([seed, 1])``, and the environment
+from its own ``default_rng([seed, 2])`` (at construction and once per period), so neither changes
+the noise. Environment ``none`` leaves every step bit for bit as without one.
 
 What ``truth_thrust`` reports for a period: the mean thrust over the period (equal to the
 saturated command without lag) plus the actuation noise mapped to thrusts by B's pseudo-inverse
@@ -46,6 +49,7 @@ from roboat_model.integrators import gauss_legendre2_step, linear_decay_step
 from roboat_model.structure import composite_structure_model, paper_structure_model, structure_wrench
 from roboat_model.vessel import Dof3Model, nu_dot, state_derivative, thrust_matrix, state_jacobian
 
+from roboat_sim.environment import EnvironmentPeriod, EnvironmentState, exposure
 from roboat_sim.plant_config import NS_PER_S, PlantConfig
 from roboat_sim.plant_faults import PlantFaults
 from roboat_sim.sensor_models import ImuSample, OdomSample, imu_sample, module_poses, odom_sample
@@ -73,6 +77,7 @@ class PeriodOutput:
     samples: list[ImuSample | OdomSample] = field(default_factory=list)  # time order
     truth: Truth | None = None
     applied: AppliedThrust | None = None
+    environment: EnvironmentPeriod | None = None  # what the environment applied (None: environment none)
 
 
 def structure_model(cfg: PlantConfig) -> Dof3Model:
@@ -89,6 +94,9 @@ class PlantCore:
         self.offsets = cfg.layout.offsets(cfg.module)  # (N, 2) body axes
         # None: no truth beyond the controllers' model, which is then integrated itself (bit for bit)
         self.truth = truth_dynamics(cfg, self.model, self.offsets)
+        # None: environment none (calm water), and the step is the one without an environment
+        self.environment = (EnvironmentState(cfg.environment, exposure(cfg.module, cfg.layout), cfg.seed, cfg.channel)
+                            if cfg.environment.active else None)
         self._offsets_t = np.ascontiguousarray(self.offsets.T)
         self.B = thrust_matrix(cfg.module)
         self._thrust_to_wrench = self.B.T  # (4, 3): f (N x 4) @ B^T = module wrenches (N x 3)
@@ -160,8 +168,19 @@ class PlantCore:
         g_cmd = self._structure_wrench(f_cmd, noise)
         g_0 = self._structure_wrench(self.thrust, noise) if tau_f > 0.0 else g_cmd
 
-        def tau_g(s: float) -> np.ndarray:
+        def tau_thrust(s: float) -> np.ndarray:
             return g_cmd if tau_f <= 0.0 else g_cmd + (g_0 - g_cmd) * math.exp(-s / tau_f)
+
+        env = None
+        if self.environment is None:
+            tau_g = tau_thrust
+        else:
+            env = self.environment.period((t_a - self.start_ns) / NS_PER_S, span_s, self.q)
+            if self.environment.env.current is not None:
+                self.truth = self.truth.with_current(env.current_mps)
+
+            def tau_g(s: float) -> np.ndarray:
+                return tau_thrust(s) + env.wrench(s)
 
         if self.truth is None:
             def rhs(s: float, q: np.ndarray) -> np.ndarray:
@@ -191,6 +210,7 @@ class PlantCore:
         self.periods += 1
         out.truth = self._truth(t_end_ns, self._nu_dot(self.q, self._tau_last))
         out.applied = AppliedThrust(t_a, mean + noise @ self._wrench_to_thrust, saturated)
+        out.environment = env
         return out
 
     # -- internals --------------------------------------------------------------------------------

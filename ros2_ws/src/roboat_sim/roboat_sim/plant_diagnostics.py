@@ -1,8 +1,9 @@
 """The plant's health: one status per concern (the clock, then each robot's commands).
 
 The clock's status is about the simulator (hardware_id ``sim``), each robot's about that robot
-(``r<k>``); keys carry their units. The clock's also states the water current the plant applies
-(constant; [0, 0] in calm water), so a recording says what the team was up against.
+(``r<k>``); keys carry their units. The clock's also states the environment preset and the water
+current the plant applies (the constant one, or the environment's latest; [0, 0] in calm water),
+so a recording says what the team was up against.
 
 Rejected commands (roboat_sim.command_buffer.REJECT_REASONS): the clock's status carries the
 total ``rejected_commands_count`` and one ``rejected_<reason>_count`` per reason, each robot's
@@ -36,6 +37,7 @@ class ClockStats:
     realtime_factor: float = 0.0
     step_ms_mean: float = 0.0
     current_mps: tuple[float, float] = (0.0, 0.0)  # the plant's water current [v_x, v_y] in map
+    environment: str = "none"  # the environment preset (roboat_sim.environment)
     rejected_by_reason: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
     commands_authenticated: bool = False  # the plant checks the run's command tags
     clock_backward_ignored: int = 0  # /clock messages going back (not the plant's), ignored
@@ -66,6 +68,7 @@ def clock_status(s: ClockStats) -> Status:
         **{f"rejected_{reason}_count": s.rejected_by_reason.get(reason, 0) for reason in REJECT_REASONS},
         "realtime_factor": s.realtime_factor,
         "step_ms_mean": s.step_ms_mean,
+        "environment": s.environment,
         "current_x_mps": s.current_mps[0],
         "current_y_mps": s.current_mps[1],
     }

@@ -80,7 +80,8 @@ class PlantNode(ContractNode):
         self.stepping = SteppingPolicy(self.commands, self.cfg.control_period_ns, self.cfg.lockstep_timeout_s)
         self._reject_log = RejectCounter()  # the log lines, at most one per robot per second
         self.saturated = [0] * self.cfg.robots
-        self.stats = diag.ClockStats(self.cfg.mode, current_mps=self.cfg.current_mps)
+        self.stats = diag.ClockStats(self.cfg.mode, current_mps=self.cfg.current_mps,
+                                     environment=self.cfg.environment.name)
         self._sensor_msgs = msgs.SensorMessages(self.cfg.robots, self.cfg.noise)
         self._thrust_names = msgs.applied_thrust_names(self.cfg.robots)
         self._make_interfaces()
@@ -103,7 +104,8 @@ class PlantNode(ContractNode):
         empty = [s for s in PARAM_SPECS if s.kind is list and not s.default]
         values = self.declare_specs([s for s in PARAM_SPECS if s not in empty])
         for spec in empty:
-            param = self.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY,
+            kind = Parameter.Type.DOUBLE_ARRAY if spec.item is float else Parameter.Type.STRING_ARRAY
+            param = self.declare_parameter(spec.name, kind,
                                            ParameterDescriptor(description=spec.describe(), read_only=True))
             values[spec.name] = list(param.value or [])
         return values
@@ -114,6 +116,8 @@ class PlantNode(ContractNode):
         self._odom_pubs = [self.contract_publisher("lidar_odom", robot_index=k) for k in robots]
         self._truth_pubs = {key: self.contract_publisher(key) for key in
                             ("truth_structure", "truth_structure_accel", "truth_modules", "truth_thrust")}
+        # what the environment applied, every period (zeros, and the constant current, with environment none)
+        self._env_pubs = {key: self.contract_publisher(key) for key in ("env_wrench", "env_current", "env_wind")}
         self._clock_pub = self.contract_publisher("clock") if self.cfg.mode == "lockstep" else None
         self._diag_pub = self.contract_publisher("diagnostics")
         self._fault_pub = self.contract_publisher("faults") if self.core.faults.any else None  # run --fault
@@ -259,8 +263,20 @@ class PlantNode(ContractNode):
         self._truth_pubs["truth_modules"].publish(msgs.module_poses(truth))
         if out.applied is not None:
             self._truth_pubs["truth_thrust"].publish(msgs.applied_thrust(out.applied, self._thrust_names))
+            self._publish_environment(out)
         if self._clock_pub is not None:
             self._clock_pub.publish(msgs.clock(truth.t_ns))
+
+    def _publish_environment(self, out: PeriodOutput) -> None:
+        env, t_ns = out.environment, out.applied.t_ns
+        if env is None:
+            wrench, current, wind = (0.0, 0.0, 0.0), self.cfg.current_mps, (0.0, 0.0)
+        else:
+            wrench, current, wind = env.mean_wrench(), env.current_mps, env.wind_mps
+            self.stats.current_mps = (float(current[0]), float(current[1]))
+        self._env_pubs["env_wrench"].publish(msgs.environment_wrench(t_ns, wrench))
+        self._env_pubs["env_current"].publish(msgs.map_vector(t_ns, current))
+        self._env_pubs["env_wind"].publish(msgs.map_vector(t_ns, wind))
 
     def _now_ns(self) -> int:
         if self.cfg.mode == "lockstep":

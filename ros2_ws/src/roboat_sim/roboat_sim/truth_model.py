@@ -2,7 +2,8 @@
 
 The controllers' model (roboat_model.vessel, roboat_model.structure) is linear-drag, calm-water
 and of identical modules. Real hulls are not, so the plant can add three things, each off by
-default (then the plant integrates the controllers' model itself, bit for bit):
+default (then the plant integrates the controllers' model itself, bit for bit); the environment's
+wind and wave wrench is the plant core's, added to the thrusters':
 
 * Quadratic drag, Fossen's D(nu) = D_lin + D_quad |nu|: per module
   D_quad |nu| nu = [X_|u|u |u| u, Y_|v|v |v| v, N_|r|r |r| r], the form drag 0.5 rho C_d A |U| U
@@ -13,14 +14,17 @@ default (then the plant integrates the controllers' model itself, bit for bit):
   structure like the linear drag: the paper's model applies [l X_|u|u, w Y_|v|v, l^3 N_|r|r] to the
   structure's nu; the composite rigid body sums each module's drag at its own velocity
   nu_i = H(r_i) nu, tau = -sum_i H_i^T D_quad,i |nu_i| nu_i.
-* A constant, irrotational water current [v_x, v_y] in map (Fossen 2011, ch. 10). In body axes
+* A water current [v_x, v_y] in map (Fossen 2011, ch. 10): constant (``plant.current_mps``), or an
+  environment preset's (roboat_sim.environment), held over each control period. In body axes
   nu_c = R(psi)^T [v_x, v_y, 0]; the hydrodynamic terms act on the relative velocity
   nu_r = nu - nu_c, while nu (the state, and what the LiDAR odometry and IMU measure) stays the
-  motion over ground. For such a current Fossen's Property 8.1 gives
+  motion over ground. For a constant, irrotational current Fossen's Property 8.1 gives
   M_RB nu_dot + C_RB(nu) nu = M_RB nu_r_dot + C_RB(nu_r) nu_r, so the whole model can be written in
   nu_r without knowing the split of M into rigid-body and added mass:
       M nu_r_dot + C(nu_r) nu_r + D_lin nu_r + D_quad(nu_r) nu_r = tau,
       nu_r_dot = nu_dot - nu_c_dot,   nu_c_dot = [r v_c, -r u_c, 0]   (the current turning in body axes).
+  An environment's current changes slowly (minutes) and in steps between periods: the force of
+  the water's own acceleration, M R^T dv_c/dt (Froude-Krylov and added mass), is left out.
   C is the controllers' C(nu) (eq. CoriolisMaxtrix) generalised to a symmetric M (Fossen 2011,
   eq. 6.43, three degrees of freedom): with p = M nu, C(nu) nu = [-p_2 r, p_1 r, p_2 u - p_1 v]; it
   is the controllers' form for a diagonal M and includes the Munk moment (m22 - m11) u_r v_r.
@@ -41,7 +45,7 @@ benchmark's ``--set plant.module_params_file=FILE``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping
 
@@ -51,6 +55,8 @@ import yaml
 from roboat_model.errors import ConfigError, as_non_negative, as_positive
 from roboat_model.params import ModuleParams, default_module_params_path, module_params_from_mapping, read_module_file
 from roboat_model.vessel import Dof3Model
+
+from roboat_sim.environment import describe_environment
 
 if TYPE_CHECKING:
     from roboat_sim.plant_config import PlantConfig
@@ -155,6 +161,10 @@ class TruthDynamics:
     def __post_init__(self) -> None:
         object.__setattr__(self, "_mass_inv", np.linalg.inv(self.mass))
 
+    def with_current(self, current_mps: np.ndarray) -> "TruthDynamics":
+        """The same hull in another current (an environment's, updated once per control period)."""
+        return replace(self, current_mps=np.asarray(current_mps, dtype=float))
+
     def _current_body(self, psi: float) -> tuple[float, float]:
         c, s = math.cos(psi), math.sin(psi)
         vx, vy = self.current_mps
@@ -235,7 +245,7 @@ def truth_dynamics(cfg: "PlantConfig", model: Dof3Model, offsets: np.ndarray) ->
     quad = cfg.quadratic_drag
     current = np.array(cfg.current_mps, dtype=float)
     spread = cfg.module_spread
-    if not quad.active and not np.any(current) and spread == 0.0:
+    if not quad.active and not np.any(current) and spread == 0.0 and cfg.environment.current is None:
         return None
     n = cfg.robots
     factors = spread_factors(cfg.seed, n, spread) if spread > 0.0 else np.ones((n, 2))
@@ -274,4 +284,6 @@ def describe_truth(cfg: "PlantConfig") -> str:
     if cfg.module_spread > 0.0:
         parts.append(f"module spread {cfg.module_spread:g}"
                      + (" (mean factors on the paper's model)" if cfg.structure_model != "composite" else ""))
+    if cfg.environment.active:
+        parts.append(describe_environment(cfg.environment))
     return "truth: " + ("; ".join(parts) if parts else "the controllers' model")

@@ -7,7 +7,7 @@ it is safe, and it keeps the 65-robot plant's per-sample cost to a few field wri
 
 from __future__ import annotations
 
-from geometry_msgs.msg import AccelStamped, Pose, PoseArray
+from geometry_msgs.msg import AccelStamped, Pose, PoseArray, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
@@ -128,6 +128,24 @@ def applied_thrust(applied: AppliedThrust, names: list[str]) -> JointState:
     msg.header.stamp = ns_to_stamp(applied.t_ns)
     msg.name = names
     msg.effort = applied.efforts.reshape(-1).tolist()
+    return msg
+
+
+def environment_wrench(t_ns: int, tau) -> WrenchStamped:
+    """Fossen's tau_env [X, Y, N] in the structure's body axes."""
+    msg = WrenchStamped()
+    msg.header.stamp = ns_to_stamp(t_ns)
+    msg.header.frame_id = STRUCTURE_FRAME
+    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z = (float(v) for v in tau)
+    return msg
+
+
+def map_vector(t_ns: int, xy) -> Vector3Stamped:
+    """A horizontal velocity [v_x, v_y] in map (the current, the wind)."""
+    msg = Vector3Stamped()
+    msg.header.stamp = ns_to_stamp(t_ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.vector.x, msg.vector.y = float(xy[0]), float(xy[1])
     return msg
 
 
