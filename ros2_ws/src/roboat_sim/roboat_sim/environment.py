@@ -16,13 +16,13 @@ same convention for the current, the wind and the waves.
 
 What each part implements (physical basis and units: docs/model.md, "The environment"):
 
-* Current (Fossen 2011, ch. 10.3): speed and direction as bounded first-order Gauss-Markov
-  processes about the preset's mean (``GaussMarkov``: the exact discretisation, clipped to
+* Current (Fossen 2011, ch. 8): speed and direction as bounded first-order Gauss-Markov processes
+  about the preset's mean (``GaussMarkov``: the exact discretisation, clipped to
   +-3 sigma); in a channel the current follows the centreline, with the turbulent 1/7 power law
   across it, U(n) = U (1 - |n| / h)^(1/7) (n the distance from the centreline, h the half width),
   faster in the middle. It enters the truth plant through the relative velocity nu_r = nu - nu_c
   (roboat_sim.truth_model), evaluated at the centre of mass at the period's start and held.
-* Wind (Fossen 2011, eqs. 8.22-8.24, and his coefficients for a homogeneous hull):
+* Wind (Fossen 2011, ch. 8, with his coefficients for a hull of homogeneous shape):
   tau_wind = 1/2 rho_air V_rw^2 [C_X cos(g) A_F, C_Y sin(g) A_L, -C_N sin(2 g) A_L L], V_rw and g
   the speed and direction of the air relative to the hull in body axes; the wind at the hull's
   height from the 10 m wind by the log profile over water; gusts and direction as Gauss-Markov
