@@ -38,6 +38,7 @@ def test_canal65s_plant_gets_the_canal_the_reference_runs_along(tmp_path):
     (RunOptions(environment="harbour", sets=("plant.current_mps=[0.1,0.0]",)), r"^plant\.current_mps: must be \[0, 0\]"),
     (RunOptions(sets=("plant.environment=calm",)), r"^plant\.environment: derived for each run: set it with --environment$"),
     (RunOptions(sets=("plant.channel_half_width_m=2",)), r"^plant\.channel_half_width_m: derived"),
+    (RunOptions(environment="harbour", plant="none"), r"^environment: 'harbour' is the simulated plant's"),
 ])
 def test_a_bad_environment_is_refused_in_one_line_naming_the_field(tmp_path, options, message):
     with pytest.raises(ConfigError) as err:

@@ -359,6 +359,9 @@ def build_team_plan(options: RunOptions, run_dir: Path) -> TeamPlan:
     if options.plant not in PLANTS:
         raise ConfigError("plant", f"must be one of {', '.join(PLANTS)}, got {options.plant!r}")
     get_environment(options.environment)  # an unknown preset: one line listing the presets
+    if options.plant != "sim" and options.environment != DEFAULT_ENVIRONMENT:
+        raise ConfigError("environment", f"{options.environment!r} is the simulated plant's: with --plant "
+                          f"{options.plant} the water is real (leave --environment out)")
     if options.duration_s is not None and not 0 < options.duration_s <= MAX_DURATION_S:
         raise ConfigError("duration", f"must be in (0, {MAX_DURATION_S:g}] s, got {options.duration_s}")
     if not (math.isfinite(options.max_position_error_m) and options.max_position_error_m >= 0):
