@@ -64,9 +64,10 @@ POOL = ((0.0, 0.0), (12.0, 0.0), (12.0, 6.0), (0.0, 6.0), (0.0, 0.0))
 # canal simulation only (the leader's defaults). A lower position weight makes the leader correct
 # the noise's drift at a pace the followers' law keeps up with, so they agree better, at some
 # tracking's price; the heading weight is for series3's heading (docs/design.md, the sweep in
-# docs/results.md).
-POOL_LEADER_WEIGHTS: dict[str, Any] = {"q_m_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0],
-                                       "q_nm_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 40.0]}
+# docs/results.md), the yaw rate's damps the series structure's yaw on a plant lighter than the
+# model (results.md, "the yaw-rate weight").
+POOL_LEADER_WEIGHTS: dict[str, Any] = {"q_m_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 80.0],
+                                       "q_nm_diag": [3.0, 3.0, 30.0, 10.0, 10.0, 80.0]}
 
 # The pool scenarios' team first measures how far its model is from the boats (the identification
 # manoeuvre, lockstep runs; docs/design.md, "Followers robust to model error"): a plant 20 %
