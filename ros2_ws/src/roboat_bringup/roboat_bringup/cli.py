@@ -1,4 +1,4 @@
-"""roboat: run [--repeat K] | scenarios | report DIR | compare DIR... | bench  (the replacement for ``ros2 launch``)."""
+"""roboat: run [--repeat K] | scenarios | report DIR | compare DIR... | bench | keygen FILE | drops DIR...  (the replacement for ``ros2 launch``)."""
 
 from __future__ import annotations
 
@@ -46,9 +46,23 @@ def build_parser() -> argparse.ArgumentParser:
                      "index (1 = r1, the leader), times simulated seconds (docs/usage.md, Faults)")
     run.add_argument("--respawn", action="store_true", help="restart a killed robot's process once it died")
     run.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
+    hosts = run.add_argument_group("several hosts (docs/deployment.md)")
+    hosts.add_argument("--only", action="append", default=[], metavar="PART",
+                       help="run only this part of the team on this host (repeatable or a comma list): plant, "
+                       "recorder, robots:I-J (1-based, r1 the leader); needs --peers, --domain-id, --key-file")
+    hosts.add_argument("--peers", action="append", default=[], metavar="ADDR,...",
+                       help="every host's IPv4 address, this one's included: static unicast discovery on that "
+                       "interface in place of this host only")
+    hosts.add_argument("--key-file", dest="key_file", default="", metavar="FILE",
+                       help="the run's command key (from ./scripts/roboat keygen FILE), the same on every host")
     run.add_argument("--repeat", type=int, metavar="K", help="run seeds SEED .. SEED+K-1 one after another, "
                      "each in OUT/seed-S/, and write OUT/summary.json and summary.md (mean ± sd of every metric)")
 
+    keygen = sub.add_parser("keygen", help="write a new run command key to FILE (mode 600) for --key-file")
+    keygen.add_argument("file", type=Path)
+    drops = sub.add_parser("drops", help="messages lost between hosts: the recorder's run directory, then the "
+                           "other hosts' run directories of the same run")
+    drops.add_argument("dirs", type=Path, nargs="+", metavar="DIR")
     sub.add_parser("scenarios", help="list the scenarios")
     rep = sub.add_parser("report", help="regenerate a recorded run's metrics.json and figures")
     rep.add_argument("dir", type=Path)
@@ -77,12 +91,33 @@ def main(argv: list[str] | None = None) -> int:
             "scenario", "robots", "layout", "duration_s", "seed", "mode", "noise", "out", "domain_id", "plant",
             "record", "robots_per_process", "module_params_file", "max_position_error_m", "trajectory_file",
             "respawn")}
-        options = RunOptions(**fields, sets=tuple(args.sets), faults=tuple(args.faults))
+        options = RunOptions(**fields, sets=tuple(args.sets), faults=tuple(args.faults), only=tuple(args.only),
+                             peers=tuple(args.peers), key_file=args.key_file)
         if args.repeat is not None and args.repeat != 1:  # --repeat 1: the single run, as without it
             from roboat_bringup.repeat import run_repeats
 
             return run_repeats(options, args.repeat, argv, echo=sys.stdout)
         return run(options, argv=["roboat", *argv], echo=sys.stdout, quiet=args.quiet)
+    if args.command == "keygen":
+        from roboat_bringup.hosts import write_key_file
+
+        try:
+            write_key_file(args.file)
+        except OSError as err:
+            print(f"roboat keygen: cannot write {args.file}: {err.strerror or err}", file=sys.stderr)
+            return 2
+        print(f"roboat keygen: a new run key in {args.file} (mode 600): copy it to every host, --key-file {args.file}")
+        return 0
+    if args.command == "drops":
+        from roboat_bringup.drops import count_drops
+
+        dropped, detail = count_drops(*(d / "stats" for d in args.dirs))
+        if dropped is None:
+            print(f"roboat drops: {args.dirs[0]} has no recorder count (stats/recorder.received.json): give the "
+                  "recorder's run directory first", file=sys.stderr)
+            return 2
+        print(json.dumps({"messages_dropped": dropped, "drops_by_topic": detail}, indent=2))
+        return 0
     if args.command == "scenarios":
         for s in SCENARIOS.values():
             print(f"{s.name:10s} {s.layout:9s} {s.duration_s:6.1f} s  {s.description}")

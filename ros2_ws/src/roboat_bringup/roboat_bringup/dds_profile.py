@@ -13,9 +13,18 @@ cannot (docs/design.md, "The middleware's profile"):
   FAST_HEARTBEAT_MAX_ROBOTS: every process waits at exit until its last samples are acknowledged,
   which happens in answer to a heartbeat, so a small team stops sooner; for a large team the
   heartbeats cost more than they save.
+* **Several hosts** (``run --peers``, roboat_bringup.hosts): UDPv4 on this host's own address only,
+  in place of 127.0.0.1, and static unicast discovery: the initial peers are every host's address
+  (this one's too, for its other processes), covering MAX_PARTICIPANTS_PER_HOST participant ids
+  each, and the custom metatraffic unicast locator turns multicast discovery off (Fast DDS,
+  "Disabling all multicast traffic"). Shared memory stays on for the processes of one host.
+  The orchestrator pairs it with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT, so rmw_fastrtps
+  leaves this discovery as it is.
 """
 
 from __future__ import annotations
+
+from roboat_bringup.hosts import MAX_PARTICIPANTS_PER_HOST, Network
 
 FASTDDS_PROFILES_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x reads its default XML profile here
 PROFILE_FILE = "fastdds_profiles.xml"
@@ -25,29 +34,48 @@ SHM_PORT_QUEUE_MESSAGES = 4096  # per participant's listening port
 FAST_HEARTBEAT_MAX_ROBOTS = 12
 FAST_HEARTBEAT_NS = 500_000_000
 
-_TRANSPORTS = f"""    <transport_descriptors>
-      <transport_descriptor>
+_SHM = f"""      <transport_descriptor>
         <transport_id>roboat_shm</transport_id>
         <type>SHM</type>
         <segment_size>{SHM_SEGMENT_BYTES}</segment_size>
         <port_queue_capacity>{SHM_PORT_QUEUE_MESSAGES}</port_queue_capacity>
       </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>roboat_udp_localhost</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="roboat_participant" is_default_profile="true">
-      <rtps>
-        <userTransports>
-          <transport_id>roboat_shm</transport_id>
-          <transport_id>roboat_udp_localhost</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
 """
+
+
+def _transports(network: Network | None) -> str:
+    """The transports and the default participant: this host only, or across hosts (``network``)."""
+    udp_id = "roboat_udp_localhost" if network is None else "roboat_udp_hosts"
+    address = "127.0.0.1" if network is None else network.address
+    peers_range = "" if network is None else (
+        f"        <maxInitialPeersRange>{MAX_PARTICIPANTS_PER_HOST}</maxInitialPeersRange>\n")
+    builtin = "" if network is None else (
+        "        <builtin>\n"
+        "          <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>\n"
+        "          <initialPeersList>\n"
+        + "".join(f"            <locator><udpv4><address>{peer}</address></udpv4></locator>\n"
+                  for peer in network.peers)
+        + "          </initialPeersList>\n"
+        "        </builtin>\n")
+    return ("    <transport_descriptors>\n" + _SHM
+            + "      <transport_descriptor>\n"
+            f"        <transport_id>{udp_id}</transport_id>\n"
+            "        <type>UDPv4</type>\n"
+            f"        <interfaceWhiteList><address>{address}</address></interfaceWhiteList>\n"
+            + peers_range
+            + "      </transport_descriptor>\n"
+            "    </transport_descriptors>\n"
+            '    <participant profile_name="roboat_participant" is_default_profile="true">\n'
+            "      <rtps>\n"
+            + builtin
+            + "        <userTransports>\n"
+            "          <transport_id>roboat_shm</transport_id>\n"
+            f"          <transport_id>{udp_id}</transport_id>\n"
+            "        </userTransports>\n"
+            "        <useBuiltinTransports>false</useBuiltinTransports>\n"
+            "      </rtps>\n"
+            "    </participant>\n")
+
 
 _FAST_HEARTBEAT = f"""    <data_writer profile_name="roboat_default_writer" is_default_profile="true">
       <times>
@@ -57,10 +85,10 @@ _FAST_HEARTBEAT = f"""    <data_writer profile_name="roboat_default_writer" is_d
 """
 
 
-def profile_xml(robots: int) -> str:
-    """The profile of a team of ``robots``."""
+def profile_xml(robots: int, network: Network | None = None) -> str:
+    """The profile of a team of ``robots``: this host only, or across hosts (``network``)."""
     writers = _FAST_HEARTBEAT if robots <= FAST_HEARTBEAT_MAX_ROBOTS else ""
     return ('<?xml version="1.0" encoding="UTF-8" ?>\n'
             f'<!-- written by roboat_bringup.dds_profile for a team of {robots} robots -->\n'
             '<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n  <profiles>\n'
-            f"{_TRANSPORTS}{writers}  </profiles>\n</dds>\n")
+            f"{_transports(network)}{writers}  </profiles>\n</dds>\n")

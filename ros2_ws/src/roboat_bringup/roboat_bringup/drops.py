@@ -6,15 +6,16 @@ import json
 from pathlib import Path
 
 
-def count_drops(stats_dir: Path) -> tuple[int | None, dict[str, int]]:
+def count_drops(stats_dir: Path, *other_stats_dirs: Path) -> tuple[int | None, dict[str, int]]:
     """(total dropped, {topic: dropped}) from the processes' ``*.published.json`` and the
-    recorder's ``recorder.received.json``; None when the recorder left no count."""
+    recorder's ``recorder.received.json``; None when the recorder left no count. A team over
+    several hosts: the recorder's host's ``stats_dir`` and the other hosts' (``other_stats_dirs``)."""
     received_path = Path(stats_dir) / "recorder.received.json"
     if not received_path.exists():
         return None, {}
     received = json.loads(received_path.read_text())
     published: dict[str, int] = {}
-    for path in sorted(Path(stats_dir).glob("*.published.json")):
+    for path in sorted(p for d in (stats_dir, *other_stats_dirs) for p in Path(d).glob("*.published.json")):
         for topic_name, count in json.loads(path.read_text()).items():
             published[topic_name] = published.get(topic_name, 0) + int(count)
     drops = {

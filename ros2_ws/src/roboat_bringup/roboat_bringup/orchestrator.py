@@ -7,6 +7,11 @@ the graph, start the plant, follow the run, stop everyone, finalise the bag, rep
 
 ``run(options)`` is what ``./scripts/roboat run`` calls: the same, with signals handled (Ctrl-C or
 SIGTERM stop the team cleanly and still finalise the bag) and an exit code.
+
+A team over several hosts (``--only``, ``--peers``: roboat_bringup.hosts) runs one orchestrator per
+host, each with its own processes, run directory and stop: every host waits for the whole graph;
+the plant's host starts the run, the others follow its clock; the recorder's host stops its
+recorder once the other hosts' nodes have left the graph, so it keeps their last messages.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import yaml
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
 from roboat_bringup.fault_driver import FaultDriver
+from roboat_bringup.hosts import HostPlan, Network, describe, plan_hosts
 from roboat_bringup.faults import plan_faults
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
@@ -52,18 +58,31 @@ STOP_ORDER = ("plant", "robots", "recorder")
 # the recorder drains what is still queued before it closes the bag: it gets longer
 RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
 DRIVER_STOP_TIMEOUT_S = 2.0  # --plant none: how long the drivers' /sim/stop may take
-def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path) -> dict[str, str]:
+# several hosts: how long the recorder's host waits for the other hosts' nodes to leave the graph
+# before it stops its recorder (their stop: SIGINT's allowance for the exit flush, and a margin)
+REMOTE_STOP_WAIT_S = STOP_TIMEOUTS_S[0] + 10.0
+# several hosts: how long a host without the plant waits for the plant's host to start the run
+REMOTE_START_WAIT_S = 60.0
+
+
+def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path, network: Network | None = None) -> dict[str, str]:
     """The Fast DDS profile for a team's processes (``roboat_bringup.dds_profile``), written into
     the run directory, unless the user set their own profile file."""
     if FASTDDS_PROFILES_ENV in env:
         return {}
     path = Path(run_dir) / PROFILE_FILE
-    path.write_text(profile_xml(robots))
+    path.write_text(profile_xml(robots, network))
     return {FASTDDS_PROFILES_ENV: str(path)}
 
 
 # every DDS packet of a run stays on this machine: the children's and the orchestrator's own
 LOCAL_DDS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": ""}
+# several hosts: the generated profile's static peers decide, rmw_fastrtps leaves them as they are
+HOSTS_DDS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT", "ROS_STATIC_PEERS": ""}
+
+
+def discovery_env(network: Network | None) -> dict[str, str]:
+    return LOCAL_DDS_ENV if network is None else HOSTS_DDS_ENV
 
 
 def run_command_key(with_plant: bool, env: dict[str, str] | None = None) -> bytes:
@@ -145,9 +164,13 @@ class Team:
         # the nodes' output, prefixed [process]; identical start-up lines of a node type folded
         self.echo = NodeEcho(echo) if echo is not None else None
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
+        # this host's share of a team over several hosts (the whole team without --only)
+        self.hosts: HostPlan = plan_hosts(options.only, options.peers, options.key_file, self.plan.layout.robots,
+                                          options.domain_id, options.record, options.faults)
         # the orchestrator's own progress lines on ``status``: the phases, then the running line
         self.progress = Progress(self.plan.duration_s, stream=status) if status is not None else None
         self.node_names: list[str] = []  # every node of the team, by its full name (the start-up's count)
+        self.local_node_names: list[str] = []  # those this host runs (all of them without --only)
         self.argv = argv or []
         self.faults = FaultDriver(plan_faults(options.faults, options.respawn, self.plan.layout.robots,  # --fault
                                               self.plan.duration_s, self.plan.robot_groups, self.plan.with_plant,
@@ -155,7 +178,7 @@ class Team:
                                   self.run_dir)
         self.processes: list[ManagedProcess] = []
         # the run's command key (docs/security.md): in the children's environment only, never on disk
-        self._command_key = run_command_key(self.plan.with_plant).hex()
+        self._command_key = (self.hosts.key or run_command_key(self.plan.with_plant)).hex()
         self.lease: DomainLease | None = None
         self.monitor: Any = None
         self.sim_s_seen: float | None = None  # the monitor's last /clock, kept when it closes
@@ -191,11 +214,11 @@ class Team:
                 yaml.safe_dump({"/**": {"ros__parameters": values}}, sort_keys=False)
             )
         return [{"name": s.name, "nodes": list(s.nodes), "executor": s.executor}
-                for s in process_specs(self.plan, self.run_dir / "params")]
+                for s in process_specs(self.plan, self.run_dir / "params", self.hosts.parts)]
 
     def _child_env(self) -> dict[str, str]:
         env = dict(os.environ)
-        env.update(LOCAL_DDS_ENV)
+        env.update(discovery_env(self.hosts.network))
         env.update({
             "ROS_DOMAIN_ID": str(self.domain_id),
             "RMW_IMPLEMENTATION": env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
@@ -205,7 +228,7 @@ class Team:
             "RCUTILS_COLORIZED_OUTPUT": "0",
             command_auth.COMMAND_KEY_ENV: self._command_key,
         })
-        env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir))
+        env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir, self.hosts.network))
         env.update(self.faults.child_env())
         return env
 
@@ -225,20 +248,25 @@ class Team:
             raise
         self.owns_run_dir = True
         self.reserve = DiskReserve(self.run_dir)  # freed when the run stops: room to close the bag and report
-        specs = process_specs(self.plan, self.run_dir / "params")
-        self.node_names = node_names(specs)
+        specs = process_specs(self.plan, self.run_dir / "params", self.hosts.parts)
+        # the whole team's nodes, also those of other hosts: the start-up line names what is missing
+        self.node_names = node_names(process_specs(self.plan, self.run_dir / "params"))
+        self.local_node_names = node_names(specs)
         try:
             write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
         except OSError as err:  # a disk that filled since the check, a directory made read-only
             raise ConfigError("out", f"cannot write the run's files in {self.run_dir}: {err.strerror or err}") from None
         from roboat_bringup.ros.monitor import RunMonitor  # rclpy only from here on
 
+        env = self._child_env()
         # the orchestrator's own participant too: a Team used as a library may come from a
         # process whose environment says nothing of the discovery range
-        os.environ.update(LOCAL_DDS_ENV)
-        self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant,
+        os.environ.update(discovery_env(self.hosts.network))
+        if self.hosts.network is not None:  # across hosts: the children's profile (its peers) too
+            os.environ[FASTDDS_PROFILES_ENV] = env[FASTDDS_PROFILES_ENV]
+        # the ground truth is followed (the watchdog) where the run starts: the plant's host
+        self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant and self.hosts.starts_run,
                                   follow_clock=self.plan.lockstep)
-        env = self._child_env()
         self.started_wall = time.monotonic()
         for spec in specs:
             args = ["--name", spec.name, "--executor", spec.executor]
@@ -340,6 +368,9 @@ class Team:
         the recorder and the DDS matches are ready (``wait_ready``): nothing is lost at the start,
         and the run's wall time and the reference's t = 0 (realtime: the leader's first estimate)
         count from here."""
+        if not self.hosts.starts_run:
+            self._wait_remote_start(REMOTE_START_WAIT_S)
+            return
         early = None if self.plan.with_plant else self.monitor.latest()[0]
         self._phase("starting the plant" if self.plan.with_plant else "starting the drivers", "/sim/start")
         ok, message = self.monitor.start_plant(timeout_s)
@@ -350,6 +381,42 @@ class Team:
         if early is not None:
             self.warnings.append("[drivers] the team ran before /sim/start (a driver published its sensors early): "
                                  "its first messages may be missing from the bag (docs/drivers.md)")
+
+    def _wait_remote_start(self, timeout_s: float) -> None:
+        """A host without the plant: until the run's time starts (the plant's host called
+        /sim/start), which this host's run counts from."""
+        self._phase("waiting for the start", "the plant's host calls /sim/start")
+        end = time.monotonic() + timeout_s
+        while self.monitor.latest()[0] is None:
+            self._check_children()
+            if self._stop.is_set():
+                raise self._abort(f"interrupted by {self.stop_requested} while waiting for the start")
+            if time.monotonic() > end:
+                raise self._abort(f"the run did not start within {timeout_s:.0f} s of the graph being ready "
+                                  "(the plant's host calls /sim/start: is it running?)")
+            time.sleep(0.05)
+        self.plant_started_wall = time.monotonic()
+
+    def _remote_nodes_up(self) -> list[str]:
+        """The other hosts' nodes the graph still lists."""
+        if self.monitor is None:
+            return []
+        up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
+        local = set(self.local_node_names)
+        return [n for n in self.node_names if n not in local and n in up]
+
+    def _wait_remote_stopped(self, timeout_s: float) -> None:
+        """The recorder's host, before it stops its recorder: until the other hosts' nodes have
+        left the graph (their last messages are in), or ``timeout_s``."""
+        end = time.monotonic() + timeout_s
+        remaining = self._remote_nodes_up()
+        while remaining and time.monotonic() < end:
+            time.sleep(0.2)
+            remaining = self._remote_nodes_up()
+        if remaining:
+            self.warnings.append(f"[hosts] {len(remaining)} nodes of other hosts still up {timeout_s:.0f} s after "
+                                 f"the end (e.g. {', '.join(remaining[:3])}): the recorder stopped without waiting "
+                                 "for their last messages")
 
     # -- follow -------------------------------------------------------------------------------
     def request_stop(self, why: str = "a stop request") -> None:
@@ -403,7 +470,8 @@ class Team:
         self.warnings += self.faults.stop()  # the rogue publishers first
         if self.reserve is not None:  # the room the recorder's close and the report need, on a full disk too
             self.reserve.release()
-        if not self.plan.with_plant and self.monitor is not None and self.plant_started_wall is not None:
+        if (not self.plan.with_plant and self.hosts.starts_run and self.monitor is not None
+                and self.plant_started_wall is not None):
             # --plant none: the drivers stop publishing first, as the plant is stopped first (a robot
             # process that still receives sensors while it tears DDS down can hang there)
             ok, message = self.monitor.stop_drivers(DRIVER_STOP_TIMEOUT_S)
@@ -412,6 +480,8 @@ class Team:
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             started = time.monotonic()
+            if group == "recorder" and self.hosts.parts is not None and self.hosts.records:
+                self._wait_remote_stopped(REMOTE_STOP_WAIT_S if self.plant_started_wall is not None else 5.0)
             codes.update(stop_all([p for p in self.processes if process_group(p.name) == group],
                                   self._stop_timeouts(group)))
             self.stop_s_by_group.setdefault(group, round(time.monotonic() - started, 2))  # the first stop's
@@ -508,6 +578,11 @@ class Team:
         wall = max(1e-9, (self.ended_wall or time.monotonic()) - start)
         sim_t = self.monitor.latest()[0] if self.monitor is not None else self.sim_s_seen
         dropped, detail = count_drops(self.run_dir / "stats") if self.options.record else (None, {})
+        if self.hosts.parts is not None and dropped is not None:
+            # the other hosts' published counts are in their run directories
+            self.warnings.append(f"[hosts] messages_dropped needs every host's counts: ./scripts/roboat drops "
+                                 f"{self.run_dir} OTHER_HOST_RUN_DIR... (docs/deployment.md)")
+            dropped, detail = None, {}
         ready = None if self.ready_wall is None else round(self.ready_wall - self.command_started, 2)
         return {
             "wall_s": wall,
@@ -522,6 +597,7 @@ class Team:
             "abort_reason": self.abort_reason,
             "faults": self.faults.outcomes,  # what the orchestrator's faults did (kill, respawn)
             "stop_s_by_group": dict(self.stop_s_by_group),
+            "hosts": describe(self.hosts),  # this host's share of a team over several hosts
         }
 
 
@@ -553,6 +629,10 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
         print(f"roboat run: {team.plan.scenario.name}{reference}, {team.plan.layout.robots} robots "
               f"({'x'.join(map(str, (team.plan.layout.l, team.plan.layout.w)))}), seed {options.seed}, "
               f"{options.mode}, noise {options.noise} -> {team.run_dir}", file=echo, flush=True)
+        if team.hosts.parts is not None:
+            print(f"roboat run: this host runs {team.hosts.parts.describe()} of the team "
+                  f"({team.hosts.network.address if team.hosts.network else ''}, hosts "
+                  f"{', '.join(team.hosts.network.peers) if team.hosts.network else ''})", file=echo, flush=True)
         for note in team.plan.notes:
             print(f"roboat run: note: {note}", file=echo, flush=True)
         if team.plan.mission_start_s > 0.0:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from roboat_bringup.hosts import Parts
 from roboat_bringup.team_plan import TeamPlan
 from roboat_runtime import contract
 from roboat_model.layout import robot_namespace
@@ -29,21 +30,25 @@ def process_group(name: str) -> str:
     return name if name in ("plant", "recorder") else "robots"
 
 
-def process_specs(plan: TeamPlan, params_dir: Path) -> list[ProcessSpec]:
+def process_specs(plan: TeamPlan, params_dir: Path, parts: Parts | None = None) -> list[ProcessSpec]:
+    """The processes of the team, or of the ``parts`` this host runs (``run --only``): a group of
+    robots hosted together keeps its robots of ``parts``."""
     def node(kind: str, namespace: str) -> str:
         return f"{kind}@{namespace}={params_dir / (kind + '.yaml')}"
 
     specs = []
-    if plan.options.record:
+    if plan.options.record and (parts is None or parts.recorder):
         specs.append(ProcessSpec("recorder", (node("recorder", ""),), EXECUTOR))
-    for group in plan.robot_groups:
+    groups = plan.robot_groups if parts is None else [g for g in (tuple(k for k in group if k in parts.robots)
+                                                                  for group in plan.robot_groups) if g]
+    for group in groups:
         nodes = []
         for k in group:
             ns = robot_namespace(k)
             nodes += [node("ekf", ns), node("leader" if k == 1 else "follower", ns)]
         name = robot_namespace(group[0]) if len(group) == 1 else f"robots-{group[0]}-{group[-1]}"
         specs.append(ProcessSpec(name, tuple(nodes), EXECUTOR))
-    if plan.with_plant:
+    if plan.with_plant and (parts is None or parts.plant):
         specs.append(ProcessSpec("plant", (node("plant", "sim"),), EXECUTOR))
     return specs
 

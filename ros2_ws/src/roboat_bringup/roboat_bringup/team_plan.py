@@ -90,6 +90,10 @@ class RunOptions:
     trajectory_file: str = ""  # a reference CSV (roboat_model.trajectory_io) in place of the scenario's
     faults: tuple[str, ...] = ()  # --fault specs (roboat_bringup.faults)
     respawn: bool = False  # restart a killed robot's process once it died
+    # a team over several hosts (roboat_bringup.hosts, docs/deployment.md)
+    only: tuple[str, ...] = ()  # --only: the parts this host runs (plant, recorder, robots:I-J)
+    peers: tuple[str, ...] = ()  # --peers: every host's address, this one's included
+    key_file: str = ""  # --key-file: the run's command key, the same file on every host
 
 
 @dataclass(frozen=True)
