@@ -1,4 +1,4 @@
-"""Fixtures shared by every tier. Tier markers come from the directory (tests/unit, node, integration)."""
+"""Fixtures shared by every tier. Tier markers come from the directory (tests/unit, node, integration, multihost)."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ if not os.environ.get("ROS_DOMAIN_ID"):
 def pytest_collection_modifyitems(config, items):
     for item in items:
         tier = Path(str(item.fspath)).relative_to(REPO / "tests").parts[0]
-        if tier in ("unit", "node", "integration"):
+        if tier in ("unit", "node", "integration", "multihost"):
             item.add_marker(getattr(pytest.mark, tier))
 
 

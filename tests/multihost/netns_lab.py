@@ -205,6 +205,19 @@ class Lab:
             counts[host] = int(out or 0)
         return counts
 
+    def udp_errors(self) -> dict[str, dict[str, int]]:
+        """Each host's kernel UDP counters of datagrams it could not take or send (/proc/net/snmp:
+        InErrors, RcvbufErrors, SndbufErrors): a full socket buffer, which DDS's reliable
+        protocol must then repair."""
+        counts = {}
+        for host in self.hosts:
+            text = subprocess.run(["ip", "netns", "exec", self.ns(host), "cat", "/proc/net/snmp"], capture_output=True,
+                                  text=True, timeout=20).stdout
+            rows = [line.split()[1:] for line in text.splitlines() if line.startswith("Udp:")]
+            table = dict(zip(rows[0], map(int, rows[1]))) if len(rows) >= 2 else {}
+            counts[host] = {k: table.get(k, 0) for k in ("InErrors", "RcvbufErrors", "SndbufErrors")}
+        return counts
+
     def close(self) -> None:
         for proc in self._processes:
             if proc.poll() is None:

@@ -16,7 +16,7 @@ cannot (docs/design.md, "The middleware's profile"):
 * **Several hosts** (``run --peers``, roboat_bringup.hosts): UDPv4 on this host's own address only,
   in place of 127.0.0.1, and static unicast discovery: the initial peers are every host's address
   (this one's too, for its other processes), covering MAX_PARTICIPANTS_PER_HOST participant ids
-  each, and the custom metatraffic unicast locator turns multicast discovery off (Fast DDS,
+  each, with larger socket buffers (UDP_BUFFER_BYTES), and the custom metatraffic unicast locator turns multicast discovery off (Fast DDS,
   "Disabling all multicast traffic"). Shared memory stays on for the processes of one host.
   The orchestrator pairs it with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT, so rmw_fastrtps
   leaves this discovery as it is.
@@ -31,6 +31,10 @@ PROFILE_FILE = "fastdds_profiles.xml"
 
 SHM_SEGMENT_BYTES = 4 * 1024 * 1024  # per participant (process); 16 MiB measured no better, +190 MB RSS
 SHM_PORT_QUEUE_MESSAGES = 4096  # per participant's listening port
+# several hosts: the UDP sockets' buffers (the kernel caps them at net.core.rmem_max / wmem_max,
+# docs/deployment.md). With the default 208 KiB the recorder's host overflowed 400-700 datagrams in
+# a 27 s parallel3 run, which the reliable protocol must resend, and once lost 10 samples
+UDP_BUFFER_BYTES = 4 * 1024 * 1024
 FAST_HEARTBEAT_MAX_ROBOTS = 12
 FAST_HEARTBEAT_NS = 500_000_000
 
@@ -48,6 +52,8 @@ def _transports(network: Network | None) -> str:
     udp_id = "roboat_udp_localhost" if network is None else "roboat_udp_hosts"
     address = "127.0.0.1" if network is None else network.address
     peers_range = "" if network is None else (
+        f"        <sendBufferSize>{UDP_BUFFER_BYTES}</sendBufferSize>\n"
+        f"        <receiveBufferSize>{UDP_BUFFER_BYTES}</receiveBufferSize>\n"
         f"        <maxInitialPeersRange>{MAX_PARTICIPANTS_PER_HOST}</maxInitialPeersRange>\n")
     builtin = "" if network is None else (
         "        <builtin>\n"
