@@ -138,3 +138,32 @@ def test_each_host_starts_the_processes_of_its_parts(tmp_path: Path) -> None:
     assert names(parse_parts(("recorder",), 3)) == ["recorder"]
     grouped = build_team_plan(RunOptions(scenario="parallel3", robots_per_process=3), tmp_path)
     assert [s.name for s in process_specs(grouped, tmp_path, parse_parts(("robots:2-3",), 3))] == ["robots-2-3"]
+
+
+def test_keygen_and_drops_on_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    import json
+
+    from roboat_bringup.cli import main
+
+    key = tmp_path / "run.key"
+    assert main(["keygen", str(key)]) == 0 and len(read_key_file(str(key))) == command_auth.KEY_BYTES
+    assert main(["keygen", str(key)]) == 2  # never over an existing key
+    recorder, boat = tmp_path / "recorder", tmp_path / "boat"
+    (recorder / "stats").mkdir(parents=True)
+    (boat / "stats").mkdir(parents=True)
+    (recorder / "stats" / "recorder.received.json").write_text(json.dumps({"/r2/imu": 98, "/clock": 10}))
+    (recorder / "stats" / "plant.published.json").write_text(json.dumps({"/clock": 10}))
+    (boat / "stats" / "r2.published.json").write_text(json.dumps({"/r2/imu": 100}))
+    capsys.readouterr()
+    assert main(["drops", str(recorder), str(boat)]) == 0
+    assert json.loads(capsys.readouterr().out) == {"messages_dropped": 2, "drops_by_topic": {"/r2/imu": 2}}
+    assert main(["drops", str(boat), str(recorder)]) == 2  # the recorder's directory comes first
+
+
+def test_run_only_without_peers_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from roboat_bringup.cli import main
+
+    code = main(["run", "--only", "robots:2-3", "--domain-id", "42", "--out", str(tmp_path / "run"), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "peers" in err[0]
+    assert not (tmp_path / "run").exists()  # refused before anything was written
