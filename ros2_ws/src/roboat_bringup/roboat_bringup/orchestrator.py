@@ -264,8 +264,9 @@ class Team:
         os.environ.update(discovery_env(self.hosts.network))
         if self.hosts.network is not None:  # across hosts: the children's profile (its peers) too
             os.environ[FASTDDS_PROFILES_ENV] = env[FASTDDS_PROFILES_ENV]
-        # the ground truth is followed (the watchdog) where the run starts: the plant's host
-        self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant and self.hosts.starts_run,
+        # every host follows the plant's ground truth (its time and the watchdog): in real time a
+        # host that counted from the leader's first estimate would end a period short of the plant
+        self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant,
                                   follow_clock=self.plan.lockstep)
         self.started_wall = time.monotonic()
         for spec in specs:
