@@ -32,7 +32,7 @@ PROFILE_FILE = "fastdds_profiles.xml"
 SHM_SEGMENT_BYTES = 4 * 1024 * 1024  # per participant (process); 16 MiB measured no better, +190 MB RSS
 SHM_PORT_QUEUE_MESSAGES = 4096  # per participant's listening port
 # several hosts: the UDP sockets' buffers (the kernel caps them at net.core.rmem_max / wmem_max,
-# docs/deployment.md). With the default 208 KiB the recorder's host overflowed 400-700 datagrams in
+# docs/deployment.md). With the default 208 KiB the recorder's host overflowed 283-680 datagrams in
 # a 27 s parallel3 run, which the reliable protocol must resend, and once lost 10 samples
 UDP_BUFFER_BYTES = 4 * 1024 * 1024
 FAST_HEARTBEAT_MAX_ROBOTS = 12
