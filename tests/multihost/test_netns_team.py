@@ -27,7 +27,10 @@ from roboat_bringup.bag_info import read_info
 UNAVAILABLE = namespaces_available()
 pytestmark = pytest.mark.skipif(UNAVAILABLE is not None, reason=f"no test hosts: {UNAVAILABLE}")
 
-DURATION_S = 6.0  # of the mission, after parallel3's identification manoeuvre
+DURATION_S = 8.0
+# without parallel3's 20.6 s identification manoeuvre: the impaired lockstep run's rtf is about 1,
+# and the tier's CI time stays under 3 minutes
+EXTRA = ("--set", "follower.identification=none")
 # topics published on wall-clock timers or at start-up: their counts depend on how long the team
 # took to come up, not on the run
 WALL_CLOCK_TOPICS = {"/diagnostics", "/roboat/publisher_matches", "/rosout"}
@@ -41,19 +44,19 @@ def _domain() -> int:
 @pytest.fixture(scope="module")
 def one_host(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     out = tmp_path_factory.mktemp("one-host") / "run"
-    return out, run_one_host(out, duration_s=DURATION_S)
+    return out, run_one_host(out, duration_s=DURATION_S, extra=EXTRA)
 
 
 @pytest.fixture(scope="module")
 def clean(tmp_path_factory: pytest.TempPathFactory) -> HostsRun:
     return run_over_hosts(tmp_path_factory.mktemp("hosts-clean"), domain_id=_domain(), duration_s=DURATION_S,
-                          subnet=1)
+                          extra=EXTRA, subnet=1)
 
 
 @pytest.fixture(scope="module")
 def impaired(tmp_path_factory: pytest.TempPathFactory) -> HostsRun:
     return run_over_hosts(tmp_path_factory.mktemp("hosts-impaired"), IMPAIRED, domain_id=_domain(),
-                          duration_s=DURATION_S, subnet=2)
+                          duration_s=DURATION_S, extra=EXTRA, subnet=2)
 
 
 def _explain(run: HostsRun) -> str:
