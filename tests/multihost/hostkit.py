@@ -87,8 +87,8 @@ def run_over_hosts(out: Path, link: LinkCondition = LinkCondition(), domain_id: 
         started = time.monotonic()
         for host, parts in PARTS.items():
             env = dict(os.environ, ROBOAT_DOMAIN_LOCK_DIR=str(out / f"{host}.locks"))
-            argv = [sys.executable, "-m", "roboat_bringup", "run", *_common_args(scenario, seed, duration_s, mode, extra),
-                    "--only", parts, "--peers", peers, "--domain-id", str(domain_id), "--key-file", str(key),
+            argv = [sys.executable, "-m", "roboat_bringup", "run",
+                    *_common_args(scenario, seed, duration_s, mode, extra), "--only", parts, "--peers", peers, "--domain-id", str(domain_id), "--key-file", str(key),
                     "--out", str(out / host)]
             procs[host] = lab.popen(host, argv, env, out / f"{host}.out")
         codes = wait_all(procs, RUN_TIMEOUT_S)

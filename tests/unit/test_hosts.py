@@ -115,7 +115,8 @@ def test_the_profile_across_hosts_uses_the_link_address_and_static_peers() -> No
     assert [a.text for a in udp[0].iterfind("f:interfaceWhiteList/f:address", NS)] == ["10.213.1.2"]
     assert udp[0].findtext("f:maxInitialPeersRange", namespaces=NS) == str(MAX_PARTICIPANTS_PER_HOST)
     builtin = root.find(".//f:participant/f:rtps/f:builtin", NS)
-    assert [a.text for a in builtin.iterfind("f:initialPeersList/f:locator/f:udpv4/f:address", NS)] == list(network.peers)
+    peers = [a.text for a in builtin.iterfind("f:initialPeersList/f:locator/f:udpv4/f:address", NS)]
+    assert peers == list(network.peers)
     # a custom metatraffic unicast locator: no multicast discovery
     assert builtin.find("f:metatrafficUnicastLocatorList/f:locator", NS) is not None
     used = [t.text for t in root.iterfind(".//f:userTransports/f:transport_id", NS)]

@@ -1,4 +1,5 @@
-"""roboat: run [--repeat K] | scenarios | report DIR | compare DIR... | bench | keygen FILE | drops DIR...  (the replacement for ``ros2 launch``)."""
+"""roboat: run [--repeat K] | scenarios | report DIR | compare DIR... | bench | keygen FILE | drops DIR...
+(the replacement for ``ros2 launch``)."""
 
 from __future__ import annotations
 

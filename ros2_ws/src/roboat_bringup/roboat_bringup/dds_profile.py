@@ -14,10 +14,11 @@ cannot (docs/design.md, "The middleware's profile"):
   which happens in answer to a heartbeat, so a small team stops sooner; for a large team the
   heartbeats cost more than they save.
 * **Several hosts** (``run --peers``, roboat_bringup.hosts): UDPv4 on this host's own address only,
-  in place of 127.0.0.1, and static unicast discovery: the initial peers are every host's address
-  (this one's too, for its other processes), covering MAX_PARTICIPANTS_PER_HOST participant ids
-  each, with larger socket buffers (UDP_BUFFER_BYTES), and the custom metatraffic unicast locator turns multicast discovery off (Fast DDS,
-  "Disabling all multicast traffic"). Shared memory stays on for the processes of one host.
+  in place of 127.0.0.1, with larger socket buffers (UDP_BUFFER_BYTES), and static unicast
+  discovery: the initial peers are every host's address (this one's too, for its other
+  processes), covering MAX_PARTICIPANTS_PER_HOST participant ids each, and the custom metatraffic
+  unicast locator turns multicast discovery off (Fast DDS, "Disabling all multicast traffic").
+  Shared memory stays on for the processes of one host.
   The orchestrator pairs it with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT, so rmw_fastrtps
   leaves this discovery as it is.
 """
