@@ -168,3 +168,17 @@ def test_run_only_without_peers_exits_2_with_one_line(tmp_path: Path, capsys: py
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "peers" in err[0]
     assert not (tmp_path / "run").exists()  # refused before anything was written
+
+
+def test_other_hosts_nodes_leaving_before_the_end_ends_the_run() -> None:
+    from roboat_bringup.hosts import left_early, remote_nodes
+
+    team = ["/recorder", "/r1/ekf", "/r1/leader", "/r2/ekf", "/r2/follower", "/sim/plant"]
+    local = ["/r1/ekf", "/r1/leader", "/sim/plant"]
+    up = {"/recorder", "/r1/ekf", "/r1/leader", "/sim/plant", "/r2/ekf", "/orchestrator"}
+    assert remote_nodes(team, local, up, listed=True) == ["/recorder", "/r2/ekf"]
+    gone = remote_nodes(team, local, up, listed=False)
+    assert gone == ["/r2/follower"]  # a local node missing is this host's business, not a remote loss
+    assert left_early(gone, 10.0, 30.0, 2.0) and left_early(gone, None, 30.0, 2.0)
+    assert not left_early(gone, 28.5, 30.0, 2.0)  # the others' normal stop at the end
+    assert not left_early([], 10.0, 30.0, 2.0)

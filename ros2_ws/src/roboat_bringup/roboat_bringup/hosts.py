@@ -197,3 +197,16 @@ def describe(hosts: HostPlan) -> dict[str, Any]:
             "address": None if hosts.network is None else hosts.network.address,
             "peers": [] if hosts.network is None else list(hosts.network.peers)}
 
+
+
+def remote_nodes(team_nodes: list[str], local_nodes: list[str], up: set[str], listed: bool) -> list[str]:
+    """The other hosts' nodes (``team_nodes`` but ``local_nodes``) that the graph lists
+    (``listed``) or no longer lists (``not listed``), ``up`` being the graph's node names."""
+    local = set(local_nodes)
+    return [n for n in team_nodes if n not in local and (n in up) == listed]
+
+
+def left_early(gone: list[str], sim_s: float | None, duration_s: float, end_grace_s: float) -> bool:
+    """Other hosts' nodes left before the run's end: their host stopped or lost the network. Near
+    the end (``end_grace_s``) it is their normal stop: each host ends once it sees the end."""
+    return bool(gone) and (sim_s is None or sim_s < duration_s - end_grace_s)

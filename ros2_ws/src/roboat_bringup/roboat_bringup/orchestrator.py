@@ -32,7 +32,7 @@ import yaml
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
 from roboat_bringup.fault_driver import FaultDriver
-from roboat_bringup.hosts import HostPlan, Network, describe, plan_hosts
+from roboat_bringup.hosts import HostPlan, Network, describe, left_early, plan_hosts, remote_nodes
 from roboat_bringup.faults import plan_faults
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
@@ -63,6 +63,10 @@ DRIVER_STOP_TIMEOUT_S = 2.0  # --plant none: how long the drivers' /sim/stop may
 REMOTE_STOP_WAIT_S = STOP_TIMEOUTS_S[0] + 10.0
 # several hosts: how long a host without the plant waits for the plant's host to start the run
 REMOTE_START_WAIT_S = 60.0
+# several hosts: how often a running host looks for the other hosts' nodes in the graph, and how
+# near the end their leaving is their normal stop (each host ends when its monitor sees the end)
+REMOTE_CHECK_S = 1.0
+REMOTE_END_GRACE_S = 2.0
 
 
 def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path, network: Network | None = None) -> dict[str, str]:
@@ -398,22 +402,21 @@ class Team:
             time.sleep(0.05)
         self.plant_started_wall = time.monotonic()
 
-    def _remote_nodes_up(self) -> list[str]:
-        """The other hosts' nodes the graph still lists."""
+    def _remote_nodes(self, listed: bool) -> list[str]:
+        """The other hosts' nodes the graph lists (``listed``) or no longer lists."""
         if self.monitor is None:
             return []
         up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
-        local = set(self.local_node_names)
-        return [n for n in self.node_names if n not in local and n in up]
+        return remote_nodes(self.node_names, self.local_node_names, up, listed)
 
     def _wait_remote_stopped(self, timeout_s: float) -> None:
         """The recorder's host, before it stops its recorder: until the other hosts' nodes have
         left the graph (their last messages are in), or ``timeout_s``."""
         end = time.monotonic() + timeout_s
-        remaining = self._remote_nodes_up()
+        remaining = self._remote_nodes(listed=True)
         while remaining and time.monotonic() < end:
             time.sleep(0.2)
-            remaining = self._remote_nodes_up()
+            remaining = self._remote_nodes(listed=True)
         if remaining:
             self.warnings.append(f"[hosts] {len(remaining)} nodes of other hosts still up {timeout_s:.0f} s after "
                                  f"the end (e.g. {', '.join(remaining[:3])}): the recorder stopped without waiting "
@@ -435,6 +438,7 @@ class Team:
         end = None if timeout_s is None else time.monotonic() + timeout_s
         last_t, last_change = None, time.monotonic()
         next_disk_check = time.monotonic()
+        next_remote_check = time.monotonic() + REMOTE_CHECK_S
         while True:
             self._check_children()
             sim_t, truth = self.monitor.latest()
@@ -450,6 +454,12 @@ class Team:
                 disk = low_space_reason(self.run_dir)
                 if disk is not None:
                     raise self._abort(f"{disk} ({self._sim_time_text()})")
+            if self.hosts.parts is not None and time.monotonic() >= next_remote_check:
+                next_remote_check += REMOTE_CHECK_S
+                gone = self._remote_nodes(listed=False)
+                if left_early(gone, sim_t, self.plan.duration_s, REMOTE_END_GRACE_S):
+                    raise self._abort(f"{len(gone)} nodes of other hosts left the graph {self._sim_time_text()} "
+                                      f"(e.g. {', '.join(gone[:3])}): their host stopped or lost the network")
             done = sim_t is not None and sim_t >= self.plan.duration_s - 1e-6
             if progress is not None:
                 progress.update(sim_t, watchdog.last_error_m, force=done)  # the last line: the end, its rtf
