@@ -10,8 +10,10 @@ SIGTERM stop the team cleanly and still finalise the bag) and an exit code.
 
 A team over several hosts (``--only``, ``--peers``: roboat_bringup.hosts) runs one orchestrator per
 host, each with its own processes, run directory and stop: every host waits for the whole graph;
-the plant's host starts the run, the others follow its clock; the recorder's host stops its
-recorder once the other hosts' nodes have left the graph, so it keeps their last messages.
+the plant's host starts the run, the others follow its clock; at the end STOP_ORDER holds across
+hosts (a host stops its robots once the plant has left the graph, its recorder once everyone else
+has), so the robots answer the plant's last samples and the recorder keeps everyone's last
+messages, as on one host.
 """
 
 from __future__ import annotations
@@ -42,8 +44,8 @@ from roboat_bringup.progress import Progress, gap_text
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.scene_markers import scene_of, write_scene
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
-from roboat_bringup.team import (graph_expectations, node_names, own_topics, process_group, process_specs,
-                                 unmatched_publishers)
+from roboat_bringup.team import (graph_expectations, node_group, node_names, own_topics, process_group,
+                                 process_specs, unmatched_publishers)
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime import command_auth
 from roboat_runtime.domain import DomainLease, lease_domain
@@ -58,8 +60,8 @@ STOP_ORDER = ("plant", "robots", "recorder")
 # the recorder drains what is still queued before it closes the bag: it gets longer
 RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
 DRIVER_STOP_TIMEOUT_S = 2.0  # --plant none: how long the drivers' /sim/stop may take
-# several hosts: how long the recorder's host waits for the other hosts' nodes to leave the graph
-# before it stops its recorder (their stop: SIGINT's allowance for the exit flush, and a margin)
+# several hosts: how long a host waits for the other hosts' nodes of the groups STOP_ORDER stops
+# before its own to leave the graph (their stop: SIGINT's allowance for the exit flush, a margin)
 REMOTE_STOP_WAIT_S = STOP_TIMEOUTS_S[0] + 10.0
 # several hosts: how long a host without the plant waits for the plant's host to start the run
 REMOTE_START_WAIT_S = 60.0
@@ -409,18 +411,23 @@ class Team:
         up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
         return remote_nodes(self.node_names, self.local_node_names, up, listed)
 
-    def _wait_remote_stopped(self, timeout_s: float) -> None:
-        """The recorder's host, before it stops its recorder: until the other hosts' nodes have
-        left the graph (their last messages are in), or ``timeout_s``."""
+    def _wait_remote_stopped(self, group: str, timeout_s: float) -> None:
+        """STOP_ORDER across hosts: before this host stops its ``group``, until the other hosts'
+        nodes of the groups stopped before it have left the graph (the robots answer the plant's
+        last samples, the recorder has everyone's last messages), or ``timeout_s``."""
+        earlier = STOP_ORDER[:STOP_ORDER.index(group)]
+
+        def remaining() -> list[str]:
+            return [n for n in self._remote_nodes(listed=True) if node_group(n) in earlier]
+
         end = time.monotonic() + timeout_s
-        remaining = self._remote_nodes(listed=True)
-        while remaining and time.monotonic() < end:
+        left = remaining()
+        while left and time.monotonic() < end:
             time.sleep(0.2)
-            remaining = self._remote_nodes(listed=True)
-        if remaining:
-            self.warnings.append(f"[hosts] {len(remaining)} nodes of other hosts still up {timeout_s:.0f} s after "
-                                 f"the end (e.g. {', '.join(remaining[:3])}): the recorder stopped without waiting "
-                                 "for their last messages")
+            left = remaining()
+        if left:
+            self.warnings.append(f"[hosts] {len(left)} nodes of other hosts still up {timeout_s:.0f} s after the end "
+                                 f"(e.g. {', '.join(left[:3])}): this host's {group} stopped without waiting for them")
 
     # -- follow -------------------------------------------------------------------------------
     def request_stop(self, why: str = "a stop request") -> None:
@@ -491,8 +498,10 @@ class Team:
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             started = time.monotonic()
-            if group == "recorder" and self.hosts.parts is not None and self.hosts.records:
-                self._wait_remote_stopped(REMOTE_STOP_WAIT_S if self.plant_started_wall is not None else 5.0)
+            mine = any(process_group(p.name) == group for p in self.processes)
+            # across hosts, in STOP_ORDER; a host interrupted by its user stops its robots at once
+            if self.hosts.parts is not None and mine and (group == "recorder" or not self.interrupted):
+                self._wait_remote_stopped(group, REMOTE_STOP_WAIT_S if self.plant_started_wall is not None else 5.0)
             codes.update(stop_all([p for p in self.processes if process_group(p.name) == group],
                                   self._stop_timeouts(group)))
             self.stop_s_by_group.setdefault(group, round(time.monotonic() - started, 2))  # the first stop's

@@ -30,6 +30,11 @@ def process_group(name: str) -> str:
     return name if name in ("plant", "recorder") else "robots"
 
 
+def node_group(node: str) -> str:
+    """The group of STOP_ORDER a node's process belongs to, from its full name (``node_names``)."""
+    return {"/sim/plant": "plant", "/recorder": "recorder"}.get(node, "robots")
+
+
 def process_specs(plan: TeamPlan, params_dir: Path, parts: Parts | None = None) -> list[ProcessSpec]:
     """The processes of the team, or of the ``parts`` this host runs (``run --only``): a group of
     robots hosted together keeps its robots of ``parts``."""
