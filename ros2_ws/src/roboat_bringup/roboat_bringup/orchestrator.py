@@ -7,6 +7,13 @@ the graph, start the plant, follow the run, stop everyone, finalise the bag, rep
 
 ``run(options)`` is what ``./scripts/roboat run`` calls: the same, with signals handled (Ctrl-C or
 SIGTERM stop the team cleanly and still finalise the bag) and an exit code.
+
+A team over several hosts (``--only``, ``--peers``: roboat_bringup.hosts) runs one orchestrator per
+host, each with its own processes, run directory and stop: every host waits for the whole graph;
+the plant's host starts the run, the others follow its clock; at the end STOP_ORDER holds across
+hosts (a host stops its robots once the plant has left the graph, its recorder once everyone else
+has), so the robots answer the plant's last samples and the recorder keeps everyone's last
+messages, as on one host.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import yaml
 from roboat_bringup.bag.repair import is_complete, repair_bag
 from roboat_bringup.echo import NodeEcho
 from roboat_bringup.fault_driver import FaultDriver
+from roboat_bringup.hosts import HostPlan, Network, describe, left_early, plan_hosts, remote_nodes
 from roboat_bringup.faults import plan_faults
 from roboat_bringup.manifest import write_manifest
 from roboat_bringup.process import (EARLY_STOP_TIMEOUTS_S, STOP_TIMEOUTS_S, ManagedProcess, describe_exit,
@@ -36,8 +44,8 @@ from roboat_bringup.progress import Progress, gap_text
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.scene_markers import scene_of, write_scene
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
-from roboat_bringup.team import (graph_expectations, node_names, own_topics, process_group, process_specs,
-                                 unmatched_publishers)
+from roboat_bringup.team import (graph_expectations, node_group, node_names, own_topics, process_group,
+                                 process_specs, unmatched_publishers)
 from roboat_bringup.watchdog import TrackingWatchdog
 from roboat_runtime import command_auth
 from roboat_runtime.domain import DomainLease, lease_domain
@@ -52,18 +60,35 @@ STOP_ORDER = ("plant", "robots", "recorder")
 # the recorder drains what is still queued before it closes the bag: it gets longer
 RECORDER_STOP_TIMEOUTS_S = (15.0, 5.0)
 DRIVER_STOP_TIMEOUT_S = 2.0  # --plant none: how long the drivers' /sim/stop may take
-def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path) -> dict[str, str]:
+# several hosts: how long a host waits for the other hosts' nodes of the groups STOP_ORDER stops
+# before its own to leave the graph (their stop: SIGINT's allowance for the exit flush, a margin)
+REMOTE_STOP_WAIT_S = STOP_TIMEOUTS_S[0] + 10.0
+# several hosts: how long a host without the plant waits for the plant's host to start the run
+REMOTE_START_WAIT_S = 60.0
+# several hosts: how often a running host looks for the other hosts' nodes in the graph, and how
+# near the end their leaving is their normal stop (each host ends when its monitor sees the end)
+REMOTE_CHECK_S = 1.0
+REMOTE_END_GRACE_S = 2.0
+
+
+def dds_profile_env(robots: int, env: dict[str, str], run_dir: Path, network: Network | None = None) -> dict[str, str]:
     """The Fast DDS profile for a team's processes (``roboat_bringup.dds_profile``), written into
     the run directory, unless the user set their own profile file."""
     if FASTDDS_PROFILES_ENV in env:
         return {}
     path = Path(run_dir) / PROFILE_FILE
-    path.write_text(profile_xml(robots))
+    path.write_text(profile_xml(robots, network))
     return {FASTDDS_PROFILES_ENV: str(path)}
 
 
 # every DDS packet of a run stays on this machine: the children's and the orchestrator's own
 LOCAL_DDS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": ""}
+# several hosts: the generated profile's static peers decide, rmw_fastrtps leaves them as they are
+HOSTS_DDS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT", "ROS_STATIC_PEERS": ""}
+
+
+def discovery_env(network: Network | None) -> dict[str, str]:
+    return LOCAL_DDS_ENV if network is None else HOSTS_DDS_ENV
 
 
 def run_command_key(with_plant: bool, env: dict[str, str] | None = None) -> bytes:
@@ -145,9 +170,13 @@ class Team:
         # the nodes' output, prefixed [process]; identical start-up lines of a node type folded
         self.echo = NodeEcho(echo) if echo is not None else None
         self.plan: TeamPlan = build_team_plan(options, self.run_dir)  # ConfigError before anything starts
+        # this host's share of a team over several hosts (the whole team without --only)
+        self.hosts: HostPlan = plan_hosts(options.only, options.peers, options.key_file, self.plan.layout.robots,
+                                          options.domain_id, options.record, options.faults)
         # the orchestrator's own progress lines on ``status``: the phases, then the running line
         self.progress = Progress(self.plan.duration_s, stream=status) if status is not None else None
         self.node_names: list[str] = []  # every node of the team, by its full name (the start-up's count)
+        self.local_node_names: list[str] = []  # those this host runs (all of them without --only)
         self.argv = argv or []
         self.faults = FaultDriver(plan_faults(options.faults, options.respawn, self.plan.layout.robots,  # --fault
                                               self.plan.duration_s, self.plan.robot_groups, self.plan.with_plant,
@@ -155,7 +184,7 @@ class Team:
                                   self.run_dir)
         self.processes: list[ManagedProcess] = []
         # the run's command key (docs/security.md): in the children's environment only, never on disk
-        self._command_key = run_command_key(self.plan.with_plant).hex()
+        self._command_key = (self.hosts.key or run_command_key(self.plan.with_plant)).hex()
         self.lease: DomainLease | None = None
         self.monitor: Any = None
         self.sim_s_seen: float | None = None  # the monitor's last /clock, kept when it closes
@@ -191,11 +220,11 @@ class Team:
                 yaml.safe_dump({"/**": {"ros__parameters": values}}, sort_keys=False)
             )
         return [{"name": s.name, "nodes": list(s.nodes), "executor": s.executor}
-                for s in process_specs(self.plan, self.run_dir / "params")]
+                for s in process_specs(self.plan, self.run_dir / "params", self.hosts.parts)]
 
     def _child_env(self) -> dict[str, str]:
         env = dict(os.environ)
-        env.update(LOCAL_DDS_ENV)
+        env.update(discovery_env(self.hosts.network))
         env.update({
             "ROS_DOMAIN_ID": str(self.domain_id),
             "RMW_IMPLEMENTATION": env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
@@ -205,7 +234,7 @@ class Team:
             "RCUTILS_COLORIZED_OUTPUT": "0",
             command_auth.COMMAND_KEY_ENV: self._command_key,
         })
-        env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir))
+        env.update(dds_profile_env(self.plan.layout.robots, env, self.run_dir, self.hosts.network))
         env.update(self.faults.child_env())
         return env
 
@@ -225,20 +254,26 @@ class Team:
             raise
         self.owns_run_dir = True
         self.reserve = DiskReserve(self.run_dir)  # freed when the run stops: room to close the bag and report
-        specs = process_specs(self.plan, self.run_dir / "params")
-        self.node_names = node_names(specs)
+        specs = process_specs(self.plan, self.run_dir / "params", self.hosts.parts)
+        # the whole team's nodes, also those of other hosts: the start-up line names what is missing
+        self.node_names = node_names(process_specs(self.plan, self.run_dir / "params"))
+        self.local_node_names = node_names(specs)
         try:
             write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
         except OSError as err:  # a disk that filled since the check, a directory made read-only
             raise ConfigError("out", f"cannot write the run's files in {self.run_dir}: {err.strerror or err}") from None
         from roboat_bringup.ros.monitor import RunMonitor  # rclpy only from here on
 
+        env = self._child_env()
         # the orchestrator's own participant too: a Team used as a library may come from a
         # process whose environment says nothing of the discovery range
-        os.environ.update(LOCAL_DDS_ENV)
+        os.environ.update(discovery_env(self.hosts.network))
+        if self.hosts.network is not None:  # across hosts: the children's profile (its peers) too
+            os.environ[FASTDDS_PROFILES_ENV] = env[FASTDDS_PROFILES_ENV]
+        # every host follows the plant's ground truth (its time and the watchdog): in real time a
+        # host that counted from the leader's first estimate would end a period short of the plant
         self.monitor = RunMonitor(self.domain_id, follow_truth=self.plan.with_plant,
                                   follow_clock=self.plan.lockstep)
-        env = self._child_env()
         self.started_wall = time.monotonic()
         for spec in specs:
             args = ["--name", spec.name, "--executor", spec.executor]
@@ -340,6 +375,9 @@ class Team:
         the recorder and the DDS matches are ready (``wait_ready``): nothing is lost at the start,
         and the run's wall time and the reference's t = 0 (realtime: the leader's first estimate)
         count from here."""
+        if not self.hosts.starts_run:
+            self._wait_remote_start(REMOTE_START_WAIT_S)
+            return
         early = None if self.plan.with_plant else self.monitor.latest()[0]
         self._phase("starting the plant" if self.plan.with_plant else "starting the drivers", "/sim/start")
         ok, message = self.monitor.start_plant(timeout_s)
@@ -350,6 +388,46 @@ class Team:
         if early is not None:
             self.warnings.append("[drivers] the team ran before /sim/start (a driver published its sensors early): "
                                  "its first messages may be missing from the bag (docs/drivers.md)")
+
+    def _wait_remote_start(self, timeout_s: float) -> None:
+        """A host without the plant: until the run's time starts (the plant's host called
+        /sim/start), which this host's run counts from."""
+        self._phase("waiting for the start", "the plant's host calls /sim/start")
+        end = time.monotonic() + timeout_s
+        while self.monitor.latest()[0] is None:
+            self._check_children()
+            if self._stop.is_set():
+                raise self._abort(f"interrupted by {self.stop_requested} while waiting for the start")
+            if time.monotonic() > end:
+                raise self._abort(f"the run did not start within {timeout_s:.0f} s of the graph being ready "
+                                  "(the plant's host calls /sim/start: is it running?)")
+            time.sleep(0.05)
+        self.plant_started_wall = time.monotonic()
+
+    def _remote_nodes(self, listed: bool) -> list[str]:
+        """The other hosts' nodes the graph lists (``listed``) or no longer lists."""
+        if self.monitor is None:
+            return []
+        up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
+        return remote_nodes(self.node_names, self.local_node_names, up, listed)
+
+    def _wait_remote_stopped(self, group: str, timeout_s: float) -> None:
+        """STOP_ORDER across hosts: before this host stops its ``group``, until the other hosts'
+        nodes of the groups stopped before it have left the graph (the robots answer the plant's
+        last samples, the recorder has everyone's last messages), or ``timeout_s``."""
+        earlier = STOP_ORDER[:STOP_ORDER.index(group)]
+
+        def remaining() -> list[str]:
+            return [n for n in self._remote_nodes(listed=True) if node_group(n) in earlier]
+
+        end = time.monotonic() + timeout_s
+        left = remaining()
+        while left and time.monotonic() < end:
+            time.sleep(0.2)
+            left = remaining()
+        if left:
+            self.warnings.append(f"[hosts] {len(left)} nodes of other hosts still up {timeout_s:.0f} s after the end "
+                                 f"(e.g. {', '.join(left[:3])}): this host's {group} stopped without waiting for them")
 
     # -- follow -------------------------------------------------------------------------------
     def request_stop(self, why: str = "a stop request") -> None:
@@ -367,6 +445,7 @@ class Team:
         end = None if timeout_s is None else time.monotonic() + timeout_s
         last_t, last_change = None, time.monotonic()
         next_disk_check = time.monotonic()
+        next_remote_check = time.monotonic() + REMOTE_CHECK_S
         while True:
             self._check_children()
             sim_t, truth = self.monitor.latest()
@@ -382,6 +461,12 @@ class Team:
                 disk = low_space_reason(self.run_dir)
                 if disk is not None:
                     raise self._abort(f"{disk} ({self._sim_time_text()})")
+            if self.hosts.parts is not None and time.monotonic() >= next_remote_check:
+                next_remote_check += REMOTE_CHECK_S
+                gone = self._remote_nodes(listed=False)
+                if left_early(gone, sim_t, self.plan.duration_s, REMOTE_END_GRACE_S):
+                    raise self._abort(f"{len(gone)} nodes of other hosts left the graph {self._sim_time_text()} "
+                                      f"(e.g. {', '.join(gone[:3])}): their host stopped or lost the network")
             done = sim_t is not None and sim_t >= self.plan.duration_s - 1e-6
             if progress is not None:
                 progress.update(sim_t, watchdog.last_error_m, force=done)  # the last line: the end, its rtf
@@ -403,7 +488,8 @@ class Team:
         self.warnings += self.faults.stop()  # the rogue publishers first
         if self.reserve is not None:  # the room the recorder's close and the report need, on a full disk too
             self.reserve.release()
-        if not self.plan.with_plant and self.monitor is not None and self.plant_started_wall is not None:
+        if (not self.plan.with_plant and self.hosts.starts_run and self.monitor is not None
+                and self.plant_started_wall is not None):
             # --plant none: the drivers stop publishing first, as the plant is stopped first (a robot
             # process that still receives sensors while it tears DDS down can hang there)
             ok, message = self.monitor.stop_drivers(DRIVER_STOP_TIMEOUT_S)
@@ -412,6 +498,10 @@ class Team:
         codes: dict[str, int] = {}
         for group in STOP_ORDER:
             started = time.monotonic()
+            mine = any(process_group(p.name) == group for p in self.processes)
+            # across hosts, in STOP_ORDER; a host interrupted by its user stops its robots at once
+            if self.hosts.parts is not None and mine and (group == "recorder" or not self.interrupted):
+                self._wait_remote_stopped(group, REMOTE_STOP_WAIT_S if self.plant_started_wall is not None else 5.0)
             codes.update(stop_all([p for p in self.processes if process_group(p.name) == group],
                                   self._stop_timeouts(group)))
             self.stop_s_by_group.setdefault(group, round(time.monotonic() - started, 2))  # the first stop's
@@ -508,6 +598,11 @@ class Team:
         wall = max(1e-9, (self.ended_wall or time.monotonic()) - start)
         sim_t = self.monitor.latest()[0] if self.monitor is not None else self.sim_s_seen
         dropped, detail = count_drops(self.run_dir / "stats") if self.options.record else (None, {})
+        if self.hosts.parts is not None and dropped is not None:
+            # the other hosts' published counts are in their run directories
+            self.warnings.append(f"[hosts] messages_dropped needs every host's counts: ./scripts/roboat drops "
+                                 f"{self.run_dir} OTHER_HOST_RUN_DIR... (docs/deployment.md)")
+            dropped, detail = None, {}
         ready = None if self.ready_wall is None else round(self.ready_wall - self.command_started, 2)
         return {
             "wall_s": wall,
@@ -522,6 +617,7 @@ class Team:
             "abort_reason": self.abort_reason,
             "faults": self.faults.outcomes,  # what the orchestrator's faults did (kill, respawn)
             "stop_s_by_group": dict(self.stop_s_by_group),
+            "hosts": describe(self.hosts),  # this host's share of a team over several hosts
         }
 
 
@@ -553,6 +649,10 @@ def run(options: RunOptions, argv: list[str] | None = None, echo: IO[str] = sys.
         print(f"roboat run: {team.plan.scenario.name}{reference}, {team.plan.layout.robots} robots "
               f"({'x'.join(map(str, (team.plan.layout.l, team.plan.layout.w)))}), seed {options.seed}, "
               f"{options.mode}, noise {options.noise} -> {team.run_dir}", file=echo, flush=True)
+        if team.hosts.parts is not None:
+            print(f"roboat run: this host runs {team.hosts.parts.describe()} of the team "
+                  f"({team.hosts.network.address if team.hosts.network else ''}, hosts "
+                  f"{', '.join(team.hosts.network.peers) if team.hosts.network else ''})", file=echo, flush=True)
         for note in team.plan.notes:
             print(f"roboat run: note: {note}", file=echo, flush=True)
         if team.plan.mission_start_s > 0.0:
