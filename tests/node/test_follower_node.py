@@ -93,6 +93,34 @@ def test_watchdog_keeps_decaying_when_estimates_stop_and_diagnostics_say_so(ros)
     assert law.hardware_id == "r2" and {"convergence_time_s", "wrench_x_n", "decay_count"} <= keys
 
 
+def test_after_the_watchdog_the_follower_commands_the_estimates_that_come_back(ros):
+    """Estimates resume stamped a little behind the node clock, as an EKF's are: the periods the
+    watchdog already decayed are refused, then the follower commands the new ones and the watchdog
+    stops (it used to lock the follower out: every later estimate lagged its last decay's stamp)."""
+    ros.make(FollowerNode, "r2", TEAM | {"estimate_timeout_s": 0.3})
+    h = Harness(ros)
+    h.wait_matched()
+    h.t0 = (h.node.get_clock().now().nanoseconds // T_NS) * T_NS
+    for k in range(3):
+        h.estimate(k)
+    assert ros.spin_until(lambda: len(h.wrenches) >= 6, 5.0)  # 3 commanded, then the watchdog's decay
+    latency_ns = 50_000_000
+    resumed = []
+    for _ in range(12):  # the estimates come back, one a period
+        now = h.node.get_clock().now().nanoseconds
+        k = (now - latency_ns - h.t0) // T_NS
+        h.estimate(int(k))
+        resumed.append(h.t0 + int(k) * T_NS)
+        ros.spin_for(0.1)
+    ros.spin_for(0.3)
+    stamps = [stamp_to_ns(w.header.stamp) for w in h.wrenches]
+    assert stamps == sorted(set(stamps))  # one command per stamp, in order
+    commanded = [t for t in resumed if t in stamps]
+    assert len(commanded) >= 8, (len(commanded), resumed, stamps)  # all but the first few
+    after = [t for t in stamps if resumed[3] < t <= resumed[-1]]
+    assert set(after) <= set(resumed)  # no watchdog decay once the estimates are back
+
+
 def test_subscribes_only_its_own_namespace(ros):
     follower = ros.make(FollowerNode, "r2", TEAM | {"use_sim_time": True})
     subs = {name for name, _ in follower.get_subscriber_names_and_types_by_node("follower", "/r2")}

@@ -82,6 +82,9 @@ class FollowerNode(ContractNode):
 
     def _command(self, match: Match) -> None:
         if self.controller.last_stamp_ns is not None and match.stamp_ns <= self.controller.last_stamp_ns:
+            # the watchdog commanded past this stamp on the node clock; the estimates are back, so
+            # it stops, and the first estimate stamped after its last decay is commanded again
+            self.last_estimate_ns = max(self.last_estimate_ns or match.stamp_ns, match.stamp_ns)
             self._reject("estimate", "stamp not after the last command (the watchdog already decayed it)")
             return
         nu, rate = match.values.get("odom"), match.values.get("accel")
