@@ -1,7 +1,6 @@
 """Node parameters from ParamSpecs: descriptors with units and ranges, one-line errors."""
 
 import pytest
-from rclpy.parameter import Parameter
 
 from roboat_model.errors import ConfigError
 from roboat_runtime.paramspec import ParamSpec

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import errno
 import json
-import subprocess
 import sys
 import time
 from types import SimpleNamespace
