@@ -124,6 +124,10 @@ def test_the_foxglove_layout_names_recorded_topics_and_their_fields(repo):
         assert node == (1, ("float64", 0)), value  # a plottable number
     for key in ("DiagnosticSummary!nodes", "DiagnosticStatusPanel!status"):
         assert panels[key]["topicToRender"] == "/diagnostics"
+    # Studio shows a diagnostic status only for a selected hardware id; the robots' diagnostics carry theirs.
+    assert panels["DiagnosticStatusPanel!status"]["selectedHardwareId"] in {"r1", "r2", "r3"}
+    # Studio titles a panel from foxglovePanelTitle and ignores any other key.
+    assert all(panel.get("foxglovePanelTitle") and "title" not in panel for panel in panels.values())
 
     def ids(node):
         return [node] if isinstance(node, str) else ids(node["first"]) + ids(node["second"])
