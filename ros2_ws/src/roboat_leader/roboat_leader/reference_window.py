@@ -85,7 +85,8 @@ class ReferenceWindow:
         t_rel = float(t_s) - self.start_s
         times = t_rel + self._offsets
         eta, nu, _ = self.traj.sample_many(times)
-        early = times < 0.0 if self.lead_in is not None else None
+        # the lead-in's part of the window (None once the window lies wholly at or after the start)
+        early = times < 0.0 if self.lead_in is not None and times[0] < 0.0 else None
         if early is not None:
             eta[early], nu[early], _ = self.lead_in.sample_many(times[early] + self.start_s - self.lead_in_from_s)
         q_ref = np.hstack([eta, nu])
