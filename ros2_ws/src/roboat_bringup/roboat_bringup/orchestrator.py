@@ -43,6 +43,7 @@ from roboat_bringup.preflight import DiskReserve, check_domain_id, check_out_dir
 from roboat_bringup.progress import Progress, gap_text
 from roboat_bringup.resources import RssSampler, process_started_monotonic
 from roboat_bringup.scene_markers import scene_of, write_scene
+from roboat_bringup.shm_segments import remove_leftovers
 from roboat_bringup.team_plan import RunOptions, TeamPlan, build_team_plan
 from roboat_bringup.team import (graph_expectations, node_group, node_names, own_topics, process_group,
                                  process_specs, unmatched_publishers)
@@ -202,6 +203,7 @@ class Team:
         self._stop = threading.Event()
         self.stop_requested: str | None = None  # what interrupted the run (e.g. "SIGTERM")
         self.stop_s_by_group: dict[str, float] = {}  # how long each group of STOP_ORDER took to stop
+        self.shm_removed = [0, 0]  # leftover Fast DDS shared-memory segments and ports removed, bytes
         self._finished: Summary | None = None
 
     # -- start ------------------------------------------------------------------------------
@@ -219,7 +221,8 @@ class Team:
             (self.run_dir / "params" / f"{kind}.yaml").write_text(
                 yaml.safe_dump({"/**": {"ros__parameters": values}}, sort_keys=False)
             )
-        return [{"name": s.name, "nodes": list(s.nodes), "executor": s.executor}
+        return [{"name": s.name, "nodes": list(s.nodes), "executor": s.executor,
+                 "parameter_services": s.parameter_services}
                 for s in process_specs(self.plan, self.run_dir / "params", self.hosts.parts)]
 
     def _child_env(self) -> dict[str, str]:
@@ -262,6 +265,7 @@ class Team:
             write_manifest(self.run_dir / "manifest.json", self.plan, self.argv, self.domain_id, self._write_files())
         except OSError as err:  # a disk that filled since the check, a directory made read-only
             raise ConfigError("out", f"cannot write the run's files in {self.run_dir}: {err.strerror or err}") from None
+        self._remove_shm_leftovers()  # those of earlier runs: this run's domain may reuse their ports
         from roboat_bringup.ros.monitor import RunMonitor  # rclpy only from here on
 
         env = self._child_env()
@@ -277,6 +281,8 @@ class Team:
         self.started_wall = time.monotonic()
         for spec in specs:
             args = ["--name", spec.name, "--executor", spec.executor]
+            if not spec.parameter_services:
+                args.append("--no-parameter-services")
             for n in spec.nodes:
                 args += ["--node", n]
             self.processes.append(ManagedProcess(
@@ -510,9 +516,16 @@ class Team:
             self.sim_s_seen = self.monitor.latest()[0]  # run_stats' sim_s_seen, before the monitor goes
             self.monitor.close()
             self.monitor = None
+        self._remove_shm_leftovers()  # those of the processes that exited without their DDS teardown
         if self.lease is not None:
             self.lease.release()
         return codes
+
+    def _remove_shm_leftovers(self) -> None:
+        """Fast DDS's shared-memory files whose owner is gone (roboat_bringup.shm_segments)."""
+        removed, freed = remove_leftovers()
+        self.shm_removed[0] += removed
+        self.shm_removed[1] += freed
 
     def _stop_timeouts(self, group: str) -> tuple[float, float]:
         """SIGINT's and SIGTERM's allowance for ``group``: the recorder's longer (it drains what is
@@ -617,6 +630,8 @@ class Team:
             "abort_reason": self.abort_reason,
             "faults": self.faults.outcomes,  # what the orchestrator's faults did (kill, respawn)
             "stop_s_by_group": dict(self.stop_s_by_group),
+            "shm_leftovers_removed": self.shm_removed[0],  # before and after the run, any run's
+            "shm_leftovers_freed_mb": round(self.shm_removed[1] / 2**20, 1),
             "hosts": describe(self.hosts),  # this host's share of a team over several hosts
         }
 

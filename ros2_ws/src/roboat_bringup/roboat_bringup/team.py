@@ -22,6 +22,11 @@ class ProcessSpec:
     name: str
     nodes: tuple[str, ...]  # "type@namespace=params.yaml"
     executor: str
+    # rclpy's parameter and type-description services on every node: 7 services, 14 DDS endpoints
+    # a node. A process hosting several robots (large teams) starts its nodes without them: at
+    # N = 65 they were most of the team's endpoints and a third of its start-up
+    # (docs/performance.md). The nodes' parameters are read-only and in the run's params/ files.
+    parameter_services: bool = True
 
 
 def process_group(name: str) -> str:
@@ -52,7 +57,7 @@ def process_specs(plan: TeamPlan, params_dir: Path, parts: Parts | None = None) 
             ns = robot_namespace(k)
             nodes += [node("ekf", ns), node("leader" if k == 1 else "follower", ns)]
         name = robot_namespace(group[0]) if len(group) == 1 else f"robots-{group[0]}-{group[-1]}"
-        specs.append(ProcessSpec(name, tuple(nodes), EXECUTOR))
+        specs.append(ProcessSpec(name, tuple(nodes), EXECUTOR, parameter_services=len(group) == 1))
     if plan.with_plant and (parts is None or parts.plant):
         specs.append(ProcessSpec("plant", (node("plant", "sim"),), EXECUTOR))
     return specs

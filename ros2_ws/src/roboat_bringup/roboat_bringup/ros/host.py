@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from typing import Callable
+from typing import Any, Callable
 
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_runtime.ros.runner import EXECUTORS, run_nodes
@@ -29,13 +29,23 @@ def parse_node(spec: str) -> tuple[str, str, list[str]]:
     return kind, namespace, [f for f in files.split(",") if f]
 
 
-def builder(kind: str, namespace: str, files: list[str]) -> Callable[[], object]:
+def without_services() -> dict[str, Any]:
+    """A node's constructor options that leave out rclpy's parameter services and its
+    ``~/get_type_description`` service (``--no-parameter-services``: roboat_bringup.team)."""
+    from rclpy.parameter import Parameter
+    from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
+
+    return {"start_parameter_services": False,
+            "parameter_overrides": [Parameter(START_TYPE_DESCRIPTION_SERVICE_PARAM, value=False)]}
+
+
+def builder(kind: str, namespace: str, files: list[str], parameter_services: bool = True) -> Callable[[], object]:
     def build() -> object:
         cls = NODE_TYPES[kind].load_class()
         cli = ["--ros-args"]
         for f in files:
             cli += ["--params-file", f]
-        return cls(namespace=namespace, cli_args=cli)
+        return cls(namespace=namespace, cli_args=cli, **({} if parameter_services else without_services()))
 
     return build
 
@@ -52,9 +62,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--name", required=True, help="process name (logs, stats)")
     parser.add_argument("--executor", choices=EXECUTORS, default="single")
     parser.add_argument("--node", action="append", required=True, help="type@namespace=params.yaml[,more.yaml]")
+    parser.add_argument("--no-parameter-services", dest="parameter_services", action="store_false",
+                        help="start the nodes without rclpy's parameter and type-description services")
     args, ros_args = parser.parse_known_args(argv)
     nodes = [parse_node(s) for s in args.node]
-    builders = [builder(kind, ns, files) for kind, ns, files in nodes]
+    builders = [builder(kind, ns, files, args.parameter_services) for kind, ns, files in nodes]
     profile_dir = os.environ.get("ROBOAT_PROFILE_DIR")
     if profile_dir:  # developers: cProfile every process of a run (pstats files per process)
         import cProfile
