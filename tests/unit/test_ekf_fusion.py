@@ -159,3 +159,30 @@ def test_without_a_grace_a_boundary_waits_for_a_late_sample_and_publishes_what_i
     assert [e.stamp_ns for e in out] == [3 * SEC]
     assert np.array_equal(out[0].x, in_time[30].x) and np.array_equal(out[0].P, in_time[30].P)
     assert fusion.stats.late_publishes == 0
+
+
+def _out_of_phase(data, imu_ns: int, odom_ns: int) -> list:
+    """The samples shifted off the control grid (a real IMU and LiDAR started at any instant), in
+    the order of their stamps, as a realtime plant or driver sends them."""
+    shifted = [replace(s, t_ns=s.t_ns + (imu_ns if isinstance(s, ImuSample) else odom_ns))
+               for s in [*data.imu, *data.odom]]
+    return sorted(shifted, key=lambda s: (s.t_ns, isinstance(s, OdomSample)))
+
+
+@pytest.mark.parametrize("grace_s", [0.25, float("inf")], ids=["realtime", "lockstep"])
+def test_realtime_does_not_wait_for_a_lidar_out_of_phase_with_the_grid(data, grace_s):
+    fusion = EkfFusion(ekf_config({}), grace_s=grace_s)
+    closed_by = {}  # boundary -> (sensor, stamp) of the sample whose arrival closed it
+    for sample in _out_of_phase(data, 14_300_000, 54_300_000):
+        for est in fusion.add(to_measurement(sample, data.spec.noise, fusion.config), 0.0):
+            closed_by[est.stamp_ns] = ("imu" if isinstance(sample, ImuSample) else "odometry", sample.t_ns)
+    steady = {t: by for t, by in closed_by.items() if t >= SEC}  # once the intervals are known
+    assert len(steady) >= 49
+    if grace_s == 0.25:
+        # closed by the first IMU sample past t_k, 14.3 ms after it; the LiDAR's of 54.3 ms before
+        # was already fused, and its next one is not due before t_k + 54.3 ms
+        assert all(by == ("imu", t + 14_300_000) for t, by in steady.items())
+        assert fusion.sensors["odometry"].reprocessed == 0
+    else:  # lockstep's rule: every live sensor past t_k, the LiDAR 54.3 ms after it
+        assert all(by == ("odometry", t + 54_300_000) for t, by in steady.items())
+    assert fusion.stats.late_publishes == 0

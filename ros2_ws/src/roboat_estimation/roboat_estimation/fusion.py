@@ -7,7 +7,11 @@ period in integer nanoseconds and boundaries t_k = k T:
 2. Boundary t_k is closed once every LIVE sensor has delivered a sample stamped >= t_k. A sensor is
    live unless its newest stamp is older than (the newest stamp of any sensor) - its timeout; a
    sensor not heard from yet counts from the first stamp of any sensor. This is stamp time only,
-   so lockstep runs are reproducible whatever the machine's load.
+   so lockstep runs are reproducible whatever the machine's load. In realtime (a finite grace) a
+   sensor whose next sample is due after t_k has nothing more for it and is not waited for: due is
+   its newest stamp plus PHASE_MARGIN of its shortest recent interval. A real LiDAR is not in phase
+   with the control grid, and waiting for its first sample past t_k held every estimate back by up
+   to one LiDAR period. Lockstep samples lie on the grid, where the rule changes nothing.
 3. Closing t_k fuses every buffered measurement stamped <= t_k in stamp order (equal stamps:
    odometry before IMU, then arrival order), predicts to t_k and yields an estimate stamped t_k.
 4. A wall-clock grace (``sync_grace_s``) bounds the wait when a sample of a live sensor is lost:
@@ -48,6 +52,8 @@ INIT = "init"  # the block initialised the filter
 BEFORE_INIT = "before_init"  # dropped: nothing to fuse into yet (not a rejection)
 REJECTED_OUTCOMES = (GATED, NUMERICAL)
 _RATE_WINDOW_NS = 2_000_000_000
+PHASE_MARGIN = 0.75  # of a sensor's interval: a sample up to a quarter early is still waited for
+_INTERVALS_KEPT = 5
 
 
 @dataclass(frozen=True)
@@ -134,6 +140,8 @@ class EkfFusion:
         self.last_estimate: Estimate | None = None
         self._buffer: list[Measurement] = []
         self._newest_ns: dict[str, int] = {}
+        self._intervals_ns: dict[str, deque[int]] = {s: deque(maxlen=_INTERVALS_KEPT) for s in SENSORS}
+        self._in_phase_only = not math.isfinite(self.grace_s)  # lockstep: rule 2 without its realtime clause
         self._first_ns: int | None = None
         self._next_boundary_ns: int | None = None
         self._last_boundary_ns: int | None = None
@@ -166,6 +174,8 @@ class EkfFusion:
         if self._is_returning(m, previous):
             self._returning.append(m)  # rule 7
             return self.poll(wall_now_s)
+        if previous is not None and m.stamp_ns > previous:
+            self._intervals_ns[m.sensor].append(m.stamp_ns - previous)
         self._newest_ns[m.sensor] = max(self._newest_ns.get(m.sensor, m.stamp_ns), m.stamp_ns)
         if self._last_boundary_ns is not None and m.stamp_ns <= self._last_boundary_ns:
             self._add_late(m)
@@ -229,8 +239,16 @@ class EkfFusion:
 
     # ---- liveness ----------------------------------------------------------------------------
     def _reached(self, sensor: str, t_ns: int) -> bool:
+        """Rule 2: the sensor has delivered everything stamped up to ``t_ns``."""
         newest = self._newest_ns.get(sensor)
-        return newest is not None and newest >= t_ns
+        if newest is None:
+            return False
+        if newest >= t_ns:
+            return True
+        intervals = self._intervals_ns[sensor]
+        if self._in_phase_only or len(intervals) < _INTERVALS_KEPT:
+            return False
+        return newest + PHASE_MARGIN * min(intervals) > t_ns  # realtime: its next sample is due after t_ns
 
     def _is_live(self, sensor: str, newest_any: int) -> bool:
         # A sensor not heard from yet is waited for as if its last sample came at the first stamp.
