@@ -28,8 +28,10 @@ def test_a_realtime_run_is_measured_on_its_own_clock_and_counts_its_deadlines(tm
     # every robot commanded at about the control rate, and the counts are consistent
     periods = DURATION_S / PERIOD_S
     assert m["commands_received"] >= 0.8 * ROBOTS * periods
-    assert 0 <= m["late_commands"] <= m["commands_received"]
-    assert 0 <= m["missed_periods"] <= 1.2 * periods
+    # the team keeps its deadlines: the EKF closes a boundary without waiting for a LiDAR out of
+    # phase with the grid (when it waited, every command came a period late: 597 of 597)
+    assert 0 <= m["late_commands"] <= 0.1 * m["commands_received"]
+    assert 0 <= m["missed_periods"] <= 0.1 * periods
     assert m["lockstep_timeouts"] == 0
     # the tracking figure is the bag's truth against the reference the leader used, on one clock
     ref = data.reference

@@ -25,7 +25,13 @@ MODE = sys.argv[1]
 class Probe(Node):
     def __init__(self):
         super().__init__("runner_probe")
+        if MODE == "hang-in-callback":
+            self.create_timer(0.05, self.stuck_callback)
         print("ready", flush=True)
+
+    def stuck_callback(self):
+        print("in the callback", flush=True)
+        time.sleep(600)  # stands for a call into C++ that never returns: the spin never ends
 
     def on_shutdown(self):
         print("on_shutdown ran", flush=True)
@@ -105,7 +111,8 @@ def test_a_hang_in_teardown_ends_the_process_with_its_clean_up_code_without_wait
     assert exit_problem(p, code, 0) is None
 
 
-def test_a_process_killed_after_its_clean_up_is_only_a_warning(tmp_path):
+def test_a_process_killed_after_its_clean_up_is_only_a_warning(tmp_path, monkeypatch):
+    monkeypatch.setattr("roboat_bringup.process.STACK_DUMP_WAIT_S", 0.0)
     p = _spawn(tmp_path, "clean")
     code = p.stop(timeouts=(0.0, 0.0))  # no time for anything: SIGKILL straight away
     assert code == -signal.SIGKILL and p.killed_by_us
@@ -131,3 +138,12 @@ def test_the_clean_up_guard_falls_back_to_ignoring_sigterm_without_a_stderr_desc
         faulthandler.unregister(signal.SIGTERM)
         for sig, handler in before.items():
             signal.signal(sig, handler)
+
+
+def test_a_process_stuck_in_a_callback_dumps_its_stacks_before_sigkill(tmp_path):
+    p = _spawn(tmp_path, "hang-in-callback")
+    assert _wait_for(p.log_path, "in the callback"), p.log_path.read_text()
+    code = p.stop(timeouts=(0.5, 0.5))
+    log = p.log_path.read_text()
+    assert code == -signal.SIGKILL and p.cleanup_seen_s is None, log
+    assert "stuck_callback" in log and "(most recent call first)" in log  # where it was held

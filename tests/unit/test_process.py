@@ -18,10 +18,13 @@ mode = sys.argv[1]
 # starts from Python's default so the test does not depend on how the suite was launched
 print("inherited", signal.getsignal(signal.SIGINT), sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])), flush=True)
 signal.signal(signal.SIGINT, signal.default_int_handler)
-if mode in ("no-int", "stubborn"):
+if mode in ("no-int", "stubborn", "stuck"):
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-if mode == "stubborn":
+if mode in ("stubborn", "stuck"):
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+if mode == "stuck":  # as the nodes' runner: its stacks on SIGUSR1, from C even if Python is held
+    import faulthandler
+    faulthandler.register(signal.SIGUSR1, file=sys.stdout, all_threads=True, chain=False)
 print("ready", flush=True)
 while True:
     time.sleep(0.05)
@@ -100,3 +103,15 @@ def test_a_process_start_is_read_on_the_monotonic_clock():
     finally:
         child.kill()
         child.wait()
+
+
+def test_a_process_stuck_before_its_clean_up_dumps_its_stacks_before_sigkill(tmp_path):
+    stuck = _spawn(tmp_path, "stuck")
+    assert stuck.stop(timeouts=(0.3, 0.3)) == -signal.SIGKILL
+    log = (tmp_path / "stuck.log").read_text()
+    assert "(most recent call first)" in log and 'File "<string>"' in log  # the child's stack
+    assert "SIGUSR1 before SIGKILL" in describe_stop(stuck, -signal.SIGKILL)
+    # a process without a handler is not sent it (it would end by SIGUSR1, not be killed by us)
+    stubborn = _spawn(tmp_path, "stubborn")
+    assert stubborn.stop(timeouts=(0.3, 0.3)) == -signal.SIGKILL
+    assert "Current thread" not in (tmp_path / "stubborn.log").read_text()

@@ -34,6 +34,10 @@ STOP_TIMEOUTS_S = (33.0, 3.0)
 # blocks in the middleware with the interpreter's lock held cannot end itself, and waiting the
 # whole SIGINT allowance for it was most of a stop's time
 TEARDOWN_GRACE_S = 3.0
+# a process that ignored SIGINT and SIGTERM before its clean-up gets SIGUSR1 (the nodes' runner
+# dumps every thread's stack to its log: roboat_runtime.ros.runner.STACK_DUMP_SIGNAL), then SIGKILL
+STACK_DUMP_SIGNAL = signal.SIGUSR1
+STACK_DUMP_WAIT_S = 1.0
 TEARDOWN_GRACE_PER_NODE_S = 0.5
 
 
@@ -161,6 +165,9 @@ class ManagedProcess:
                     # the allowance it had: SIGINT's and SIGTERM's, or its teardown's grace
                     self.killed_after_s = (sum(timeouts) if self.cleanup_seen_s is None
                                            else round(min(sum(timeouts), self.cleanup_seen_s + self.teardown_grace_s), 1))
+                    if self.cleanup_seen_s is None and catches(self.pid, STACK_DUMP_SIGNAL):
+                        self._signal(STACK_DUMP_SIGNAL)  # never reached its clean-up: its stacks first
+                        self._wait_stopping(STACK_DUMP_WAIT_S, started)
                     self._signal(signal.SIGKILL)
                     self.proc.wait()
                 self.stop_s = time.monotonic() - started
@@ -175,6 +182,19 @@ class ManagedProcess:
             return self.proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             return None
+
+
+def catches(pid: int, sig: int) -> bool:
+    """Whether process ``pid`` has a handler for ``sig`` (Linux: SigCgt of /proc/PID/status); a
+    process without one would be ended by it instead."""
+    try:
+        with open(f"/proc/{pid}/status") as status:
+            for line in status:
+                if line.startswith("SigCgt:"):
+                    return bool(int(line.split()[1], 16) >> (int(sig) - 1) & 1)
+    except (OSError, ValueError):
+        pass
+    return False
 
 
 def stop_all(processes: Sequence[ManagedProcess], timeouts: tuple[float, float] = STOP_TIMEOUTS_S) -> dict[str, int]:
@@ -204,7 +224,7 @@ def describe_stop(process: ManagedProcess, code: int | None) -> str:
                  f"{process.log_path}")
     elif process.killed_after_s is not None:
         text += (f": it did not exit within {process.killed_after_s:g} s of SIGINT; the stacks it dumped at "
-                 f"SIGTERM are in {process.log_path}")
+                 f"SIGUSR1 before SIGKILL are in {process.log_path}")
     return text
 
 

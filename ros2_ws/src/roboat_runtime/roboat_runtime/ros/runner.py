@@ -54,6 +54,7 @@ def run_nodes(
     executor: str = "single",
 ) -> int:
     rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    register_stack_dump()
     stop = threading.Event()
 
     def on_signal(signum: int, _frame: object) -> None:
@@ -125,6 +126,19 @@ def tear_down(ex, nodes: Sequence[Node], process_name: str, code: int) -> None:
               "(its data was delivered before)", file=sys.stderr, flush=True)
         sys.stdout.flush()
         os._exit(code)
+
+
+# The orchestrator's last word before SIGKILL to a process that never reached its clean-up: a
+# main thread held in C++ (rclpy, the middleware) runs no Python signal handler, but faulthandler's
+# handler is C and dumps every thread's Python stack to the process's log all the same.
+STACK_DUMP_SIGNAL = signal.SIGUSR1
+
+
+def register_stack_dump() -> None:
+    try:
+        faulthandler.register(STACK_DUMP_SIGNAL, file=sys.stderr, all_threads=True, chain=False)
+    except (AttributeError, ValueError, OSError):  # a stderr without a file descriptor (embedded use)
+        pass
 
 
 def guard_clean_up() -> None:
