@@ -26,7 +26,6 @@ from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Infinite
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from std_srvs.srv import Trigger
@@ -56,7 +55,6 @@ class RecorderNode(ContractNode):
         self.config = recorder_config(self.declare_specs(PARAM_SPECS))
         self.bag = BagWriter(Path(self.config.output_dir), flush_period_s=self.config.flush_period_s)
         self.received: dict[str, int] = {}
-        self.lost: dict[str, int] = {}  # samples the middleware reported lost, per topic
         try:
             key = command_auth.key_from_env()
         except ValueError as err:
@@ -122,12 +120,12 @@ class RecorderNode(ContractNode):
         self._subs[name] = self.create_subscription(
             message_class(msg_type), name,
             with_message_info(lambda data, info, n=name, t=msg_type: self._on_announced(n, t, data, info)), qos,
-            raw=True, event_callbacks=SubscriptionEventCallbacks(message_lost=lambda st, n=name: self._on_lost(n, st)),
+            # No message_lost event: with the EventsExecutor, taking it while the middleware reports
+            # a loss deadlocks rmw_fastrtps (an AB-BA lock order, ros2/rmw_fastrtps#890, not in
+            # the Jazzy wheel); the recorder's main thread hung in it in canal65 runs. Losses are
+            # counted as published minus recorded (messages_dropped) instead.
+            raw=True,
         )
-
-    def _on_lost(self, name: str, status: Any) -> None:
-        """The middleware gave up on samples of ``name`` (a writer's GAP: what it no longer holds)."""
-        self.lost[name] = int(status.total_count)
 
     def _discover(self) -> None:
         if not self.config.record_all:
@@ -205,7 +203,6 @@ class RecorderNode(ContractNode):
         self.derived.finish(self.bag, self.bag.last_ns or 0)
         self.bag.close()
         write_stats("recorder.received", self.received)
-        write_stats("recorder.lost", self.lost)
         write_stats("recorder.rejected", self.filter.summary())
         write_stats("recorder.derived_skipped", dict(self.derived.skipped))
 
