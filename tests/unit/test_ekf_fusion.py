@@ -169,20 +169,42 @@ def _out_of_phase(data, imu_ns: int, odom_ns: int) -> list:
     return sorted(shifted, key=lambda s: (s.t_ns, isinstance(s, OdomSample)))
 
 
+PHASES_NS = {  # (IMU at 50 Hz, LiDAR at 10 Hz): the stamps' offset from the 0.1 s grid
+    "after the grid": (14_300_000, 54_300_000),
+    "just before it": (15_400_000, 95_400_000),
+    "LiDAR just after it": (10_000_000, 10_000_000),
+}
+
+
+def _closer(t_k: int, offsets: tuple[int, int], margin: float) -> tuple[str, int]:
+    """The sample whose arrival completes boundary t_k in realtime: of each sensor, its last sample
+    stamped at or before t_k, or, when its next one is due within (1 - margin) of its interval
+    after it (not told apart from jitter), that next one; the latest of them (odometry after the
+    IMU at equal stamps, as the samples are sorted)."""
+    due = []
+    for sensor, offset, interval in (("imu", offsets[0], 20_000_000), ("odometry", offsets[1], T)):
+        last = t_k - interval + offset
+        due.append((last if last + margin * interval > t_k else last + interval, sensor == "odometry", sensor))
+    stamp, _, sensor = max(due)
+    return sensor, stamp
+
+
+@pytest.mark.parametrize("phase", PHASES_NS)
 @pytest.mark.parametrize("grace_s", [0.25, float("inf")], ids=["realtime", "lockstep"])
-def test_realtime_does_not_wait_for_a_lidar_out_of_phase_with_the_grid(data, grace_s):
+def test_realtime_does_not_wait_for_samples_out_of_phase_with_the_grid(data, grace_s, phase):
+    from roboat_estimation.fusion import PHASE_MARGIN
+
+    offsets = PHASES_NS[phase]
     fusion = EkfFusion(ekf_config({}), grace_s=grace_s)
     closed_by = {}  # boundary -> (sensor, stamp) of the sample whose arrival closed it
-    for sample in _out_of_phase(data, 14_300_000, 54_300_000):
+    for sample in _out_of_phase(data, *offsets):
         for est in fusion.add(to_measurement(sample, data.spec.noise, fusion.config), 0.0):
             closed_by[est.stamp_ns] = ("imu" if isinstance(sample, ImuSample) else "odometry", sample.t_ns)
-    steady = {t: by for t, by in closed_by.items() if t >= SEC}  # once the intervals are known
-    assert len(steady) >= 49
-    if grace_s == 0.25:
-        # closed by the first IMU sample past t_k, 14.3 ms after it; the LiDAR's of 54.3 ms before
-        # was already fused, and its next one is not due before t_k + 54.3 ms
-        assert all(by == ("imu", t + 14_300_000) for t, by in steady.items())
-        assert fusion.sensors["odometry"].reprocessed == 0
-    else:  # lockstep's rule: every live sensor past t_k, the LiDAR 54.3 ms after it
-        assert all(by == ("odometry", t + 54_300_000) for t, by in steady.items())
+    steady = {t: by for t, by in closed_by.items() if SEC <= t <= 5 * SEC}  # once the intervals are known
+    assert len(steady) == 41
+    if grace_s == 0.25:  # as soon as nothing more is due by t_k
+        assert all(by == _closer(t, offsets, PHASE_MARGIN) for t, by in steady.items())
+        assert fusion.sensors["odometry"].reprocessed == 0 and fusion.sensors["imu"].reprocessed == 0
+    else:  # lockstep's rule: every live sensor past t_k, the LiDAR last
+        assert all(by == ("odometry", t + offsets[1]) for t, by in steady.items())
     assert fusion.stats.late_publishes == 0

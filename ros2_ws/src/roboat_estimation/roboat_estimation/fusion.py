@@ -9,9 +9,10 @@ period in integer nanoseconds and boundaries t_k = k T:
    sensor not heard from yet counts from the first stamp of any sensor. This is stamp time only,
    so lockstep runs are reproducible whatever the machine's load. In realtime (a finite grace) a
    sensor whose next sample is due after t_k has nothing more for it and is not waited for: due is
-   its newest stamp plus PHASE_MARGIN of its shortest recent interval. A real LiDAR is not in phase
-   with the control grid, and waiting for its first sample past t_k held every estimate back by up
-   to one LiDAR period. Lockstep samples lie on the grid, where the rule changes nothing.
+   its newest stamp plus PHASE_MARGIN of its shortest recent interval; once no live sensor has a
+   sample due by t_k, t_k closes, before any sample past it. A real LiDAR is not in phase with the
+   control grid, and waiting for samples past t_k held every estimate back by up to a LiDAR
+   period. Lockstep samples lie on the grid, where the rule changes nothing.
 3. Closing t_k fuses every buffered measurement stamped <= t_k in stamp order (equal stamps:
    odometry before IMU, then arrival order), predicts to t_k and yields an estimate stamped t_k.
 4. A wall-clock grace (``sync_grace_s``) bounds the wait when a sample of a live sensor is lost:
@@ -191,7 +192,7 @@ class EkfFusion:
                 self._next_boundary_ns = -(-self._first_ns // self.period_ns) * self.period_ns
             t_k = self._next_boundary_ns
             newest_any = max(self._newest_ns.values())
-            if newest_any < t_k:
+            if newest_any < t_k and not self._nothing_more_due(t_k, newest_any):
                 self._pending_since_s = None
                 break
             if newest_any - t_k > self._catchup_ns:
@@ -249,6 +250,13 @@ class EkfFusion:
         if self._in_phase_only or len(intervals) < _INTERVALS_KEPT:
             return False
         return newest + PHASE_MARGIN * min(intervals) > t_ns  # realtime: its next sample is due after t_ns
+
+    def _nothing_more_due(self, t_k: int, newest_any: int) -> bool:
+        """Realtime: no live sensor has a sample due at or before ``t_k`` (rule 2's clause), so
+        the estimate of t_k can go out before any sample past it (samples just before the grid)."""
+        if self._in_phase_only:
+            return False
+        return all(self._reached(s, t_k) for s in SENSORS if self._is_live(s, newest_any))
 
     def _is_live(self, sensor: str, newest_any: int) -> bool:
         # A sensor not heard from yet is waited for as if its last sample came at the first stamp.

@@ -145,6 +145,9 @@ class PlantNode(ContractNode):
         self._publish(self.core.start(t0))
         if self.cfg.mode == "realtime":
             self.commands.stepped(t0)  # the first samples: the first commands answer them
+            # ticks at t0 + k T: a sample due at a tick (every LiDAR sample, every fifth IMU one)
+            # goes out with that tick's step, as a sensor's would at once, not a period later
+            self._tick.reset()
         self.stats.started = True
         self._waiting_since = time.monotonic()
         self.get_logger().info(f"plant: started ({self.cfg.mode})")
