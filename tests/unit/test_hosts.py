@@ -82,6 +82,11 @@ def test_the_key_file_round_trip_and_its_refusals(tmp_path: Path) -> None:
         read_key_file(str(bad))
     with pytest.raises(ConfigError, match="cannot read"):
         read_key_file(str(tmp_path / "missing.key"))
+    empty = tmp_path / "empty.key"
+    empty.write_text("\n")
+    os.chmod(empty, 0o600)
+    with pytest.raises(ConfigError, match="0 bytes, expected 32"):  # not a key of its own per host
+        read_key_file(str(empty))
 
 
 @pytest.mark.parametrize("change, field", [

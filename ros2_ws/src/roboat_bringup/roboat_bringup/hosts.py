@@ -154,9 +154,9 @@ def read_key_file(path: str) -> bytes:
         raise ConfigError("key_file", f"{path} is readable by others (mode {stat.S_IMODE(info.st_mode):o}): "
                           f"chmod 600 {path}")
     try:
-        return command_auth.key_from_env({command_auth.COMMAND_KEY_ENV: text}) or b""
-    except ValueError as err:
-        raise ConfigError("key_file", f"{path}: {str(err).removeprefix(command_auth.COMMAND_KEY_ENV + ': ')}") from None
+        return command_auth.parse_key(text)
+    except ValueError as err:  # an empty file too: "0 bytes" (before, it ran with a key of its own)
+        raise ConfigError("key_file", f"{path}: {err}") from None
 
 
 def write_key_file(path: Path) -> None:

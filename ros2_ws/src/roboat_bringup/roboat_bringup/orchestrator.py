@@ -344,9 +344,13 @@ class Team:
         if self.progress is not None:
             self.progress.phase(name, detail)
 
+    def _graph_nodes(self) -> set[str]:
+        """The full names of the nodes the graph lists now."""
+        return {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
+
     def _nodes_missing(self) -> list[str]:
         """The team's nodes the graph does not list yet."""
-        up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
+        up = self._graph_nodes()
         return [n for n in self.node_names if n not in up]
 
     def _report_wait(self, phase: str, missing: list[str], total: int) -> None:
@@ -414,8 +418,7 @@ class Team:
         """The other hosts' nodes the graph lists (``listed``) or no longer lists."""
         if self.monitor is None:
             return []
-        up = {f"{ns.rstrip('/')}/{name}" for name, ns in self.monitor.node.get_node_names_and_namespaces()}
-        return remote_nodes(self.node_names, self.local_node_names, up, listed)
+        return remote_nodes(self.node_names, self.local_node_names, self._graph_nodes(), listed)
 
     def _wait_remote_stopped(self, group: str, timeout_s: float) -> None:
         """STOP_ORDER across hosts: before this host stops its ``group``, until the other hosts'

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import IO, Callable, Sequence
 
 from roboat_bringup.echo import NodeEcho
+from roboat_runtime.run_stats import STACK_DUMP_SIGNAL
 
 # after SIGINT, after SIGTERM; then SIGKILL. SIGINT's allowance covers a node's exit flush, which
 # waits up to FLUSH_MAX_S (30 s) while a lagging recorder catches up (roboat_runtime.ros.node)
@@ -34,9 +35,8 @@ STOP_TIMEOUTS_S = (33.0, 3.0)
 # blocks in the middleware with the interpreter's lock held cannot end itself, and waiting the
 # whole SIGINT allowance for it was most of a stop's time
 TEARDOWN_GRACE_S = 3.0
-# a process that ignored SIGINT and SIGTERM before its clean-up gets SIGUSR1 (the nodes' runner
-# dumps every thread's stack to its log: roboat_runtime.ros.runner.STACK_DUMP_SIGNAL), then SIGKILL
-STACK_DUMP_SIGNAL = signal.SIGUSR1
+# a process that ignored SIGINT and SIGTERM before its clean-up gets STACK_DUMP_SIGNAL (its
+# stacks into its log), this long to write them, then SIGKILL
 STACK_DUMP_WAIT_S = 1.0
 TEARDOWN_GRACE_PER_NODE_S = 0.5
 

@@ -39,6 +39,17 @@ def new_key() -> bytes:
     return os.urandom(KEY_BYTES)
 
 
+def parse_key(text: str) -> bytes:
+    """A run key from its text form, 64 hex digits; ValueError saying what is wrong otherwise."""
+    try:
+        key = bytes.fromhex(text)
+    except ValueError:
+        raise ValueError("not hex") from None
+    if len(key) != KEY_BYTES:
+        raise ValueError(f"{len(key)} bytes, expected {KEY_BYTES}")
+    return key
+
+
 def key_from_env(env: Mapping[str, str] = os.environ) -> bytes | None:
     """The run's key from :data:`COMMAND_KEY_ENV` (None when unset or empty); ValueError if it is
     not 64 hex digits."""
@@ -46,12 +57,9 @@ def key_from_env(env: Mapping[str, str] = os.environ) -> bytes | None:
     if not text:
         return None
     try:
-        key = bytes.fromhex(text)
-    except ValueError:
-        raise ValueError(f"{COMMAND_KEY_ENV}: not hex") from None
-    if len(key) != KEY_BYTES:
-        raise ValueError(f"{COMMAND_KEY_ENV}: {len(key)} bytes, expected {KEY_BYTES}")
-    return key
+        return parse_key(text)
+    except ValueError as err:
+        raise ValueError(f"{COMMAND_KEY_ENV}: {err}") from None
 
 
 def tag(key: bytes, namespace: str, stamp_ns: int, thrusts_le: bytes) -> str:

@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 from pathlib import Path
 from typing import Any, Callable
 
 # The orchestrator sets this in every child's environment: the run's stats directory.
 STATS_DIR_ENV = "ROBOAT_STATS_DIR"
+# The orchestrator's last word before SIGKILL to a process that never reached its clean-up; the
+# nodes' runner dumps every thread's stack to its log on it (faulthandler's handler is C: it runs
+# also when the main thread is held in C++, where no Python signal handler does).
+STACK_DUMP_SIGNAL = signal.SIGUSR1
 
 
 def stats_dir() -> Path | None:

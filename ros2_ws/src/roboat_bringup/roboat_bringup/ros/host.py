@@ -16,6 +16,9 @@ import os
 import sys
 from typing import Any, Callable
 
+from rclpy.parameter import Parameter
+from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
+
 from roboat_bringup.node_types import NODE_TYPES
 from roboat_runtime.ros.runner import EXECUTORS, run_nodes
 
@@ -32,9 +35,6 @@ def parse_node(spec: str) -> tuple[str, str, list[str]]:
 def without_services() -> dict[str, Any]:
     """A node's constructor options that leave out rclpy's parameter services and its
     ``~/get_type_description`` service (``--no-parameter-services``: roboat_bringup.team)."""
-    from rclpy.parameter import Parameter
-    from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
-
     return {"start_parameter_services": False,
             "parameter_overrides": [Parameter(START_TYPE_DESCRIPTION_SERVICE_PARAM, value=False)]}
 

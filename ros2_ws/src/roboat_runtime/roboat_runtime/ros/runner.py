@@ -32,7 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from roboat_model.errors import ConfigError
 from roboat_runtime.paramspec import ParamSpec
-from roboat_runtime.run_stats import write_cleanup_marker, write_stats
+from roboat_runtime.run_stats import STACK_DUMP_SIGNAL, write_cleanup_marker, write_stats
 
 EXECUTORS = ("single", "events")
 
@@ -126,12 +126,6 @@ def tear_down(ex, nodes: Sequence[Node], process_name: str, code: int) -> None:
               "(its data was delivered before)", file=sys.stderr, flush=True)
         sys.stdout.flush()
         os._exit(code)
-
-
-# The orchestrator's last word before SIGKILL to a process that never reached its clean-up: a
-# main thread held in C++ (rclpy, the middleware) runs no Python signal handler, but faulthandler's
-# handler is C and dumps every thread's Python stack to the process's log all the same.
-STACK_DUMP_SIGNAL = signal.SIGUSR1
 
 
 def register_stack_dump() -> None:
